@@ -127,17 +127,18 @@ int main(int argc, char **argv)
                "\"ns_per_collision\": %.3f, \"pair_per_s\": %.1f, \"wall_per_s\": %.1f, "
                "\"crossing_per_s\": %.1f, \"invalid_per_s\": %.1f, \"bytes_per_disc\": %.1f, "
                "\"placement_s\": %.6f, \"create_s\": %.6f, \"energy_drift\": %.3e, "
-               "\"max_overlap\": %.3e, \"big\": %.3f}\n",
+               "\"max_overlap\": %.3e, \"big\": %.3f, \"state_hash\": \"%016llx\"}\n",
                n, phi, walls, seconds, coll, coll / seconds, ev / seconds, 1e9 * seconds / coll,
                coll / seconds, wall / seconds, cross / seconds, inval / seconds, bytes, t_place,
-               t_create, drift, b.max_overlap, big);
+               t_create, drift, b.max_overlap, big, (unsigned long long)edmd_state_hash(sim));
     else
         printf("N=%zu phi=%.3f %s: %.3f M collisions/s (%.1f ns each), %.3f M events/s "
                "[crossings %.3f M/s, discarded %.3f M/s, wall %.3f M/s], %.1f bytes/disc, "
-               "placement %.3f s, create %.3f s, energy drift %.2e, max overlap %.2e\n",
+               "placement %.3f s, create %.3f s, energy drift %.2e, max overlap %.2e, state %016llx\n",
                n, phi, walls ? "walls" : "periodic", coll / seconds / 1e6, 1e9 * seconds / coll,
                ev / seconds / 1e6, cross / seconds / 1e6, inval / seconds / 1e6,
-               wall / seconds / 1e6, bytes, t_place, t_create, drift, b.max_overlap);
+               wall / seconds / 1e6, bytes, t_place, t_create, drift, b.max_overlap,
+               (unsigned long long)edmd_state_hash(sim));
     edmd_free(sim);
     return 0;
 }

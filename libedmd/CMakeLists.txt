@@ -8,6 +8,11 @@ function(edmd_configure target)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PRIVATE GSL::gsl $<BUILD_INTERFACE:edmd_build_flags>)
+  # The engine reads neither errno nor the floating-point exception flags: without these the
+  # compiler must branch around sqrt (for errno) and may not turn the selects of the pair test
+  # into conditional moves (a division it could skip might raise a flag). Values are unchanged.
+  target_compile_options(${target} PRIVATE
+    $<$<C_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno -fno-trapping-math>)
   find_library(EDMD_LIBM m)
   if(EDMD_LIBM)
     target_link_libraries(${target} PUBLIC ${EDMD_LIBM})

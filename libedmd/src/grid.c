@@ -129,14 +129,14 @@ int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double b
     }
 
     size_t ncell = (size_t)g->nx * (size_t)g->ny;
-    g->head = malloc(ncell * sizeof *g->head);
+    g->slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *g->slot);
+    g->count = malloc(ncell);
     g->is_big = calloc(n, 1);
-    if (!g->head || !g->is_big) {
+    if (!g->slot || !g->count || !g->is_big) {
         edmd__grid_free(g);
         return -1;
     }
-    for (size_t c = 0; c < ncell; ++c)
-        g->head[c] = -1;
+    edmd__grid_clear(g);
     if (nbig) {
         double cut = r_cut;
         for (size_t i = 0; i < n && (size_t)g->nbig < nbig; ++i)
@@ -150,7 +150,8 @@ int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double b
 
 void edmd__grid_free(edmd__grid *g)
 {
-    free(g->head);
+    free(g->slot);
+    free(g->count);
     free(g->is_big);
     memset(g, 0, sizeof *g);
 }
@@ -160,32 +161,130 @@ int edmd__grid_copy(edmd__grid *dst, const edmd__grid *src, void *members)
     size_t n = src->n, ncell = (size_t)src->nx * (size_t)src->ny;
     *dst = *src;
     dst->members = members;
-    dst->head = malloc(ncell * sizeof *dst->head);
+    dst->slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *dst->slot);
+    dst->count = malloc(ncell);
     dst->is_big = malloc(n);
-    if (!dst->head || !dst->is_big) {
+    if (!dst->slot || !dst->count || !dst->is_big) {
         edmd__grid_free(dst);
         return -1;
     }
-    memcpy(dst->head, src->head, ncell * sizeof *dst->head);
+    memcpy(dst->count, src->count, ncell);
+    memcpy(dst->slot, src->slot, ncell * EDMD__CELL_SLOTS * sizeof *dst->slot);
     memcpy(dst->is_big, src->is_big, n);
     return 0;
 }
 
-static void unlink_disc(edmd__grid *g, int32_t i)
+void edmd__grid_clear(edmd__grid *g)
+{
+    size_t nslot = (size_t)g->nx * (size_t)g->ny * EDMD__CELL_SLOTS;
+    for (size_t k = 0; k < nslot; ++k)
+        g->slot[k] = EDMD__CELL_EMPTY;
+    memset(g->count, 0, (size_t)g->nx * (size_t)g->ny);
+    g->nchained = 0;
+}
+
+static uint8_t occupied(const int32_t *s)
+{
+    uint8_t k = 0;
+    for (int m = 0; m < EDMD__CELL_SLOTS; ++m)
+        k = (uint8_t)(k + (s[m] >= 0));
+    return k;
+}
+
+void edmd__grid_recount(edmd__grid *g)
+{
+    size_t ncell = (size_t)g->nx * (size_t)g->ny;
+    g->nchained = 0;
+    for (size_t c = 0; c < ncell; ++c) {
+        const int32_t *s = edmd__grid_slots(g, c);
+        g->count[c] = occupied(s);
+        g->nchained += s[EDMD__CELL_SLOTS - 1] < EDMD__CELL_EMPTY;
+    }
+}
+
+static size_t cell_of(const edmd__grid *g, const edmd__cell_member *m)
+{
+    return (size_t)m->cy * (size_t)g->nx + (size_t)m->cx;
+}
+
+enum { LAST = EDMD__CELL_SLOTS - 1 };
+
+static void unlink_slots(edmd__grid *g, int32_t i)
 {
     edmd__cell_member *m = edmd__grid_member(g, i);
-    int32_t *link = &g->head[(size_t)m->cy * (size_t)g->nx + (size_t)m->cx];
-    while (*link != i)
-        link = &edmd__grid_member(g, *link)->next;
-    *link = m->next;
+    int32_t *s = edmd__grid_slots(g, cell_of(g, m));
+    int32_t last = s[LAST];
+    if (last >= EDMD__CELL_EMPTY) { /* no chain: the last occupied slot fills i's */
+        int k = 0, end = EDMD__CELL_SLOTS;
+        while (s[k] != i)
+            ++k;
+        while (s[end - 1] < 0)
+            --end;
+        s[k] = s[end - 1];
+        s[end - 1] = EDMD__CELL_EMPTY;
+        return;
+    }
+    /* A chain: the first slots are full. Take i out of a slot or the chain, and refill the
+     * slot from the chain; a chain of one becomes a plain last slot again. */
+    int32_t head = -2 - last;
+    for (int k = 0; k < LAST; ++k)
+        if (s[k] == i) {
+            edmd__cell_member *moved = edmd__grid_member(g, head);
+            s[k] = head;
+            head = moved->next;
+            moved->next = -1;
+            goto relink;
+        }
+    if (head == i) {
+        head = m->next;
+    } else {
+        int32_t j = head;
+        while (edmd__grid_member(g, j)->next != i)
+            j = edmd__grid_member(g, j)->next;
+        edmd__grid_member(g, j)->next = m->next;
+    }
+relink:
+    m->next = -1;
+    if (edmd__grid_member(g, head)->next < 0) {
+        s[LAST] = head;
+        g->nchained--;
+    } else {
+        s[LAST] = edmd__cell_chain(head);
+    }
+}
+
+static void link_slots(edmd__grid *g, int32_t i)
+{
+    edmd__cell_member *m = edmd__grid_member(g, i);
+    int32_t *s = edmd__grid_slots(g, cell_of(g, m));
+    m->next = -1;
+    for (int k = 0; k < EDMD__CELL_SLOTS; ++k)
+        if (s[k] == EDMD__CELL_EMPTY) {
+            s[k] = i;
+            return;
+        }
+    if (s[LAST] >= 0) { /* full: the last slot's disc starts a chain */
+        edmd__grid_member(g, s[LAST])->next = -1;
+        m->next = s[LAST];
+        g->nchained++;
+    } else {
+        m->next = -2 - s[LAST];
+    }
+    s[LAST] = edmd__cell_chain(i);
+}
+
+static void unlink_disc(edmd__grid *g, int32_t i)
+{
+    size_t c = cell_of(g, edmd__grid_member(g, i));
+    unlink_slots(g, i);
+    g->count[c] = occupied(edmd__grid_slots(g, c));
 }
 
 static void link_disc(edmd__grid *g, int32_t i)
 {
-    edmd__cell_member *m = edmd__grid_member(g, i);
-    size_t c = (size_t)m->cy * (size_t)g->nx + (size_t)m->cx;
-    m->next = g->head[c];
-    g->head[c] = i;
+    size_t c = cell_of(g, edmd__grid_member(g, i));
+    link_slots(g, i);
+    g->count[c] = occupied(edmd__grid_slots(g, c));
 }
 
 void edmd__grid_insert(edmd__grid *g, int32_t i, int32_t cx, int32_t cy)

@@ -1,6 +1,6 @@
 /* Uniform cell grid over the box, with cell-crossing events (see predict.c).
  *
- * Small discs (radius <= r_cut) live in doubly linked per-cell lists; the cell width exceeds
+ * Small discs (radius <= r_cut) live in their cell's EDMD__CELL_SLOTS slots; the cell width exceeds
  * 2 r_cut, so two small discs can only touch from neighbouring cells (a 3 x 3 block).
  * A few much larger discs ("big" ones, e.g. the crater projectile) would force huge cells on
  * everyone; instead they are kept out of the lists, in a short list of their own that every
@@ -17,13 +17,28 @@
 
 #define EDMD__MAX_BIG 64
 
+/* Slots per cell. A cell is a few disc indices side by side, not a linked list: the scan of
+ * a 3 x 3 block reads three short runs of slots and then loads the candidates' records
+ * independently of one another, where a list made every load wait for the previous one
+ * (measured: the list walk was half the time of a collision at N = 1e4). Four is the most
+ * equal discs whose centres fit in a cell narrower than sqrt(2) contact distances; a fuller
+ * cell (polydisperse or dilute systems) keeps the rest in an overflow chain, see below. */
+#define EDMD__CELL_SLOTS 4
+
 /* A disc's membership of the grid. It lives inside the caller's per-disc records (see
- * edmd__grid_init), so following a cell list touches each neighbour's own cache line once,
- * instead of a separate link array and then the record. */
+ * edmd__grid_init). */
 typedef struct edmd__cell_member {
-    int32_t next;   /* next small disc in the same cell, -1 at the end */
-    int32_t cx, cy; /* cell of the disc (big discs too, though they are in no list) */
+    int32_t next;   /* overflow chain: next disc of the same cell, -1 at the end */
+    int32_t cx, cy; /* cell of the disc (big discs too, though they are in no cell) */
 } edmd__cell_member;
+
+/* Slot contents: a disc index (>= 0), EDMD__CELL_EMPTY, or, in the last slot only, the
+ * encoded head of an overflow chain (edmd__cell_chain) when the cell holds more discs than it
+ * has slots: the first slots are then all occupied and the rest are linked through `next`.
+ * Occupied slots always come first (a removal moves the last one into the gap), so a scan can
+ * copy a cell's slots whole and count the occupied ones without a branch. */
+#define EDMD__CELL_EMPTY (-1)
+static inline int32_t edmd__cell_chain(int32_t head) { return -2 - head; }
 
 typedef struct edmd__grid {
     int32_t nx, ny;       /* cells per axis */
@@ -33,7 +48,9 @@ typedef struct edmd__grid {
     int32_t reach_small;  /* block half-width (cells) a big disc scans for small discs */
     int32_t reach_big;    /* largest cell offset at which two big discs can touch */
     double r_cut;         /* largest radius of a small disc */
-    int32_t *head;        /* [nx*ny] first small disc of each cell, -1 if empty */
+    int32_t *slot;        /* [nx*ny*EDMD__CELL_SLOTS] the small discs of each cell */
+    uint8_t *count;       /* [nx*ny] slots of each cell holding a disc (not a chain) */
+    size_t nchained;      /* cells with an overflow chain (0: every scan takes the fast path) */
     char *members;        /* membership of disc i at members + i * stride */
     size_t stride;
     int32_t big[EDMD__MAX_BIG];
@@ -91,11 +108,52 @@ static inline void edmd__cap_cells(double count[2], double cap)
             count[a] = 1.0;
 }
 
-/* Put disc i into cell (cx, cy) (cell lists are singly linked: a cell holds a few discs, so
- * unlinking by a walk from the head is as cheap as a back pointer and saves its memory). */
+/* Put disc i into cell (cx, cy). */
 void edmd__grid_insert(edmd__grid *g, int32_t i, int32_t cx, int32_t cy);
 /* Move disc i into cell (cx, cy). */
 void edmd__grid_move(edmd__grid *g, int32_t i, int32_t cx, int32_t cy);
+/* Empty every cell (discs keep their cell coordinates; insert them again). */
+void edmd__grid_clear(edmd__grid *g);
+/* Recompute the slot counts and the number of chains from the slots (after a restore). */
+void edmd__grid_recount(edmd__grid *g);
+
+/* The slots of cell c. */
+static inline int32_t *edmd__grid_slots(const edmd__grid *g, size_t c)
+{
+    return g->slot + c * EDMD__CELL_SLOTS;
+}
+
+/* Walk over the small discs of one cell, slots first, then the overflow chain:
+ *   edmd__cell_walk w = edmd__grid_walk(g, c);
+ *   for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;) ...   */
+typedef struct edmd__cell_walk {
+    const int32_t *slot;
+    int32_t k;     /* next slot to read */
+    int32_t chain; /* next chain member, -1 if none */
+} edmd__cell_walk;
+
+static inline edmd__cell_walk edmd__grid_walk(const edmd__grid *g, size_t c)
+{
+    edmd__cell_walk w = {edmd__grid_slots(g, c), 0, -1};
+    return w;
+}
+
+static inline int32_t edmd__grid_step(const edmd__grid *g, edmd__cell_walk *w)
+{
+    while (w->k < EDMD__CELL_SLOTS) {
+        int32_t v = w->slot[w->k++];
+        if (v >= 0)
+            return v;
+        if (v < EDMD__CELL_EMPTY) {
+            w->chain = -2 - v;
+            break;
+        }
+    }
+    int32_t j = w->chain;
+    if (j >= 0)
+        w->chain = edmd__grid_member(g, j)->next;
+    return j;
+}
 
 /* Cell coordinate c on an axis of n cells and side L: 0 if it lies outside a walled axis;
  * else 1, with the coordinate wrapped into the grid in *out and the image shift (0 or +-L)

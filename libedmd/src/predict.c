@@ -6,6 +6,8 @@
  * which can pick the wrong image for pairs that are still far apart). */
 #include "predict.h"
 
+#include <string.h>
+
 typedef struct best_event {
     double dt;        /* earliest event of any kind */
     edmd__event ev;
@@ -39,30 +41,108 @@ static inline void consider_pair(const edmd_sim *sim, const edmd__disc *di, int3
     }
 }
 
+/* One candidate j (its image shifted by sx, sy) against disc i, whose record is unpacked into
+ * the arguments; the best time so far and its partner stay in registers.
+ *
+ * The arithmetic of edmd__pair_dt, arranged for the branch predictor: whether a pair
+ * approaches is a coin toss, so the three rejections of edmd__pair_dt (receding, b >= 0; the
+ * lower bound c / (-2b) of the time not beating the best; missing, b^2 - v^2 c <= 0) are
+ * combined without jumps into one condition, and only the pairs passing it (about one in
+ * five, nearly all of which do improve the best) pay for the square root and the division.
+ * Measured at N = 1e4, 0.6: 1.7 -> 1.0 million mispredicted branches per 30 000 collisions.
+ * Disc i itself (dx = dv = 0, b = 0) fails it like any receding pair. */
+static inline void test_candidate(const edmd__disc *dj, int32_t j, double sx, double sy,
+                                  double xi, double yi, double vxi, double vyi, double ti,
+                                  double ri, double *best, int32_t *partner)
+{
+    double tj = ti - dj->t;
+    double dvx = dj->vx - vxi, dvy = dj->vy - vyi;
+    double dx = dj->x + dj->vx * tj + sx - xi;
+    double dy = dj->y + dj->vy * tj + sy - yi;
+    double b = dx * dvx + dy * dvy;
+    double R = ri + dj->r;
+    double c = dx * dx + dy * dy - R * R;
+    double disc = b * b - (dvx * dvx + dvy * dvy) * c;
+    /* (c <= 0: touching already, which an underflowed b^2 - v^2 c must not hide) */
+    int hopeful = (b < 0.0) & (c < *best * (-2.0 * b)) & ((disc > 0.0) | (c <= 0.0));
+    if (hopeful) {
+        double t = c / (sqrt(disc > 0.0 ? disc : 0.0) - b);
+        t = t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
+        if (t < *best) {
+            *best = t;
+            *partner = j;
+        }
+    }
+}
+
+/* Candidates of at most a 3 x 3 block, gathered as plain indices before any is tested. */
+#define MAX_GATHER (9 * EDMD__CELL_SLOTS)
+
+/* Append the discs of `cells` consecutive cells (without chains) to cand[n..]: each cell's
+ * slots are copied whole (occupied ones come first) and n advances by its count. */
+static inline int gather_run(const edmd__grid *g, size_t first, int cells, int32_t *cand, int n)
+{
+    const int32_t *slot = edmd__grid_slots(g, first);
+    const uint8_t *count = g->count + first;
+    for (int c = 0; c < cells; ++c) {
+        memcpy(cand + n, slot + c * EDMD__CELL_SLOTS, sizeof *slot * EDMD__CELL_SLOTS);
+        n += count[c];
+    }
+    return n;
+}
+
 /* Scan the small discs of the cells at offsets [x0, x1] x [y0, y1] from disc i's cell. */
 static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, int32_t y0,
                        int32_t y1, best_event *b)
 {
     const edmd__grid *g = &sim->grid;
-    const edmd__disc *di = &sim->disc[i];
-    int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
-    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy;
-    for (int32_t oy = y0; oy <= y1; ++oy) {
-        int32_t y;
-        double sy;
-        if (!edmd__grid_wrap(cy + oy, g->ny, py, sim->box[1], &y, &sy))
-            continue;
-        const int32_t *row = g->head + (size_t)y * (size_t)g->nx;
-        for (int32_t ox = x0; ox <= x1; ++ox) {
-            int32_t x;
-            double sx;
-            if (!edmd__grid_wrap(cx + ox, g->nx, px, sim->box[0], &x, &sx))
+    const edmd__disc *disc = sim->disc;
+    const edmd__disc *di = &disc[i];
+    const double xi = di->x, yi = di->y, vxi = di->vx, vyi = di->vy, ti = di->t, ri = di->r;
+    const int32_t cx = di->cell.cx, cy = di->cell.cy, nx = g->nx;
+    double best = b->pair_dt;
+    int32_t partner = b->pair_partner;
+    if (g->nchained == 0 && cx + x0 >= 0 && cx + x1 < nx && cy + y0 >= 0 && cy + y1 < g->ny &&
+        x1 - x0 <= 2 && y1 - y0 <= 2) {
+        /* Inside the grid and no chains anywhere: no wrapping, no image shifts, and the
+         * slots of a row of cells lie side by side. */
+        int32_t cand[MAX_GATHER];
+        int n = 0;
+        size_t first = (size_t)(cy + y0) * (size_t)nx + (size_t)(cx + x0);
+        if (x1 - x0 == 2 && y1 - y0 == 2) { /* the full block, unrolled: no loop to mispredict */
+            n = gather_run(g, first, 3, cand, n);
+            n = gather_run(g, first + (size_t)nx, 3, cand, n);
+            n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
+        } else {
+            for (int32_t oy = y0; oy <= y1; ++oy, first += (size_t)nx)
+                n = gather_run(g, first, (int)(x1 - x0 + 1), cand, n);
+        }
+        for (int k = 0; k < n; ++k)
+            test_candidate(&disc[cand[k]], cand[k], 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, &best,
+                           &partner);
+    } else {
+        int px = (sim->periodic & EDMD_PERIODIC_X) != 0;
+        int py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
+        for (int32_t oy = y0; oy <= y1; ++oy) {
+            int32_t y;
+            double sy;
+            if (!edmd__grid_wrap(cy + oy, g->ny, py, sim->box[1], &y, &sy))
                 continue;
-            for (int32_t j = row[x]; j >= 0; j = sim->disc[j].cell.next)
-                if (j != i)
-                    consider_pair(sim, di, j, sx, sy, b);
+            for (int32_t ox = x0; ox <= x1; ++ox) {
+                int32_t x;
+                double sx;
+                if (!edmd__grid_wrap(cx + ox, nx, px, sim->box[0], &x, &sx))
+                    continue;
+                edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)nx + (size_t)x);
+                for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+                    if (j != i) /* a narrow periodic grid may show i an image of itself */
+                        test_candidate(&disc[j], j, sx, sy, xi, yi, vxi, vyi, ti, ri, &best,
+                                       &partner);
+            }
         }
     }
+    b->pair_dt = best;
+    b->pair_partner = partner;
 }
 
 /* Check the big discs whose cells lie within `reach` of disc i's cell. */
@@ -221,8 +301,8 @@ int32_t edmd__find_overlap(const edmd_sim *sim, int32_t i, double tolerance, dou
             double sx;
             if (!edmd__grid_wrap(cx + ox, g->nx, px, sim->box[0], &x, &sx))
                 continue;
-            for (int32_t j = g->head[(size_t)y * (size_t)g->nx + (size_t)x]; j >= 0;
-                 j = sim->disc[j].cell.next)
+            edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)g->nx + (size_t)x);
+            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
                 if ((big || j > i) && overlaps(sim, i, j, sx, sy, tolerance, dist))
                     return j;
         }

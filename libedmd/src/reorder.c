@@ -65,10 +65,9 @@ int edmd__reorder(edmd_sim *sim)
     for (int32_t b = 0; b < g->nbig; ++b)
         g->big[b] = perm[g->big[b]];
 
-    /* refill the cell lists in the new order */
-    for (size_t c = 0; c < ncell; ++c)
-        g->head[c] = -1;
-    for (size_t k = n; k-- > 0;) {
+    /* refill the cells in the new order */
+    edmd__grid_clear(g);
+    for (size_t k = 0; k < n; ++k) {
         edmd__cell_member *c = &sim->disc[k].cell;
         edmd__grid_insert(g, (int32_t)k, c->cx, c->cy);
     }

@@ -642,7 +642,7 @@ size_t edmd_memory_usage(const edmd_sim *sim)
                       sizeof *sim->t_last + sizeof *sim->tiny_streak + sizeof *sim->event;
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);
-    size_t grid = 1; /* is_big; cell links live in the disc records */
-    size_t cells = (size_t)sim->grid.nx * (size_t)sim->grid.ny * sizeof(int32_t);
+    size_t grid = 1; /* is_big; cell chain links live in the disc records */
+    size_t cells = (size_t)sim->grid.nx * (size_t)sim->grid.ny * (EDMD__CELL_SLOTS * sizeof(int32_t) + 1);
     return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + 63;
 }

@@ -1,6 +1,6 @@
 /* Checkpoint and restart: the full state of a handle as a versioned binary image with a
  * checksum. Restoring and continuing is bitwise identical to never having stopped, because
- * everything that decides the future is stored as it is: disc records, cell lists, the
+ * everything that decides the future is stored as it is: disc records, cell slots, the
  * queue's nodes and buckets, counters, accounts.
  *
  * Layout (native byte order and sizes, checked on load):
@@ -14,7 +14,7 @@
 #include <string.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 1u
+#define SNAP_VERSION 2u /* 2: cells as slots instead of linked lists */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
@@ -60,7 +60,7 @@ static void get(cursor *c, void *p, size_t size)
     X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder) X(sim->ledger)      \
     X(sim->grid.nx) X(sim->grid.ny) X(sim->grid.wx) X(sim->grid.wy) X(sim->grid.box)         \
     X(sim->grid.periodic) X(sim->grid.reach_small) X(sim->grid.reach_big) X(sim->grid.r_cut) \
-    X(sim->grid.big) X(sim->grid.nbig) X(sim->queue.root) X(sim->queue.overflow)             \
+    X(sim->grid.big) X(sim->grid.nbig) X(sim->grid.nchained) X(sim->queue.root) X(sim->queue.overflow)             \
     X(sim->queue.to_spill) X(sim->queue.never) X(sim->queue.delta)                       \
     X(sim->queue.inv_delta) X(sim->queue.current) X(sim->queue.in_ring)                      \
     X(sim->queue.countdown)
@@ -88,6 +88,9 @@ static void get_event(cursor *c, edmd__event *e)
     get(c, &e->pair_time, sizeof e->pair_time);
 }
 
+/* Bytes of one event as written above. */
+#define EVENT_BYTES (4 + 4 + 1 + 1 + 4 + 4 + 8)
+
 static void write_payload(const edmd_sim *sim, cursor *c)
 {
     uint64_t n = sim->n, nslot = sim->queue.nslot;
@@ -107,7 +110,7 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, sim->tiny_streak, sim->n * sizeof *sim->tiny_streak);
     for (size_t i = 0; i < sim->n; ++i)
         put_event(c, &sim->event[i]);
-    put(c, sim->grid.head, ncell * sizeof *sim->grid.head);
+    put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     put(c, sim->grid.is_big, sim->n);
     put(c, sim->queue.node, sim->n * sizeof *sim->queue.node);
     put(c, sim->queue.slot, sim->queue.nslot * sizeof *sim->queue.slot);
@@ -181,7 +184,7 @@ static const char *check_structure(const edmd_sim *sim)
         if (d->cell.cx < 0 || d->cell.cx >= g->nx || d->cell.cy < 0 || d->cell.cy >= g->ny)
             FAULT("a disc's cell lies outside the grid");
         if (d->cell.next != -1 && !IN(d->cell.next))
-            FAULT("cell list link out of range");
+            FAULT("cell chain link out of range");
         if ((e->partner != -1 && !IN(e->partner)) || (e->pair_partner != -1 && !IN(e->pair_partner)))
             FAULT("event partner out of range");
         if (e->kind > EDMD__EV_CROSS || e->sub > 3 || (e->kind == EDMD__EV_PAIR && e->partner < 0))
@@ -190,15 +193,35 @@ static const char *check_structure(const edmd_sim *sim)
             FAULT("big-disc flag out of range");
     }
     memset(seen, 0, n);
+    size_t chained = 0;
     for (size_t c = 0; c < ncell; ++c) {
+        const int32_t *s = edmd__grid_slots(g, c);
+        for (int k = 0; k < EDMD__CELL_SLOTS; ++k) {
+            int32_t v = s[k];
+            if (v >= 0 ? !IN(v) : v < EDMD__CELL_EMPTY && (k != EDMD__CELL_SLOTS - 1 || !IN(-2 - v)))
+                FAULT("cell slot out of range");
+            if (k > 0 && v != EDMD__CELL_EMPTY && s[k - 1] == EDMD__CELL_EMPTY)
+                FAULT("cell with an occupied slot after an empty one");
+            if (v < EDMD__CELL_EMPTY) {
+                chained++;
+                for (int m = 0; m < k; ++m)
+                    if (s[m] < 0)
+                        FAULT("cell with an overflow chain has an empty slot");
+            }
+        }
         size_t steps = 0;
-        for (int32_t j = g->head[c]; j != -1; j = sim->disc[j].cell.next) {
+        edmd__cell_walk w = edmd__grid_walk(g, c);
+        for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;) {
             if (!IN(j) || seen[j] || g->is_big[j] || ++steps > n ||
                 (size_t)sim->disc[j].cell.cy * (size_t)g->nx + (size_t)sim->disc[j].cell.cx != c)
-                FAULT("cell lists inconsistent");
+                FAULT("cell contents inconsistent");
             seen[j] = 1;
         }
+        if (s[EDMD__CELL_SLOTS - 1] < EDMD__CELL_EMPTY && steps < EDMD__CELL_SLOTS + 1)
+            FAULT("overflow chain shorter than two discs");
     }
+    if (chained != g->nchained)
+        FAULT("overflow chain count inconsistent");
     for (size_t i = 0; i < n; ++i)
         if (!g->is_big[i] && !seen[i])
             FAULT("a disc is missing from its cell list");
@@ -306,11 +329,24 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot has an inconsistent grid");
     }
-    sim->grid.head = malloc(ncell * sizeof *sim->grid.head);
+    /* what the rest of the payload must hold, checked before anything that size is allocated
+     * (a forged header could otherwise ask for gigabytes and fail as out of memory) */
+    uint64_t rest = (uint64_t)sim->n * (sizeof *sim->disc + sizeof *sim->mass + sizeof *sim->species +
+                            sizeof *sim->id + sizeof *sim->n_coll + sizeof *sim->n_wall +
+                            sizeof *sim->t_last + sizeof *sim->tiny_streak + EVENT_BYTES + 1 +
+                            sizeof *sim->queue.node) +
+                    (uint64_t)ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot +
+                    nslot * sizeof *sim->queue.slot;
+    if (rest != c.size - c.pos) {
+        edmd_free(sim);
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot payload does not match its header");
+    }
+    sim->grid.slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
+    sim->grid.count = malloc(ncell);
     sim->grid.is_big = malloc(sim->n);
     sim->queue.node = malloc(sim->n * sizeof *sim->queue.node);
     sim->queue.slot = malloc((size_t)nslot * sizeof *sim->queue.slot);
-    if (!sim->grid.head || !sim->grid.is_big || !sim->queue.node || !sim->queue.slot) {
+    if (!sim->grid.slot || !sim->grid.count || !sim->grid.is_big || !sim->queue.node || !sim->queue.slot) {
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
                              (unsigned long long)n);
@@ -331,7 +367,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     get(&c, sim->tiny_streak, sim->n * sizeof *sim->tiny_streak);
     for (size_t i = 0; i < sim->n; ++i)
         get_event(&c, &sim->event[i]);
-    get(&c, sim->grid.head, ncell * sizeof *sim->grid.head);
+    get(&c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     get(&c, sim->grid.is_big, sim->n);
     get(&c, sim->queue.node, sim->n * sizeof *sim->queue.node);
     get(&c, sim->queue.slot, (size_t)nslot * sizeof *sim->queue.slot);
@@ -344,6 +380,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot rejected: %s", fault);
     }
+    edmd__grid_recount(&sim->grid);
     sim->interrupt = 0;
     sim->err[0] = '\0';
     *out = sim;

@@ -1,7 +1,8 @@
 /* test_predict: the cell grid (grid.h) and event prediction (predict.h) against brute force.
  *
  * 200 random configurations: walls, periodic in x, in y, in both; monodisperse or
- * polydisperse radii (0.5 to 1.5), some with 1 to 3 discs of 5x the mean radius, which the
+ * polydisperse radii (0.5 to 1.5, or mostly 0.15 to 0.3 among 1 to 1.5, which packs cells
+ * sized for the largest beyond their slots into overflow chains), some with 1 to 3 discs of 5x the mean radius, which the
  * grid must put in its big list (N >= 64 k for k big discs; checked through grid.nbig);
  * packing fractions 0.05 to 0.40; random velocities, some discs at rest or moving along an
  * axis. Systems are made by edmd_place_random + edmd_create; each is checked at creation and
@@ -182,17 +183,36 @@ typedef struct tally {
     long kinds[4];
 } tally;
 
-/* The grid's bookkeeping: cell lists, cell bounds, big discs outside the lists. */
+/* The grid's bookkeeping: cell contents, cell bounds, big discs outside the lists. */
+/* Checks that saw cells with overflow chains (polydisperse systems fill cells beyond their
+ * slots), and the most discs one cell held. */
+static long chained_checks;
+static int fullest_cell;
+
 static void check_grid(const edmd_sim *sim, int cfg)
 {
     const edmd__grid *g = &sim->grid;
     size_t n = sim->n;
     unsigned char *seen = calloc(n, 1);
     int lists_ok = 1, bounds_ok = 1;
+    size_t chains = 0;
     for (int32_t cy = 0; cy < g->ny; ++cy)
-        for (int32_t cx = 0; cx < g->nx; ++cx)
-            for (int32_t j = g->head[(size_t)cy * (size_t)g->nx + (size_t)cx]; j >= 0;
-                 j = edmd__grid_member(g, j)->next) {
+        for (int32_t cx = 0; cx < g->nx; ++cx) {
+            size_t c = (size_t)cy * (size_t)g->nx + (size_t)cx;
+            const int32_t *slot = edmd__grid_slots(g, c);
+            int in_slots = 0, members = 0;
+            for (int k = 0; k < EDMD__CELL_SLOTS; ++k) {
+                in_slots += slot[k] >= 0;
+                if (k > 0 && slot[k] != EDMD__CELL_EMPTY && slot[k - 1] == EDMD__CELL_EMPTY)
+                    lists_ok = 0; /* occupied slots must come first */
+            }
+            chains += slot[EDMD__CELL_SLOTS - 1] < EDMD__CELL_EMPTY;
+            if (g->count[c] != in_slots)
+                lists_ok = 0;
+            for (edmd__cell_walk w = edmd__grid_walk(g, c);; ++members) {
+                int32_t j = edmd__grid_step(g, &w);
+                if (j < 0)
+                    break;
                 int32_t jx, jy;
                 cell_of(sim, j, &jx, &jy);
                 if ((size_t)j >= n || seen[j] || g->is_big[j] || jx != cx || jy != cy) {
@@ -201,6 +221,15 @@ static void check_grid(const edmd_sim *sim, int cfg)
                 }
                 seen[j] = 1;
             }
+            if (members > fullest_cell)
+                fullest_cell = members;
+            /* a chain exists exactly when the slots cannot hold the cell */
+            if ((slot[EDMD__CELL_SLOTS - 1] < EDMD__CELL_EMPTY) != (members > EDMD__CELL_SLOTS))
+                lists_ok = 0;
+        }
+    CHECK_MSG(chains == g->nchained, "config %d: %zu chained cells, the grid counts %zu", cfg,
+              chains, g->nchained);
+    chained_checks += chains > 0;
     for (size_t i = 0; i < n; ++i) {
         if (!g->is_big[i] && !seen[i])
             lists_ok = 0;
@@ -359,6 +388,8 @@ static int run_config(int cfg, tally *tl, double *cells_min, int large)
     test_rng_seed(&rng, 0x5eed0000u + (uint64_t)cfg);
     unsigned periodic = (unsigned)(cfg % 4);
     int poly = large || (cfg / 4) % 2;
+    /* a wide spread puts many small discs into cells sized for the largest: overflow chains */
+    int wide = !large && poly && (cfg / 8) % 2;
     int kbig = (large || cfg % 3 == 0) ? 1 + (int)test_rng_below(&rng, 3) : 0;
     size_t n = large ? 9000 + (size_t)test_rng_below(&rng, 500)
                      : 150 + (size_t)test_rng_below(&rng, 250);
@@ -370,7 +401,10 @@ static int run_config(int cfg, tally *tl, double *cells_min, int large)
     double *vel = malloc(2 * n * sizeof *vel);
     double covered = 0.0;
     for (size_t i = 0; i < n; ++i)
-        radii[i] = poly ? test_rng_range(&rng, 0.5, 1.5) : 1.0;
+        radii[i] = !poly ? 1.0
+                   : !wide ? test_rng_range(&rng, 0.5, 1.5)
+                   : test_rng_below(&rng, 10) < 7 ? test_rng_range(&rng, 0.15, 0.3)
+                                                 : test_rng_range(&rng, 1.0, 1.5);
     /* big discs at scattered indices, 5x the mean radius (1.0) */
     for (int k = 0; k < kbig; ++k)
         radii[(size_t)(k * 97 + 13) % n] = 5.0;
@@ -545,6 +579,11 @@ int main(void)
         tested_large += run_config(cfg, &tl, &cells_min, 1);
     CHECK_INT_EQ(tested_large, nlarge);
     CHECK(tl.pair_found > tl.discs / 2);
+    /* the overflow chains were exercised (the fast path is taken only without them) */
+    printf("grid: %ld checks with overflow chains; fullest cell %d discs (%d slots)\n",
+           chained_checks, fullest_cell, EDMD__CELL_SLOTS);
+    CHECK(chained_checks > 0);
+    CHECK(fullest_cell > EDMD__CELL_SLOTS);
     printf("test_predict: %d + %d large configurations, %ld disc predictions (%ld with a pair candidate, "
            "%ld with a brute-force collision before a cell exit; the global brute-force best "
            "lay beyond a cell exit in %ld); earliest events: %ld pair, %ld wall, %ld cell "

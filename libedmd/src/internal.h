@@ -29,15 +29,14 @@ enum {
     EDMD__EV_CROSS     /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
 };
 
+/* The earliest disc-disc collision found by the last scan is kept even when a wall or cell
+ * crossing comes first (after a crossing only the newly adjacent cells need scanning); a
+ * pair event is that collision, so it needs no partner fields of its own. 24 bytes. */
 typedef struct edmd__event {
-    int32_t partner;          /* disc, for EDMD__EV_PAIR */
-    uint32_t partner_version; /* partner's trajectory version when predicted */
+    double pair_time;         /* absolute time of the pair candidate, +inf if none */
+    int32_t pair_partner;     /* the candidate (the partner of an EDMD__EV_PAIR), -1 if none */
+    uint32_t pair_version;    /* its trajectory version when predicted */
     uint8_t kind, sub;
-    /* The earliest disc-disc collision found by the last scan, kept even when a wall or cell
-     * crossing comes first: after a crossing only the newly adjacent cells need scanning. */
-    int32_t pair_partner;     /* -1 if none */
-    uint32_t pair_version;
-    double pair_time;         /* absolute time */
 } edmd__event;
 
 struct edmd_sim {

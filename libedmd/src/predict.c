@@ -9,21 +9,9 @@
 #include <string.h>
 
 typedef struct best_event {
-    double dt;        /* earliest event of any kind */
-    edmd__event ev;
-    double pair_dt;   /* earliest disc-disc collision */
+    double pair_dt;   /* earliest disc-disc collision, time from now */
     int32_t pair_partner;
 } best_event;
-
-static inline void consider(best_event *b, double dt, uint8_t kind, uint8_t sub, int32_t partner)
-{
-    if (dt < b->dt) {
-        b->dt = dt;
-        b->ev.kind = kind;
-        b->ev.sub = sub;
-        b->ev.partner = partner;
-    }
-}
 
 /* Candidate j against i, with j's image shifted by (sx, sy). */
 static inline void consider_pair(const edmd_sim *sim, const edmd__disc *di, int32_t j, double sx,
@@ -166,36 +154,49 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *
     }
 }
 
-/* Walls on the non-periodic axes, and the edges of the disc's cell. */
-static void scan_boundaries(const edmd_sim *sim, int32_t i, best_event *b)
+/* The earliest of disc i's wall hits (non-periodic axes) and exits from its cell: the time
+ * from now, with its kind and side in *kind and *sub (EDMD__EV_NONE and +inf if none). Which
+ * way a disc moves is a coin toss, so the edge it heads for is chosen by arithmetic, not by a
+ * jump. */
+static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t *kind,
+                             uint8_t *sub)
 {
     const edmd__grid *g = &sim->grid;
-    const edmd__disc *di = &sim->disc[i];
     const double pos[2] = {di->x, di->y}, vel[2] = {di->vx, di->vy};
-    const int32_t cell[2] = {sim->disc[i].cell.cx, sim->disc[i].cell.cy}, ncell[2] = {g->nx, g->ny};
+    const int32_t cell[2] = {di->cell.cx, di->cell.cy}, ncell[2] = {g->nx, g->ny};
     const double width[2] = {g->wx, g->wy};
+    double best = INFINITY;
+    int k = EDMD__EV_NONE, side = 0;
     for (int axis = 0; axis < 2; ++axis) {
         double v = vel[axis], x = pos[axis], L = sim->box[axis];
         if (v == 0.0)
             continue;
+        int up = v > 0.0;
         int periodic = (sim->periodic & (1u << axis)) != 0;
-        uint8_t side = (uint8_t)(2 * axis + (v > 0.0));
+        int s = 2 * axis + up;
+        int32_t edge_cell = cell[axis] + up; /* the cell boundary ahead, 0..ncell */
         if (!periodic) {
-            double gap = v > 0.0 ? (L - di->r) - x : x - di->r;
-            double dt = gap / (v > 0.0 ? v : -v);
-            consider(b, dt > 0.0 ? dt : 0.0, EDMD__EV_WALL, side, -1);
+            double gap = up ? (L - di->r) - x : x - di->r;
+            double dt = gap / fabs(v);
+            dt = dt > 0.0 ? dt : 0.0;
+            int better = dt < best;
+            best = better ? dt : best;
+            k = better ? EDMD__EV_WALL : k;
+            side = better ? s : side;
+            if (edge_cell == 0 || edge_cell == ncell[axis])
+                continue; /* the wall is the edge */
         }
-        int32_t c = cell[axis];
-        if (v > 0.0 && (c < ncell[axis] - 1 || periodic)) {
-            double edge = c == ncell[axis] - 1 ? L : (double)(c + 1) * width[axis];
-            double dt = (edge - x) / v;
-            consider(b, dt > 0.0 ? dt : 0.0, EDMD__EV_CROSS, side, -1);
-        } else if (v < 0.0 && (c > 0 || periodic)) {
-            double edge = (double)c * width[axis];
-            double dt = (x - edge) / -v;
-            consider(b, dt > 0.0 ? dt : 0.0, EDMD__EV_CROSS, side, -1);
-        }
+        double edge = edge_cell == ncell[axis] ? L : (double)edge_cell * width[axis];
+        double dt = (edge - x) / v;
+        dt = dt > 0.0 ? dt : 0.0;
+        int better = dt < best;
+        best = better ? dt : best;
+        k = better ? EDMD__EV_CROSS : k;
+        side = better ? s : side;
     }
+    *kind = (uint8_t)k;
+    *sub = (uint8_t)side;
+    return best;
 }
 
 /* The search. With `crossed` >= 0 disc i has just crossed into a new cell on that side and
@@ -205,14 +206,8 @@ static double find(const edmd_sim *sim, int32_t i, int crossed, edmd__event *ev)
 {
     const edmd__grid *g = &sim->grid;
     best_event b;
-    b.dt = INFINITY;
-    b.ev.kind = EDMD__EV_NONE;
-    b.ev.sub = 0;
-    b.ev.partner = -1;
-    b.ev.partner_version = 0;
     b.pair_dt = INFINITY;
     b.pair_partner = -1;
-    scan_boundaries(sim, i, &b);
     if (crossed >= 0) {
         /* previous candidate, as a time from now */
         b.pair_dt = ev->pair_time - sim->time;
@@ -233,19 +228,25 @@ static double find(const edmd_sim *sim, int32_t i, int crossed, edmd__event *ev)
         if (g->nbig)
             scan_big(sim, i, g->reach_small, &b);
     }
+    uint8_t kind, sub;
+    double dt = boundary_event(sim, &sim->disc[i], &kind, &sub);
     if (b.pair_partner >= 0) {
-        consider(&b, b.pair_dt, EDMD__EV_PAIR, 0, b.pair_partner);
-        b.ev.partner_version = b.ev.kind == EDMD__EV_PAIR ? sim->disc[b.pair_partner].version : 0;
-        b.ev.pair_partner = b.pair_partner;
-        b.ev.pair_version = sim->disc[b.pair_partner].version;
-        b.ev.pair_time = sim->time + b.pair_dt;
+        if (b.pair_dt < dt) {
+            dt = b.pair_dt;
+            kind = EDMD__EV_PAIR;
+            sub = 0;
+        }
+        ev->pair_partner = b.pair_partner;
+        ev->pair_version = sim->disc[b.pair_partner].version;
+        ev->pair_time = sim->time + b.pair_dt;
     } else {
-        b.ev.pair_partner = -1;
-        b.ev.pair_version = 0;
-        b.ev.pair_time = INFINITY;
+        ev->pair_partner = -1;
+        ev->pair_version = 0;
+        ev->pair_time = INFINITY;
     }
-    *ev = b.ev;
-    return b.dt;
+    ev->kind = kind;
+    ev->sub = sub;
+    return dt;
 }
 
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)

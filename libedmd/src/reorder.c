@@ -47,8 +47,6 @@ int edmd__reorder(edmd_sim *sim)
 
     for (size_t k = 0; k < n; ++k) {
         edmd__event *e = &sim->event[k];
-        if (e->partner >= 0)
-            e->partner = perm[e->partner];
         if (e->pair_partner >= 0)
             e->pair_partner = perm[e->pair_partner];
     }

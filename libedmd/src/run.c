@@ -302,13 +302,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         const edmd__event ev = sim->event[i];
         switch (ev.kind) {
         case EDMD__EV_PAIR:
-            if (sim->disc[ev.partner].version != ev.partner_version) {
+            if (sim->disc[ev.pair_partner].version != ev.pair_version) {
                 sim->ledger.n_invalid++;
                 edmd__advance(&sim->disc[i], t);
                 edmd__predict(sim, i);
                 continue;
             }
-            status = pair_event(sim, i, ev.partner, tiny);
+            status = pair_event(sim, i, ev.pair_partner, tiny);
             if (status != EDMD_OK)
                 goto done;
             if (sim->ledger.n_collisions >= next_refresh) {

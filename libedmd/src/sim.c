@@ -315,7 +315,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         d->version = 0;
         /* no event yet; reordering before the first predictions remaps these indices */
         memset(&sim->event[i], 0, sizeof sim->event[i]);
-        sim->event[i].partner = sim->event[i].pair_partner = -1;
+        sim->event[i].pair_partner = -1;
         sim->event[i].pair_time = INFINITY;
         sim->n_coll[i] = sim->n_wall[i] = 0;
         sim->t_last[i] = -INFINITY;

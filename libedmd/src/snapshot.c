@@ -67,8 +67,6 @@ static void get(cursor *c, void *p, size_t size)
 
 static void put_event(cursor *c, const edmd__event *e)
 {
-    put(c, &e->partner, sizeof e->partner);
-    put(c, &e->partner_version, sizeof e->partner_version);
     put(c, &e->kind, 1);
     put(c, &e->sub, 1);
     put(c, &e->pair_partner, sizeof e->pair_partner);
@@ -79,8 +77,6 @@ static void put_event(cursor *c, const edmd__event *e)
 static void get_event(cursor *c, edmd__event *e)
 {
     memset(e, 0, sizeof *e);
-    get(c, &e->partner, sizeof e->partner);
-    get(c, &e->partner_version, sizeof e->partner_version);
     get(c, &e->kind, 1);
     get(c, &e->sub, 1);
     get(c, &e->pair_partner, sizeof e->pair_partner);
@@ -89,7 +85,7 @@ static void get_event(cursor *c, edmd__event *e)
 }
 
 /* Bytes of one event as written above. */
-#define EVENT_BYTES (4 + 4 + 1 + 1 + 4 + 4 + 8)
+#define EVENT_BYTES (1 + 1 + 4 + 4 + 8)
 
 static void write_payload(const edmd_sim *sim, cursor *c)
 {
@@ -185,9 +181,9 @@ static const char *check_structure(const edmd_sim *sim)
             FAULT("a disc's cell lies outside the grid");
         if (d->cell.next != -1 && !IN(d->cell.next))
             FAULT("cell chain link out of range");
-        if ((e->partner != -1 && !IN(e->partner)) || (e->pair_partner != -1 && !IN(e->pair_partner)))
+        if (e->pair_partner != -1 && !IN(e->pair_partner))
             FAULT("event partner out of range");
-        if (e->kind > EDMD__EV_CROSS || e->sub > 3 || (e->kind == EDMD__EV_PAIR && e->partner < 0))
+        if (e->kind > EDMD__EV_CROSS || e->sub > 3 || (e->kind == EDMD__EV_PAIR && e->pair_partner < 0))
             FAULT("event kind out of range");
         if (g->is_big[i] > 1)
             FAULT("big-disc flag out of range");

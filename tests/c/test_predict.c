@@ -335,7 +335,7 @@ static void check_state(edmd_sim *sim, int cfg, int stage, tally *tl, const unsi
             CHECK_MSG(ev.sub == side, "config %d disc %zu: side %d, expected %d", cfg, i, ev.sub,
                       side);
         if (ev.kind == EDMD__EV_PAIR)
-            CHECK_INT_EQ(ev.partner, p_g);
+            CHECK_INT_EQ(ev.pair_partner, p_g);
         if (ev.kind < 4)
             tl->kinds[ev.kind]++;
     }

@@ -29,36 +29,42 @@ static inline void consider_pair(const edmd_sim *sim, const edmd__disc *di, int3
     }
 }
 
-/* One candidate j (its image shifted by sx, sy) against disc i, whose record is unpacked into
- * the arguments; the best time so far and its partner stay in registers.
+/* One candidate j (its image shifted by sx, sy when `shifted`; a constant, so the unshifted
+ * copy has no additions of zero) against disc i, whose record is unpacked into the arguments;
+ * the best time so far and its partner stay in registers.
  *
- * The arithmetic of edmd__pair_dt, arranged for the branch predictor: whether a pair
- * approaches is a coin toss, so the three rejections of edmd__pair_dt (receding, b >= 0; the
- * lower bound c / (-2b) of the time not beating the best; missing, b^2 - v^2 c <= 0) are
- * combined without jumps into one condition, and only the pairs passing it (about one in
- * five, nearly all of which do improve the best) pay for the square root and the division.
- * Measured at N = 1e4, 0.6: 1.7 -> 1.0 million mispredicted branches per 30 000 collisions.
- * Disc i itself (dx = dv = 0, b = 0) fails it like any receding pair. */
-static inline void test_candidate(const edmd__disc *dj, int32_t j, double sx, double sy,
-                                  double xi, double yi, double vxi, double vyi, double ti,
-                                  double ri, double *best, int32_t *partner)
+ * The arithmetic of edmd__pair_dt, arranged for the branch predictor. Whether a pair
+ * approaches is a coin toss, so the first two rejections (receding, b >= 0; the lower bound
+ * c / (-2b) of the time not beating the best) are combined without a jump between them; only
+ * the pairs passing both (about one in six, nearly all of which do improve the best) compute
+ * the discriminant and pay for the square root and the division. Measured at N = 1e4, 0.6:
+ * 1.7 -> 1.0 million mispredicted branches per 30 000 collisions. Disc i itself (dx = dv = 0,
+ * b = 0) fails like any receding pair. */
+static inline void test_pair(const edmd__disc *dj, int32_t j, int shifted, double sx, double sy,
+                             double xi, double yi, double vxi, double vyi, double ti, double ri,
+                             double *best, int32_t *partner)
 {
     double tj = ti - dj->t;
     double dvx = dj->vx - vxi, dvy = dj->vy - vyi;
-    double dx = dj->x + dj->vx * tj + sx - xi;
-    double dy = dj->y + dj->vy * tj + sy - yi;
+    double ax = dj->x + dj->vx * tj, ay = dj->y + dj->vy * tj;
+    if (shifted) {
+        ax += sx;
+        ay += sy;
+    }
+    double dx = ax - xi, dy = ay - yi;
     double b = dx * dvx + dy * dvy;
     double R = ri + dj->r;
     double c = dx * dx + dy * dy - R * R;
-    double disc = b * b - (dvx * dvx + dvy * dvy) * c;
-    /* (c <= 0: touching already, which an underflowed b^2 - v^2 c must not hide) */
-    int hopeful = (b < 0.0) & (c < *best * (-2.0 * b)) & ((disc > 0.0) | (c <= 0.0));
-    if (hopeful) {
-        double t = c / (sqrt(disc > 0.0 ? disc : 0.0) - b);
-        t = t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
-        if (t < *best) {
-            *best = t;
-            *partner = j;
+    if ((b < 0.0) & (c < *best * (-2.0 * b))) {
+        double disc = b * b - (dvx * dvx + dvy * dvy) * c;
+        /* (c <= 0: touching already, which an underflowed disc must not hide) */
+        if (disc > 0.0 || c <= 0.0) {
+            double t = c / (sqrt(disc > 0.0 ? disc : 0.0) - b);
+            t = t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
+            if (t < *best) {
+                *best = t;
+                *partner = j;
+            }
         }
     }
 }
@@ -106,8 +112,8 @@ static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, i
                 n = gather_run(g, first, (int)(x1 - x0 + 1), cand, n);
         }
         for (int k = 0; k < n; ++k)
-            test_candidate(&disc[cand[k]], cand[k], 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, &best,
-                           &partner);
+            test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, &best,
+                      &partner);
     } else {
         int px = (sim->periodic & EDMD_PERIODIC_X) != 0;
         int py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
@@ -124,8 +130,8 @@ static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, i
                 edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)nx + (size_t)x);
                 for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
                     if (j != i) /* a narrow periodic grid may show i an image of itself */
-                        test_candidate(&disc[j], j, sx, sy, xi, yi, vxi, vyi, ti, ri, &best,
-                                       &partner);
+                        test_pair(&disc[j], j, 1, sx, sy, xi, yi, vxi, vyi, ti, ri, &best,
+                                  &partner);
             }
         }
     }

@@ -4,6 +4,7 @@
 #ifndef EDMD_LEDGER_H
 #define EDMD_LEDGER_H
 
+#include <math.h>
 #include <stdint.h>
 
 typedef struct edmd__sum {
@@ -13,7 +14,7 @@ typedef struct edmd__sum {
 static inline void edmd__sum_add(edmd__sum *a, double x)
 {
     double t = a->s + x;
-    if ((a->s >= 0 ? a->s : -a->s) >= (x >= 0 ? x : -x))
+    if (fabs(a->s) >= fabs(x))
         a->c += (a->s - t) + x;
     else
         a->c += (x - t) + a->s;

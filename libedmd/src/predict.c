@@ -127,9 +127,18 @@ static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, i
                 double sx;
                 if (!edmd__grid_wrap(cx + ox, nx, px, sim->box[0], &x, &sx))
                     continue;
-                edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)nx + (size_t)x);
+                size_t c = (size_t)y * (size_t)nx + (size_t)x;
+                if (g->nchained == 0) {
+                    const int32_t *slot = edmd__grid_slots(g, c);
+                    for (int k = 0; k < g->count[c]; ++k)
+                        if (slot[k] != i) /* a narrow periodic grid may show i its image */
+                            test_pair(&disc[slot[k]], slot[k], 1, sx, sy, xi, yi, vxi, vyi, ti,
+                                      ri, &best, &partner);
+                    continue;
+                }
+                edmd__cell_walk w = edmd__grid_walk(g, c);
                 for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
-                    if (j != i) /* a narrow periodic grid may show i an image of itself */
+                    if (j != i)
                         test_pair(&disc[j], j, 1, sx, sy, xi, yi, vxi, vyi, ti, ri, &best,
                                   &partner);
             }
@@ -172,7 +181,7 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
     const int32_t cell[2] = {di->cell.cx, di->cell.cy}, ncell[2] = {g->nx, g->ny};
     const double width[2] = {g->wx, g->wy};
     double best = INFINITY;
-    int k = EDMD__EV_NONE, side = 0;
+    int code = EDMD__EV_NONE * 4;
     for (int axis = 0; axis < 2; ++axis) {
         double v = vel[axis], x = pos[axis], L = sim->box[axis];
         if (v == 0.0)
@@ -185,23 +194,21 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
             double gap = up ? (L - di->r) - x : x - di->r;
             double dt = gap / fabs(v);
             dt = dt > 0.0 ? dt : 0.0;
-            int better = dt < best;
-            best = better ? dt : best;
-            k = better ? EDMD__EV_WALL : k;
-            side = better ? s : side;
+            /* kind and side packed into one int: one conditional move, not a jump */
+            code = dt < best ? EDMD__EV_WALL * 4 + s : code;
+            best = dt < best ? dt : best;
             if (edge_cell == 0 || edge_cell == ncell[axis])
                 continue; /* the wall is the edge */
         }
         double edge = edge_cell == ncell[axis] ? L : (double)edge_cell * width[axis];
         double dt = (edge - x) / v;
         dt = dt > 0.0 ? dt : 0.0;
-        int better = dt < best;
-        best = better ? dt : best;
-        k = better ? EDMD__EV_CROSS : k;
-        side = better ? s : side;
+        /* kind and side packed into one int: one conditional move, not a jump */
+        code = dt < best ? EDMD__EV_CROSS * 4 + s : code;
+        best = dt < best ? dt : best;
     }
-    *kind = (uint8_t)k;
-    *sub = (uint8_t)side;
+    *kind = (uint8_t)(code / 4);
+    *sub = (uint8_t)(code % 4);
     return best;
 }
 

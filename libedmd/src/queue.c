@@ -94,22 +94,24 @@ static void sift_up(edmd__queue *q, size_t k, int32_t i)
     put_at(q, k, i);
 }
 
+/* Fill the hole at k with node i from below. The hole first descends to a leaf along the
+ * smaller children, choosing each by arithmetic (which child is smaller is a coin toss); then
+ * i rises from there, usually not at all, as it came from the end of the array (Wegener's
+ * bottom-up heapsort, Theor. Comput. Sci. 118, 81 (1993)). */
 static void sift_down(edmd__queue *q, size_t k, int32_t i)
 {
-    double key = q->node[i].key;
     size_t size = q->hsize;
-    for (;;) {
-        size_t c = 2 * k + 1;
-        if (c >= size)
-            break;
-        if (c + 1 < size && key_at(q, c + 1) < key_at(q, c))
-            ++c;
-        if (!(key_at(q, c) < key))
-            break;
+    size_t c;
+    while ((c = 2 * k + 1) + 1 < size) {
+        c += key_at(q, c + 1) < key_at(q, c);
         put_at(q, k, q->heap[c]);
         k = c;
     }
-    put_at(q, k, i);
+    if (c < size) { /* one child only */
+        put_at(q, k, q->heap[c]);
+        k = c;
+    }
+    sift_up(q, k, i);
 }
 
 static void heap_insert(edmd__queue *q, int32_t i)

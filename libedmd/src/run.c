@@ -52,7 +52,7 @@ static int note_collision(edmd_sim *sim, int32_t i, double tiny, int elastic)
 {
     double interval = sim->time - sim->t_last[i];
     sim->t_last[i] = sim->time;
-    if (interval < tiny && !elastic) {
+    if (!elastic && interval < tiny) {
         if (++sim->tiny_streak[i] >= COLLAPSE_STREAK)
             return 1;
     } else {
@@ -106,7 +106,8 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     dj->vy += out.dvj[1];
     double R = di->r + dj->r;
     double dist = sqrt(dx[0] * dx[0] + dx[1] * dx[1]);
-    double overlap = dist < R ? (R - dist) / R : 0.0;
+    double overlap = (R - dist) / R; /* at contact the sign is round-off: no branch on it */
+    overlap = overlap > 0.0 ? overlap : 0.0;
     edmd__ledger_pair(&sim->ledger, out.dissipated, out.virial, overlap);
     sim->disc[i].version++;
     sim->disc[j].version++;

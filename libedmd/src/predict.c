@@ -85,6 +85,21 @@ static inline int gather_run(const edmd__grid *g, size_t first, int cells, int32
     return n;
 }
 
+/* The same for disc i's own cell, leaving i out (it would only be rejected, at the price of
+ * a whole test): its slot is found by arithmetic and the cell's last disc takes its place. */
+static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *cand, int n)
+{
+    const int32_t *slot = edmd__grid_slots(g, c);
+    int at = 0;
+    for (int k = 0; k < EDMD__CELL_SLOTS; ++k) {
+        cand[n + k] = slot[k];
+        at += k * (slot[k] == i);
+    }
+    int count = g->count[c];
+    cand[n + at] = cand[n + count - 1];
+    return n + count - 1;
+}
+
 /* Scan the small discs of the cells at offsets [x0, x1] x [y0, y1] from disc i's cell. */
 static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, int32_t y0,
                        int32_t y1, best_event *b)
@@ -105,7 +120,9 @@ static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, i
         size_t first = (size_t)(cy + y0) * (size_t)nx + (size_t)(cx + x0);
         if (x1 - x0 == 2 && y1 - y0 == 2) { /* the full block, unrolled: no loop to mispredict */
             n = gather_run(g, first, 3, cand, n);
-            n = gather_run(g, first + (size_t)nx, 3, cand, n);
+            n = gather_run(g, first + (size_t)nx, 1, cand, n);
+            n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
+            n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
             n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
         } else {
             for (int32_t oy = y0; oy <= y1; ++oy, first += (size_t)nx)

@@ -37,7 +37,8 @@ typedef struct edmd__ledger {
     uint64_t n_events;
 } edmd__ledger;
 
-/* Book a disc-disc collision: energy lost, virial term, overlap at contact. */
+/* Book a disc-disc collision: energy lost, virial term, overlap at contact (relative; a
+ * negative value, a gap, leaves the maximum alone). */
 void edmd__ledger_pair(edmd__ledger *l, double dissipated, double virial, double overlap);
 /* Book a wall collision: energy lost, impulse given to wall `wall`, overlap with the wall. */
 void edmd__ledger_wall(edmd__ledger *l, int wall, double dissipated, const double impulse[2],

@@ -106,8 +106,9 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     dj->vy += out.dvj[1];
     double R = di->r + dj->r;
     double dist = sqrt(dx[0] * dx[0] + dx[1] * dx[1]);
-    double overlap = (R - dist) / R; /* at contact the sign is round-off: no branch on it */
-    overlap = overlap > 0.0 ? overlap : 0.0;
+    /* negative for a gap, which never raises the recorded maximum; no branch on the sign,
+     * which at contact is round-off */
+    double overlap = (R - dist) / R;
     edmd__ledger_pair(&sim->ledger, out.dissipated, out.virial, overlap);
     sim->disc[i].version++;
     sim->disc[j].version++;

@@ -96,6 +96,8 @@ void edmd__sync_all(edmd_sim *sim, double t);
 /* Hint that the data of disc i will be needed soon (a no-op where the compiler has no
  * prefetch builtin). */
 void edmd__prefetch_disc(void *sim, int32_t i);
+/* The second stage, once disc i's record is in cache: what its event will read. */
+void edmd__prefetch_event(void *sim, int32_t i);
 
 /* The caller's current time. */
 static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->time; }

@@ -282,6 +282,9 @@ static void refill(edmd__queue *q)
                 q->on_load(q->context, i);
             i = nx;
         }
+        if (q->on_ahead)
+            for (int32_t j = q->slot[(s + 1) & (int32_t)(q->nslot - 1)]; j >= 0; j = q->node[j].next)
+                q->on_ahead(q->context, j);
     }
 }
 

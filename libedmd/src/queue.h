@@ -45,6 +45,9 @@ typedef struct edmd__queue {
     /* Called for each node of a bucket as it enters the heap: those events come next, so the
      * owner can prefetch their data (at N = 1e6 every event otherwise waits on memory). */
     void (*on_load)(void *context, int32_t node);
+    /* Called for each node of the bucket after it, as a bucket enters the heap: the owner can
+     * start the loads that on_load will need (a two-stage prefetch). */
+    void (*on_ahead)(void *context, int32_t node);
     void *context;
 } edmd__queue;
 

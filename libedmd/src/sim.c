@@ -355,7 +355,8 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     sim->next_reorder = (uint64_t)n * EDMD__REORDER_EVERY;
     for (size_t i = 0; i < n; ++i)
         edmd__predict(sim, (int32_t)i);
-    sim->queue.on_load = edmd__prefetch_disc;
+    sim->queue.on_load = edmd__prefetch_event;
+    sim->queue.on_ahead = edmd__prefetch_disc;
     sim->queue.context = sim;
     edmd__queue_retune(&sim->queue);
     free(radii);
@@ -424,6 +425,37 @@ void edmd__prefetch_disc(void *context, int32_t i)
     const edmd_sim *sim = context;
     __builtin_prefetch(&sim->disc[i]);
     __builtin_prefetch(&sim->event[i]);
+#else
+    (void)context;
+    (void)i;
+#endif
+}
+
+void edmd__prefetch_event(void *context, int32_t i)
+{
+#if defined(__GNUC__)
+    /* The record and the event came in with edmd__prefetch_disc a bucket ago; now what the
+     * event will read: the three rows of slots around the disc, its partner, its counters. */
+    const edmd_sim *sim = context;
+    const edmd__grid *g = &sim->grid;
+    const edmd__disc *d = &sim->disc[i];
+    int32_t partner = sim->event[i].pair_partner;
+    if (partner >= 0)
+        __builtin_prefetch(&sim->disc[partner]);
+    __builtin_prefetch(&sim->t_last[i]);
+    __builtin_prefetch(&sim->n_coll[i]);
+    __builtin_prefetch(&sim->mass[i]);
+    int32_t x = d->cell.cx > 0 ? d->cell.cx - 1 : 0;
+    for (int32_t dy = -1; dy <= 1; ++dy) {
+        int32_t y = d->cell.cy + dy;
+        if (y < 0 || y >= g->ny)
+            continue;
+        size_t c = (size_t)y * (size_t)g->nx + (size_t)x;
+        const int32_t *slot = edmd__grid_slots(g, c);
+        __builtin_prefetch(slot);
+        __builtin_prefetch(slot + 3 * EDMD__CELL_SLOTS - 1);
+        __builtin_prefetch(&g->count[c]);
+    }
 #else
     (void)context;
     (void)i;

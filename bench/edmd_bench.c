@@ -9,7 +9,7 @@
  *   --big R      make disc 0 R times larger than the others (the crater's projectile is 5x)
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
  * velocities at kT = 1, unit masses. Prints one line of results (or JSON with --json). */
-#define _POSIX_C_SOURCE 199309L
+#define _POSIX_C_SOURCE 200112L
 #include <edmd.h>
 
 #include <math.h>
@@ -17,6 +17,25 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__unix__) || defined(__APPLE__)
+#include <sys/resource.h>
+#endif
+
+/* Peak resident memory of this process in bytes (0 where unknown): what the whole run,
+ * placement and creation included, needed at most. */
+static double peak_rss(void)
+{
+#if defined(__unix__) || defined(__APPLE__)
+    struct rusage u;
+    if (getrusage(RUSAGE_SELF, &u) == 0)
+#if defined(__APPLE__)
+        return (double)u.ru_maxrss;
+#else
+        return 1024.0 * (double)u.ru_maxrss;
+#endif
+#endif
+    return 0.0;
+}
 
 static double now(void)
 {
@@ -120,6 +139,7 @@ int main(int argc, char **argv)
     double cross = (double)(b.n_cell_crossings - a.n_cell_crossings);
     double inval = (double)(b.n_invalid - a.n_invalid);
     double bytes = (double)edmd_memory_usage(sim) / (double)n;
+    double peak = peak_rss();
     double drift = (b.kinetic_energy - b.initial_kinetic_energy) / b.initial_kinetic_energy;
     if (json)
         printf("{\"n\": %zu, \"phi\": %.4f, \"walls\": %d, \"seconds\": %.6f, "
@@ -127,17 +147,19 @@ int main(int argc, char **argv)
                "\"ns_per_collision\": %.3f, \"pair_per_s\": %.1f, \"wall_per_s\": %.1f, "
                "\"crossing_per_s\": %.1f, \"invalid_per_s\": %.1f, \"bytes_per_disc\": %.1f, "
                "\"placement_s\": %.6f, \"create_s\": %.6f, \"energy_drift\": %.3e, "
-               "\"max_overlap\": %.3e, \"big\": %.3f, \"state_hash\": \"%016llx\"}\n",
+               "\"max_overlap\": %.3e, \"big\": %.3f, \"peak_rss_bytes\": %.0f, "
+               "\"state_hash\": \"%016llx\"}\n",
                n, phi, walls, seconds, coll, coll / seconds, ev / seconds, 1e9 * seconds / coll,
                coll / seconds, wall / seconds, cross / seconds, inval / seconds, bytes, t_place,
-               t_create, drift, b.max_overlap, big, (unsigned long long)edmd_state_hash(sim));
+               t_create, drift, b.max_overlap, big, peak, (unsigned long long)edmd_state_hash(sim));
     else
         printf("N=%zu phi=%.3f %s: %.3f M collisions/s (%.1f ns each), %.3f M events/s "
-               "[crossings %.3f M/s, discarded %.3f M/s, wall %.3f M/s], %.1f bytes/disc, "
+               "[crossings %.3f M/s, discarded %.3f M/s, wall %.3f M/s], %.1f bytes/disc "
+               "(peak RSS %.1f), "
                "placement %.3f s, create %.3f s, energy drift %.2e, max overlap %.2e, state %016llx\n",
                n, phi, walls ? "walls" : "periodic", coll / seconds / 1e6, 1e9 * seconds / coll,
                ev / seconds / 1e6, cross / seconds / 1e6, inval / seconds / 1e6,
-               wall / seconds / 1e6, bytes, t_place, t_create, drift, b.max_overlap,
+               wall / seconds / 1e6, bytes, peak / (double)n, t_place, t_create, drift, b.max_overlap,
                (unsigned long long)edmd_state_hash(sim));
     edmd_free(sim);
     return 0;

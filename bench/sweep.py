@@ -94,7 +94,7 @@ def main() -> int:
                      "samples": samples}
             for key in ("collisions_per_s", "ns_per_collision", "events_per_s", "pair_per_s",
                         "crossing_per_s", "invalid_per_s", "bytes_per_disc", "placement_s",
-                        "create_s"):
+                        "create_s", "peak_rss_bytes"):
                 point[key] = median_point(samples, key)
             if args.python:
                 py = [run_python(n, phi) for _ in range(args.repeats)]
@@ -106,7 +106,10 @@ def main() -> int:
             line = (f"N={n:>8} phi={phi:.2f}: {c['median'] / 1e6:6.3f} M coll/s "
                     f"[{c['min'] / 1e6:.3f}..{c['max'] / 1e6:.3f}], "
                     f"{point['ns_per_collision']['median']:7.1f} ns/coll, "
-                    f"{point['bytes_per_disc']['median']:.0f} B/disc")
+                    f"{point['bytes_per_disc']['median']:.0f} B/disc "
+                    f"(peak RSS {point['peak_rss_bytes']['median'] / n:.0f} B/disc, "
+                    f"{point['peak_rss_bytes']['median'] / 2**30:.2f} GiB), "
+                    f"set-up {point['placement_s']['median'] + point['create_s']['median']:.2f} s")
             if args.python:
                 line += f", pyedmd overhead {100 * point['python_overhead']:+.1f}%"
             print(line, flush=True)

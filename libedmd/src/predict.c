@@ -85,8 +85,9 @@ static inline int gather_run(const edmd__grid *g, size_t first, int cells, int32
     return n;
 }
 
-/* The same for disc i's own cell, leaving i out (it would only be rejected, at the price of
- * a whole test): its slot is found by arithmetic and the cell's last disc takes its place. */
+/* The same for the cell of small disc i, leaving i out (it would only be rejected, at the
+ * price of a whole test): its slot is found by arithmetic and the cell's last disc takes its
+ * place. (A big disc is in no cell: it must not come here.) */
 static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *cand, int n)
 {
     const int32_t *slot = edmd__grid_slots(g, c);
@@ -120,9 +121,13 @@ static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, i
         size_t first = (size_t)(cy + y0) * (size_t)nx + (size_t)(cx + x0);
         if (x1 - x0 == 2 && y1 - y0 == 2) { /* the full block, unrolled: no loop to mispredict */
             n = gather_run(g, first, 3, cand, n);
-            n = gather_run(g, first + (size_t)nx, 1, cand, n);
-            n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
-            n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
+            if (g->is_big[i]) { /* (a big disc with a reach of one cell) is in no cell */
+                n = gather_run(g, first + (size_t)nx, 3, cand, n);
+            } else {
+                n = gather_run(g, first + (size_t)nx, 1, cand, n);
+                n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
+                n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
+            }
             n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
         } else {
             for (int32_t oy = y0; oy <= y1; ++oy, first += (size_t)nx)

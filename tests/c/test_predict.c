@@ -187,6 +187,8 @@ typedef struct tally {
 /* Checks that saw cells with overflow chains (polydisperse systems fill cells beyond their
  * slots), and the most discs one cell held. */
 static long chained_checks;
+/* Configurations whose big discs reach only the 3 x 3 block (the scan's fast path). */
+static int big_reach_one;
 static int fullest_cell;
 
 static void check_grid(const edmd_sim *sim, int cfg)
@@ -405,9 +407,12 @@ static int run_config(int cfg, tally *tl, double *cells_min, int large)
                    : !wide ? test_rng_range(&rng, 0.5, 1.5)
                    : test_rng_below(&rng, 10) < 7 ? test_rng_range(&rng, 0.15, 0.3)
                                                  : test_rng_range(&rng, 1.0, 1.5);
-    /* big discs at scattered indices, 5x the mean radius (1.0) */
+    /* big discs at scattered indices, 5x the mean radius (1.0), or among equal discs in
+     * some configurations 2.5x: in dilute boxes (wide cells) such a big disc reaches only
+     * the 3 x 3 block around its cell, like a small one, though it is in no cell */
+    double r_big = !poly && cfg % 2 ? 2.5 : 5.0;
     for (int k = 0; k < kbig; ++k)
-        radii[(size_t)(k * 97 + 13) % n] = 5.0;
+        radii[(size_t)(k * 97 + 13) % n] = r_big;
     for (size_t i = 0; i < n; ++i) {
         covered += CHECK_PI * radii[i] * radii[i];
         masses[i] = test_rng_range(&rng, 0.5, 2.0);
@@ -460,7 +465,9 @@ static int run_config(int cfg, tally *tl, double *cells_min, int large)
         CHECK_MSG(g->nbig == kbig, "config %d: grid.nbig = %d, expected %d big discs", cfg,
                   (int)g->nbig, kbig);
         for (int32_t k = 0; k < g->nbig; ++k)
-            CHECK(sim->disc[g->big[k]].r == 5.0 && g->is_big[g->big[k]]);
+            CHECK(sim->disc[g->big[k]].r == r_big && g->is_big[g->big[k]]);
+        if (g->nbig && g->reach_small == 1)
+            big_reach_one++;
         double c = g->nx < g->ny ? g->nx : g->ny;
         if (c < *cells_min)
             *cells_min = c;
@@ -583,6 +590,8 @@ int main(void)
     printf("grid: %ld checks with overflow chains; fullest cell %d discs (%d slots)\n",
            chained_checks, fullest_cell, EDMD__CELL_SLOTS);
     CHECK(chained_checks > 0);
+    printf("big discs reaching one cell: %d configurations\n", big_reach_one);
+    CHECK(big_reach_one > 0);
     CHECK(fullest_cell > EDMD__CELL_SLOTS);
     printf("test_predict: %d + %d large configurations, %ld disc predictions (%ld with a pair candidate, "
            "%ld with a brute-force collision before a cell exit; the global brute-force best "

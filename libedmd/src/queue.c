@@ -13,16 +13,15 @@
 int edmd__queue_init(edmd__queue *q, size_t n)
 {
     memset(q, 0, sizeof *q);
-    q->overflow = q->never = -1;
+    q->root = q->overflow = q->never = -1;
     if (n == 0 || n > (size_t)INT32_MAX)
         return -1;
     size_t nslot = 16;
     while (nslot < n / 2 && nslot < ((size_t)1 << 30))
         nslot <<= 1;
     q->node = malloc(n * sizeof *q->node);
-    q->heap = malloc(n * sizeof *q->heap);
     q->slot = malloc(nslot * sizeof *q->slot);
-    if (!q->node || !q->heap || !q->slot) {
+    if (!q->node || !q->slot) {
         edmd__queue_free(q);
         return -1;
     }
@@ -30,7 +29,7 @@ int edmd__queue_init(edmd__queue *q, size_t n)
     q->nslot = nslot;
     for (size_t i = 0; i < n; ++i) {
         q->node[i].key = 0.0;
-        q->node[i].hpos = q->node[i].next = q->node[i].prev = -1;
+        q->node[i].child = q->node[i].next = q->node[i].prev = -1;
         q->node[i].where = EDMD__Q_OUT;
     }
     for (size_t s = 0; s < nslot; ++s)
@@ -42,99 +41,117 @@ int edmd__queue_init(edmd__queue *q, size_t n)
 void edmd__queue_free(edmd__queue *q)
 {
     free(q->node);
-    free(q->heap);
     free(q->slot);
     memset(q, 0, sizeof *q);
-    q->overflow = q->never = -1;
+    q->root = q->overflow = q->never = -1;
 }
 
 int edmd__queue_copy(edmd__queue *dst, const edmd__queue *src)
 {
     *dst = *src;
     dst->node = malloc(src->n * sizeof *src->node);
-    dst->heap = malloc(src->n * sizeof *src->heap);
     dst->slot = malloc(src->nslot * sizeof *src->slot);
-    if (!dst->node || !dst->heap || !dst->slot) {
+    if (!dst->node || !dst->slot) {
         edmd__queue_free(dst);
         return -1;
     }
     memcpy(dst->node, src->node, src->n * sizeof *src->node);
-    memcpy(dst->heap, src->heap, src->hsize * sizeof *src->heap);
     memcpy(dst->slot, src->slot, src->nslot * sizeof *src->slot);
     return 0;
 }
 
-/* ---- binary heap of the current bucket */
+/* ---- pairing heap */
 
-/* An implicit binary heap of node indices ordered by their keys (Williams, Commun. ACM 7, 347
- * (1964)); each node knows its position (hpos), so that any node can be removed or have its
- * key lowered in O(log k) for k nodes in the heap. The heap holds the current bucket only
- * (~PER_BUCKET nodes, in L1) except before the first rebuild. It replaced a pairing heap:
- * there every delete-min merged the root's children one by one (measured: ~10 % of a
- * collision at N = 1e4 in merge_pairs alone); here it is a few comparisons on one array. */
-
-static inline double key_at(const edmd__queue *q, size_t k) { return q->node[q->heap[k]].key; }
-
-static inline void put_at(edmd__queue *q, size_t k, int32_t i)
+/* Join two roots; the one with the larger key becomes the leftmost child of the other. */
+static int32_t link(edmd__queue *q, int32_t a, int32_t b)
 {
-    q->heap[k] = i;
-    q->node[i].hpos = (int32_t)k;
+    if (a < 0)
+        return b;
+    if (b < 0)
+        return a;
+    edmd__qnode *nd = q->node;
+    if (nd[b].key < nd[a].key) {
+        int32_t t = a;
+        a = b;
+        b = t;
+    }
+    int32_t c = nd[a].child;
+    nd[b].next = c;
+    if (c >= 0)
+        nd[c].prev = b;
+    nd[b].prev = a;
+    nd[a].child = b;
+    return a;
 }
 
-static void sift_up(edmd__queue *q, size_t k, int32_t i)
+/* Two-pass merge of the sibling list starting at `first` into one tree. */
+static int32_t merge_pairs(edmd__queue *q, int32_t first)
 {
-    double key = q->node[i].key;
-    while (k > 0) {
-        size_t parent = (k - 1) / 2;
-        if (!(key < key_at(q, parent)))
+    edmd__qnode *nd = q->node;
+    int32_t list = -1; /* pass 1 results, most recent first, chained through next */
+    int32_t a = first;
+    while (a >= 0) {
+        int32_t b = nd[a].next;
+        nd[a].prev = -1;
+        if (b < 0) {
+            nd[a].next = list;
+            list = a;
             break;
-        put_at(q, k, q->heap[parent]);
-        k = parent;
+        }
+        int32_t rest = nd[b].next;
+        nd[a].next = nd[b].next = -1;
+        nd[b].prev = -1;
+        int32_t m = link(q, a, b);
+        nd[m].next = list;
+        list = m;
+        a = rest;
     }
-    put_at(q, k, i);
+    if (list < 0)
+        return -1;
+    int32_t result = list;
+    list = nd[result].next;
+    nd[result].next = -1;
+    while (list >= 0) {
+        int32_t following = nd[list].next;
+        nd[list].next = -1;
+        result = link(q, result, list);
+        list = following;
+    }
+    return result;
 }
 
-/* Fill the hole at k with node i from below. The hole first descends to a leaf along the
- * smaller children, choosing each by arithmetic (which child is smaller is a coin toss); then
- * i rises from there, usually not at all, as it came from the end of the array (Wegener's
- * bottom-up heapsort, Theor. Comput. Sci. 118, 81 (1993)). */
-static void sift_down(edmd__queue *q, size_t k, int32_t i)
+/* Detach the subtree rooted at i (not the root) from its parent or left sibling. */
+static void cut(edmd__queue *q, int32_t i)
 {
-    size_t size = q->hsize;
-    size_t c;
-    while ((c = 2 * k + 1) + 1 < size) {
-        c += key_at(q, c + 1) < key_at(q, c);
-        put_at(q, k, q->heap[c]);
-        k = c;
-    }
-    if (c < size) { /* one child only */
-        put_at(q, k, q->heap[c]);
-        k = c;
-    }
-    sift_up(q, k, i);
+    edmd__qnode *nd = q->node;
+    int32_t p = nd[i].prev, nx = nd[i].next;
+    if (nd[p].child == i)
+        nd[p].child = nx;
+    else
+        nd[p].next = nx;
+    if (nx >= 0)
+        nd[nx].prev = p;
+    nd[i].next = nd[i].prev = -1;
 }
 
 static void heap_insert(edmd__queue *q, int32_t i)
 {
-    q->node[i].where = EDMD__Q_HEAP;
-    q->node[i].next = q->node[i].prev = -1;
-    sift_up(q, q->hsize++, i);
+    edmd__qnode *nd = &q->node[i];
+    nd->child = nd->next = nd->prev = -1;
+    nd->where = EDMD__Q_HEAP;
+    q->root = link(q, q->root, i);
 }
 
 static void heap_remove(edmd__queue *q, int32_t i)
 {
-    size_t k = (size_t)q->node[i].hpos;
-    int32_t last = q->heap[--q->hsize];
-    q->node[i].hpos = -1;
-    if (last == i)
-        return;
-    if (k > 0 && q->node[last].key < key_at(q, (k - 1) / 2))
-        sift_up(q, k, last);
-    else
-        sift_down(q, k, last);
+    if (i == q->root) {
+        q->root = merge_pairs(q, q->node[i].child);
+    } else {
+        cut(q, i);
+        q->root = link(q, q->root, merge_pairs(q, q->node[i].child));
+    }
+    q->node[i].child = -1;
 }
-
-static inline int32_t heap_top(const edmd__queue *q) { return q->hsize ? q->heap[0] : -1; }
 
 /* ---- calendar */
 
@@ -157,7 +174,7 @@ static void list_push(edmd__queue *q, int32_t *head, int32_t i, int32_t where)
     nd[i].where = where;
     nd[i].prev = -1;
     nd[i].next = *head;
-    nd[i].hpos = -1;
+    nd[i].child = -1;
     if (*head >= 0)
         nd[*head].prev = i;
     *head = i;
@@ -224,8 +241,7 @@ static void rebuild(edmd__queue *q)
         if (!(delta > 0.0) || !isfinite(delta))
             delta = 0.0;
     }
-    q->hsize = 0;
-    q->overflow = q->never = -1;
+    q->root = q->overflow = q->never = -1;
     q->to_spill = q->nslot / 2;
     for (size_t s = 0; s < q->nslot; ++s)
         q->slot[s] = -1;
@@ -254,11 +270,11 @@ static void spill_overflow(edmd__queue *q)
     }
 }
 
-/* Heap empty: move the next non-empty bucket into it (re-tuning the width once per
+/* Heap empty: meld the next non-empty bucket into it (re-tuning the width once per
  * revolution of the ring), or start again from the overflow. */
 static void refill(edmd__queue *q)
 {
-    while (q->hsize == 0 && q->delta > 0.0) {
+    while (q->root < 0 && q->delta > 0.0) {
         if (q->in_ring == 0 && q->overflow < 0)
             return;
         if (q->countdown == 0 || q->in_ring == 0) {
@@ -314,9 +330,12 @@ void edmd__queue_update(edmd__queue *q, int32_t i, double key)
 {
     edmd__qnode *nd = &q->node[i];
     if (nd->where == EDMD__Q_HEAP && key <= nd->key) {
-        /* decrease-key: O(log k) */
+        /* decrease-key: O(1) */
         nd->key = key;
-        sift_up(q, (size_t)nd->hpos, i);
+        if (i != q->root) {
+            cut(q, i);
+            q->root = link(q, q->root, i);
+        }
         return;
     }
     edmd__queue_remove(q, i);
@@ -327,10 +346,10 @@ void edmd__queue_update(edmd__queue *q, int32_t i, double key)
 
 int32_t edmd__queue_top(edmd__queue *q)
 {
-    if (q->hsize == 0)
+    if (q->root < 0)
         refill(q);
     /* nothing finite left: a node of key +inf, if any */
-    return q->hsize ? q->heap[0] : q->never;
+    return q->root >= 0 ? q->root : q->never;
 }
 
 int32_t edmd__queue_pop(edmd__queue *q)
@@ -352,7 +371,7 @@ void edmd__queue_reset(edmd__queue *q, const double *keys)
 {
     for (size_t i = 0; i < q->n; ++i) {
         q->node[i].key = keys[i];
-        q->node[i].hpos = q->node[i].next = q->node[i].prev = -1;
+        q->node[i].child = q->node[i].next = q->node[i].prev = -1;
         q->node[i].where = EDMD__Q_HEAP; /* anything but _OUT: rebuild files it */
     }
     rebuild(q);

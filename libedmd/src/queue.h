@@ -1,16 +1,16 @@
-/* Event queue: a binary heap behind a calendar of time buckets, over a fixed pool of nodes
+/* Event queue: a pairing heap behind a calendar of time buckets, over a fixed pool of nodes
  * 0..n-1 (one node per disc). Knows nothing of physics: a node is an index with a double key.
  *
- * The heap (implicit, with each node's position kept for removal and decrease-key; see
- * queue.c for why it replaced a pairing heap) orders the events of the current time bucket
- * only; later events wait in a ring of buckets of width `delta` (Brown, Commun. ACM 31, 1220
- * (1988)) in O(1) doubly linked lists, and events beyond the ring in an overflow list. A
- * bucket enters the heap when the heap runs empty. So the heap holds a handful of nodes that
- * stay in cache, and every operation is O(log k) for the k nodes of a bucket. The bucket width adapts to the
+ * The pairing heap (Fredman, Sedgewick, Sleator & Tarjan, Algorithmica 1, 111 (1986); two-pass
+ * variant) orders the events of the current time bucket only; later events wait in a ring of
+ * buckets of width `delta` (Brown, Commun. ACM 31, 1220 (1988)) in O(1) doubly linked lists,
+ * and events beyond the ring in an overflow list. A bucket is melded into the heap when the
+ * heap runs empty. So the heap holds a handful of nodes that stay in cache, while insert,
+ * removal and decrease-key keep their pairing-heap bounds. The bucket width adapts to the
  * spread of the keys at every rebuild (once per ring revolution). Ties are broken by the
  * order of operations, so the same sequence of operations always gives the same order.
- * Nodes live in one array (24 bytes each), the heap array and the ring cost 4 bytes per node
- * each; nothing is allocated after edmd__queue_init. */
+ * Nodes live in one array (24 bytes each) and the ring costs 4 bytes per node; nothing is
+ * allocated after edmd__queue_init. */
 #ifndef EDMD_QUEUE_H
 #define EDMD_QUEUE_H
 
@@ -20,9 +20,9 @@
 /* One node: the links sit next to the key, so a comparison and a relink touch one line. */
 typedef struct edmd__qnode {
     double key;    /* event time */
-    int32_t hpos;  /* position in the heap array, -1 outside the heap */
-    int32_t next;  /* bucket list: next node, -1 if none */
-    int32_t prev;  /* bucket list: previous node, -1 if none */
+    int32_t child; /* heap: leftmost child, -1 if none */
+    int32_t next;  /* heap: right sibling; bucket list: next node; -1 if none */
+    int32_t prev;  /* heap: left sibling or parent (-1 for the root); list: previous, -1 */
     int32_t where; /* EDMD__Q_HEAP, _OVERFLOW, _NEVER, _OUT or a ring slot >= 0 */
 } edmd__qnode;
 
@@ -32,8 +32,7 @@ typedef struct edmd__queue {
     edmd__qnode *node;  /* [n] */
     int32_t *slot;      /* [nslot] head of each ring bucket's list, -1 if empty */
     size_t n, nslot;    /* nodes; ring slots (a power of two) */
-    int32_t *heap;      /* [n] the heap: node indices, smallest key first */
-    size_t hsize;       /* nodes in the heap */
+    int32_t root;       /* heap root, -1 when the heap is empty */
     int32_t overflow;   /* head of the list of keys beyond the ring */
     size_t to_spill;    /* bucket advances left before the overflow is walked again */
     int32_t never;      /* head of the list of +inf keys */
@@ -64,7 +63,7 @@ void edmd__queue_insert(edmd__queue *q, int32_t i, double key);
 void edmd__queue_remove(edmd__queue *q, int32_t i);
 /* Node i (in the queue) gets a new key, smaller or larger. */
 void edmd__queue_update(edmd__queue *q, int32_t i, double key);
-/* The node with the smallest key, -1 if the queue is empty. Not const: it may load the next
+/* The node with the smallest key, -1 if the queue is empty. Not const: it may meld the next
  * bucket into the heap. */
 int32_t edmd__queue_top(edmd__queue *q);
 /* Remove and return the node with the smallest key, -1 if empty. */

@@ -100,7 +100,7 @@ edmd_sim *edmd__alloc_sim(size_t n)
     if (!sim)
         return NULL;
     sim->n = n;
-    sim->queue.hsize = 0;
+    sim->queue.root = -1;
     /* 64-byte alignment by hand (C99 has no aligned_alloc): one record, one cache line. */
     sim->disc_block = malloc(n * sizeof *sim->disc + 63);
     if (sim->disc_block)
@@ -672,7 +672,7 @@ size_t edmd_memory_usage(const edmd_sim *sim)
                       sizeof *sim->id +
                       sizeof *sim->n_coll + sizeof *sim->n_wall +
                       sizeof *sim->t_last + sizeof *sim->tiny_streak + sizeof *sim->event;
-    size_t queue = sizeof(edmd__qnode) + sizeof(int32_t); /* node and heap entry */
+    size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */
     size_t cells = (size_t)sim->grid.nx * (size_t)sim->grid.ny * (EDMD__CELL_SLOTS * sizeof(int32_t) + 1);

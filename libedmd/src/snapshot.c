@@ -14,7 +14,7 @@
 #include <string.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 2u /* 2: cells as slots, binary heap (1: lists, pairing heap) */
+#define SNAP_VERSION 2u /* 2: cells as slots (1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
@@ -60,7 +60,7 @@ static void get(cursor *c, void *p, size_t size)
     X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder) X(sim->ledger)      \
     X(sim->grid.nx) X(sim->grid.ny) X(sim->grid.wx) X(sim->grid.wy) X(sim->grid.box)         \
     X(sim->grid.periodic) X(sim->grid.reach_small) X(sim->grid.reach_big) X(sim->grid.r_cut) \
-    X(sim->grid.big) X(sim->grid.nbig) X(sim->grid.nchained) X(sim->queue.hsize) X(sim->queue.overflow)             \
+    X(sim->grid.big) X(sim->grid.nbig) X(sim->grid.nchained) X(sim->queue.root) X(sim->queue.overflow)             \
     X(sim->queue.to_spill) X(sim->queue.never) X(sim->queue.delta)                       \
     X(sim->queue.inv_delta) X(sim->queue.current) X(sim->queue.in_ring)                      \
     X(sim->queue.countdown)
@@ -109,7 +109,6 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     put(c, sim->grid.is_big, sim->n);
     put(c, sim->queue.node, sim->n * sizeof *sim->queue.node);
-    put(c, sim->queue.heap, sim->queue.hsize * sizeof *sim->queue.heap);
     put(c, sim->queue.slot, sim->queue.nslot * sizeof *sim->queue.slot);
 }
 
@@ -156,7 +155,8 @@ static const char *check_structure(const edmd_sim *sim)
     size_t ncell = (size_t)g->nx * (size_t)g->ny;
     const char *fault = NULL;
     unsigned char *seen = calloc(n, 1);
-    if (!seen) {
+    int32_t *stack = malloc(n * sizeof *stack);
+    if (!seen || !stack) {
         fault = "out of memory checking the snapshot";
         goto done;
     }
@@ -222,15 +222,26 @@ static const char *check_structure(const edmd_sim *sim)
         if (!g->is_big[i] && !seen[i])
             FAULT("a disc is missing from its cell list");
 
-    /* the queue: the heap array, then the lists */
+    /* the queue: heap by depth-first walk, then the lists */
     memset(seen, 0, n);
-    for (size_t k = 0; k < q->hsize; ++k) {
-        int32_t i = q->heap[k];
-        if (!IN(i) || seen[i] || q->node[i].where != EDMD__Q_HEAP || q->node[i].hpos != (int32_t)k)
+    size_t top = 0;
+    if (q->root != -1) {
+        if (!IN(q->root) || q->node[q->root].prev != -1)
+            FAULT("queue root out of range");
+        stack[top++] = q->root;
+    }
+    while (top > 0) {
+        int32_t i = stack[--top];
+        if (seen[i] || q->node[i].where != EDMD__Q_HEAP)
             FAULT("queue heap inconsistent");
-        if (k > 0 && q->node[i].key < q->node[q->heap[(k - 1) / 2]].key)
-            FAULT("queue heap out of order");
         seen[i] = 1;
+        for (int32_t c = q->node[i].child; c != -1; c = q->node[c].next) {
+            if (!IN(c) || seen[c] || top >= n)
+                FAULT("queue heap inconsistent");
+            if (q->node[c].key < q->node[i].key)
+                FAULT("queue heap out of order");
+            stack[top++] = c;
+        }
     }
     size_t in_ring = 0;
     for (size_t slot = 0; slot <= q->nslot + 1; ++slot) {
@@ -238,7 +249,7 @@ static const char *check_structure(const edmd_sim *sim)
         int32_t where = slot < q->nslot ? (int32_t)slot
                                         : (slot == q->nslot ? EDMD__Q_OVERFLOW : EDMD__Q_NEVER);
         for (int32_t i = head; i != -1; i = q->node[i].next) {
-            if (!IN(i) || seen[i] || q->node[i].where != where || q->node[i].hpos != -1)
+            if (!IN(i) || seen[i] || q->node[i].where != where || q->node[i].child != -1)
                 FAULT("queue lists inconsistent");
             seen[i] = 1;
             in_ring += slot < q->nslot;
@@ -253,6 +264,7 @@ static const char *check_structure(const edmd_sim *sim)
 #undef FAULT
 done:
     free(seen);
+    free(stack);
     return fault;
 }
 
@@ -321,11 +333,6 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
                             sizeof *sim->queue.node) +
                     (uint64_t)ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot +
                     nslot * sizeof *sim->queue.slot;
-    if (sim->queue.hsize > sim->n) {
-        edmd_free(sim);
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot has an inconsistent queue");
-    }
-    rest += (uint64_t)sim->queue.hsize * sizeof *sim->queue.heap;
     if (rest != c.size - c.pos) {
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot payload does not match its header");
@@ -334,10 +341,8 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     sim->grid.count = malloc(ncell);
     sim->grid.is_big = malloc(sim->n);
     sim->queue.node = malloc(sim->n * sizeof *sim->queue.node);
-    sim->queue.heap = malloc(sim->n * sizeof *sim->queue.heap);
     sim->queue.slot = malloc((size_t)nslot * sizeof *sim->queue.slot);
-    if (!sim->grid.slot || !sim->grid.count || !sim->grid.is_big || !sim->queue.node ||
-        !sim->queue.heap || !sim->queue.slot) {
+    if (!sim->grid.slot || !sim->grid.count || !sim->grid.is_big || !sim->queue.node || !sim->queue.slot) {
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
                              (unsigned long long)n);
@@ -362,7 +367,6 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     get(&c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     get(&c, sim->grid.is_big, sim->n);
     get(&c, sim->queue.node, sim->n * sizeof *sim->queue.node);
-    get(&c, sim->queue.heap, sim->queue.hsize * sizeof *sim->queue.heap);
     get(&c, sim->queue.slot, (size_t)nslot * sizeof *sim->queue.slot);
     if (c.bad || c.pos != c.size) {
         edmd_free(sim);

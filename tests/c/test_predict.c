@@ -591,7 +591,8 @@ int main(void)
            chained_checks, fullest_cell, EDMD__CELL_SLOTS);
     CHECK(chained_checks > 0);
     printf("big discs reaching one cell: %d configurations\n", big_reach_one);
-    CHECK(big_reach_one > 0);
+    if (!light) /* (the tenth of the configurations run under valgrind has none) */
+        CHECK(big_reach_one > 0);
     CHECK(fullest_cell > EDMD__CELL_SLOTS);
     printf("test_predict: %d + %d large configurations, %ld disc predictions (%ld with a pair candidate, "
            "%ld with a brute-force collision before a cell exit; the global brute-force best "

@@ -8,6 +8,13 @@
 
 #include <string.h>
 
+/* SSE2 (every x86-64) tests two gathered candidates at a time; elsewhere, or with
+ * EDMD_NO_SIMD defined, the plain C loop does. Both give the same bits. */
+#if defined(__SSE2__) && !defined(EDMD_NO_SIMD)
+#include <emmintrin.h>
+#define EDMD__SSE2 1
+#endif
+
 typedef struct best_event {
     double pair_dt;   /* earliest disc-disc collision, time from now */
     int32_t pair_partner;
@@ -70,7 +77,7 @@ static inline void test_pair(const edmd__disc *dj, int32_t j, int shifted, doubl
 }
 
 /* Candidates of at most a 3 x 3 block, gathered as plain indices before any is tested. */
-#define MAX_GATHER (9 * EDMD__CELL_SLOTS)
+#define MAX_GATHER (9 * EDMD__CELL_SLOTS + 1) /* (+1: the SSE2 loop pads to even length) */
 
 /* Append the discs of `cells` consecutive cells (without chains) to cand[n..]: each cell's
  * slots are copied whole (occupied ones come first) and n advances by its count. */
@@ -99,6 +106,71 @@ static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *
     int count = g->count[c];
     cand[n + at] = cand[n + count - 1];
     return n + count - 1;
+}
+
+/* Test the gathered candidates cand[0..n) (no image shifts) against disc i, in their order.
+ * With SSE2 two at a time: the packed arithmetic is test_pair's, operation for operation, so
+ * the bits are the same as the plain loop's; only when one of the two passes the cheap
+ * rejections are both roots computed (packed, no branch per lane). Measured at N = 1e4, 0.6:
+ * 1.13x (median of 16 interleaved pairs). The list is padded to even length with disc i
+ * itself, which every test rejects (b = 0). */
+static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i, double xi,
+                          double yi, double vxi, double vyi, double ti, double ri,
+                          double *best, int32_t *partner)
+{
+#if EDMD__SSE2
+    cand[n] = i;
+    const __m128d XI = _mm_set1_pd(xi), YI = _mm_set1_pd(yi), VXI = _mm_set1_pd(vxi);
+    const __m128d VYI = _mm_set1_pd(vyi), TI = _mm_set1_pd(ti), RI = _mm_set1_pd(ri);
+    const __m128d ZERO = _mm_setzero_pd(), MINUS2 = _mm_set1_pd(-2.0);
+    for (int k = 0; k < n; k += 2) {
+        const edmd__disc *a = &disc[cand[k]], *b = &disc[cand[k + 1]];
+        __m128d pa = _mm_loadu_pd(&a->x), pb = _mm_loadu_pd(&b->x);
+        __m128d va = _mm_loadu_pd(&a->vx), vb = _mm_loadu_pd(&b->vx);
+        __m128d X = _mm_unpacklo_pd(pa, pb), Y = _mm_unpackhi_pd(pa, pb);
+        __m128d VX = _mm_unpacklo_pd(va, vb), VY = _mm_unpackhi_pd(va, vb);
+        __m128d T = _mm_loadh_pd(_mm_load_sd(&a->t), &b->t);
+        __m128d R = _mm_loadh_pd(_mm_load_sd(&a->r), &b->r);
+        __m128d tj = _mm_sub_pd(TI, T);
+        __m128d DVX = _mm_sub_pd(VX, VXI), DVY = _mm_sub_pd(VY, VYI);
+        __m128d DX = _mm_sub_pd(_mm_add_pd(X, _mm_mul_pd(VX, tj)), XI);
+        __m128d DY = _mm_sub_pd(_mm_add_pd(Y, _mm_mul_pd(VY, tj)), YI);
+        __m128d B = _mm_add_pd(_mm_mul_pd(DX, DVX), _mm_mul_pd(DY, DVY));
+        __m128d RR = _mm_add_pd(RI, R);
+        __m128d C = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(DX, DX), _mm_mul_pd(DY, DY)),
+                               _mm_mul_pd(RR, RR));
+        __m128d BOUND = _mm_mul_pd(_mm_set1_pd(*best), _mm_mul_pd(MINUS2, B));
+        __m128d HOPE = _mm_and_pd(_mm_cmplt_pd(B, ZERO), _mm_cmplt_pd(C, BOUND));
+        if (_mm_movemask_pd(HOPE)) {
+            /* both roots at once; a lane that never touches (disc <= 0 < c) or was not
+             * hopeful becomes +inf */
+            __m128d V2 = _mm_add_pd(_mm_mul_pd(DVX, DVX), _mm_mul_pd(DVY, DVY));
+            __m128d DISC = _mm_sub_pd(_mm_mul_pd(B, B), _mm_mul_pd(V2, C));
+            __m128d ROOT = _mm_sqrt_pd(_mm_max_pd(DISC, ZERO));
+            __m128d TT = _mm_div_pd(C, _mm_sub_pd(ROOT, B));
+            TT = _mm_max_pd(TT, ZERO);
+            __m128d OK = _mm_and_pd(HOPE, _mm_or_pd(_mm_cmpgt_pd(DISC, ZERO), _mm_cmple_pd(C, ZERO)));
+            TT = _mm_or_pd(_mm_and_pd(OK, TT), _mm_andnot_pd(OK, _mm_set1_pd(INFINITY)));
+            double t0 = _mm_cvtsd_f64(TT), t1 = _mm_cvtsd_f64(_mm_unpackhi_pd(TT, TT));
+            if (t0 < *best) {
+                *best = t0;
+                *partner = cand[k];
+            }
+            /* (lane 1 was found hopeful against the best before lane 0: test_pair would ask
+             * again with lane 0's result, so ask again, for the same bits) */
+            double b1 = _mm_cvtsd_f64(_mm_unpackhi_pd(B, B)), c1 = _mm_cvtsd_f64(_mm_unpackhi_pd(C, C));
+            if (t1 < *best && c1 < *best * (-2.0 * b1)) {
+                *best = t1;
+                *partner = cand[k + 1];
+            }
+        }
+    }
+#else
+    (void)i;
+    for (int k = 0; k < n; ++k)
+        test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, best,
+                  partner);
+#endif
 }
 
 /* Scan the small discs of the cells at offsets [x0, x1] x [y0, y1] from disc i's cell. */
@@ -133,9 +205,7 @@ static void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, i
             for (int32_t oy = y0; oy <= y1; ++oy, first += (size_t)nx)
                 n = gather_run(g, first, (int)(x1 - x0 + 1), cand, n);
         }
-        for (int k = 0; k < n; ++k)
-            test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, &best,
-                      &partner);
+        test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, &best, &partner);
     } else {
         int px = (sim->periodic & EDMD_PERIODIC_X) != 0;
         int py = (sim->periodic & EDMD_PERIODIC_Y) != 0;

@@ -160,7 +160,10 @@ static void heap_remove(edmd__queue *q, int32_t i)
 static int64_t bucket_of(const edmd__queue *q, double key)
 {
     const double limit = 4611686018427387904.0; /* 2^62 */
-    double b = floor(key * q->inv_delta);
+    double x = key * q->inv_delta;
+    if (x >= 0.0 && x < limit)
+        return (int64_t)x; /* truncation is floor here, and far cheaper without SSE4.1 */
+    double b = floor(x);
     if (!(b < limit))
         return (int64_t)1 << 62;
     if (b < -limit)

@@ -62,7 +62,9 @@ int edmd__queue_copy(edmd__queue *dst, const edmd__queue *src)
 
 /* ---- pairing heap */
 
-/* Join two roots; the one with the larger key becomes the leftmost child of the other. */
+/* Join two roots; the one with the larger key becomes the leftmost child of the other.
+ * Which key is larger is a coin toss, so the roles are chosen by conditional moves, not by a
+ * jump (cachegrind: merge_pairs mispredicted ~7 branches per collision at N = 1e4). */
 static int32_t link(edmd__queue *q, int32_t a, int32_t b)
 {
     if (a < 0)
@@ -70,11 +72,10 @@ static int32_t link(edmd__queue *q, int32_t a, int32_t b)
     if (b < 0)
         return a;
     edmd__qnode *nd = q->node;
-    if (nd[b].key < nd[a].key) {
-        int32_t t = a;
-        a = b;
-        b = t;
-    }
+    int32_t mask = -(int32_t)(nd[b].key < nd[a].key); /* all ones: b wins */
+    int32_t winner = a ^ ((a ^ b) & mask), loser = a ^ b ^ winner;
+    a = winner;
+    b = loser;
     int32_t c = nd[a].child;
     nd[b].next = c;
     if (c >= 0)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every test: the C tests (ctest) in a release build, again under AddressSanitizer +
+# Every test: the C tests (ctest) in a release build, in an EDMD_NATIVE build, again under AddressSanitizer +
 # UndefinedBehaviorSanitizer and under valgrind, a bounded libFuzzer run over the C API, then
 # the Python tests (pytest), which include the quick validation checks. Installs what is missing first (scripts/setup.sh).
 set -euo pipefail

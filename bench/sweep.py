@@ -87,9 +87,11 @@ def main() -> int:
     results = []
     for n in sizes:
         for phi in fractions:
-            samples = []
+            samples, py = [], []
             for r in range(args.repeats):
                 samples.append(run_c(bench, n, phi, ["--seed", str(r + 1)]))
+                if args.python:  # interleaved with the C runs: the machine's speed drifts
+                    py.append(run_python(n, phi))
             point = {"n": n, "phi": phi, "boundary": "periodic", "repeats": args.repeats,
                      "samples": samples}
             for key in ("collisions_per_s", "ns_per_collision", "events_per_s", "pair_per_s",
@@ -97,7 +99,6 @@ def main() -> int:
                         "create_s", "peak_rss_bytes"):
                 point[key] = median_point(samples, key)
             if args.python:
-                py = [run_python(n, phi) for _ in range(args.repeats)]
                 point["python_collisions_per_s"] = median_point(py, "collisions_per_s")
                 point["python_overhead"] = (point["collisions_per_s"]["median"] /
                                             point["python_collisions_per_s"]["median"] - 1.0)

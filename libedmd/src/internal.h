@@ -98,6 +98,8 @@ void edmd__sync_all(edmd_sim *sim, double t);
 void edmd__prefetch_disc(void *sim, int32_t i);
 /* The second stage, once disc i's record is in cache: what its event will read. */
 void edmd__prefetch_event(void *sim, int32_t i);
+/* Install the prefetch stages in the queue when the hot data outgrows the caches. */
+void edmd__set_prefetch(edmd_sim *sim);
 
 /* The caller's current time. */
 static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->time; }

@@ -348,8 +348,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
                              (unsigned long long)n);
     }
     sim->grid.n = sim->queue.n = sim->n;
-    sim->queue.on_load = edmd__prefetch_event;
-    sim->queue.on_ahead = edmd__prefetch_disc;
+    edmd__set_prefetch(sim);
     sim->queue.context = sim;
     sim->queue.nslot = (size_t)nslot;
     sim->grid.members = (char *)&sim->disc[0].cell;

@@ -119,8 +119,10 @@ static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *
  * itself, which every test rejects (b = 0). */
 static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i, double xi,
                           double yi, double vxi, double vyi, double ti, double ri,
-                          double *best, int32_t *partner)
+                          double *best_io, int32_t *partner_io)
 {
+    double best = *best_io;
+    int32_t won = *partner_io;
 #if EDMD__AVX
     cand[n] = cand[n + 1] = cand[n + 2] = i;
     const __m256d XI = _mm256_set1_pd(xi), YI = _mm256_set1_pd(yi);
@@ -151,7 +153,7 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
         __m256d RR = _mm256_add_pd(RI, R);
         __m256d C = _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(DX, DX), _mm256_mul_pd(DY, DY)),
                                   _mm256_mul_pd(RR, RR));
-        __m256d BOUND = _mm256_mul_pd(_mm256_set1_pd(*best), _mm256_mul_pd(MINUS2, B));
+        __m256d BOUND = _mm256_mul_pd(_mm256_set1_pd(best), _mm256_mul_pd(MINUS2, B));
         __m256d HOPE = _mm256_and_pd(_mm256_cmp_pd(B, ZERO, _CMP_LT_OQ),
                                      _mm256_cmp_pd(C, BOUND, _CMP_LT_OQ));
         if (_mm256_movemask_pd(HOPE)) {
@@ -169,9 +171,9 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
             /* in order, each lane after the first asked again against the best so far, as
              * test_pair would (the same bits as the plain loop) */
             for (int l = 0; l < 4; ++l)
-                if (tt[l] < *best && (l == 0 || cc[l] < *best * (-2.0 * bb[l]))) {
-                    *best = tt[l];
-                    *partner = cand[k + l];
+                if (tt[l] < best && (l == 0 || cc[l] < best * (-2.0 * bb[l]))) {
+                    best = tt[l];
+                    won = cand[k + l];
                 }
         }
     }
@@ -196,7 +198,7 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
         __m128d RR = _mm_add_pd(RI, R);
         __m128d C = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(DX, DX), _mm_mul_pd(DY, DY)),
                                _mm_mul_pd(RR, RR));
-        __m128d BOUND = _mm_mul_pd(_mm_set1_pd(*best), _mm_mul_pd(MINUS2, B));
+        __m128d BOUND = _mm_mul_pd(_mm_set1_pd(best), _mm_mul_pd(MINUS2, B));
         __m128d HOPE = _mm_and_pd(_mm_cmplt_pd(B, ZERO), _mm_cmplt_pd(C, BOUND));
         if (_mm_movemask_pd(HOPE)) {
             /* both roots at once; a lane that never touches (disc <= 0 < c) or was not
@@ -208,26 +210,29 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
             TT = _mm_max_pd(TT, ZERO);
             __m128d OK = _mm_and_pd(HOPE, _mm_or_pd(_mm_cmpgt_pd(DISC, ZERO), _mm_cmple_pd(C, ZERO)));
             TT = _mm_or_pd(_mm_and_pd(OK, TT), _mm_andnot_pd(OK, _mm_set1_pd(INFINITY)));
-            double t0 = _mm_cvtsd_f64(TT), t1 = _mm_cvtsd_f64(_mm_unpackhi_pd(TT, TT));
-            if (t0 < *best) {
-                *best = t0;
-                *partner = cand[k];
-            }
-            /* (lane 1 was found hopeful against the best before lane 0: test_pair would ask
-             * again with lane 0's result, so ask again, for the same bits) */
-            double b1 = _mm_cvtsd_f64(_mm_unpackhi_pd(B, B)), c1 = _mm_cvtsd_f64(_mm_unpackhi_pd(C, C));
-            if (t1 < *best && c1 < *best * (-2.0 * b1)) {
-                *best = t1;
-                *partner = cand[k + 1];
-            }
+            /* lane 0, then lane 1 asked again against the result of lane 0 (test_pair would
+             * ask with it: the same bits), all by masks: which lane wins is a coin toss */
+            __m128d BEST = _mm_set_sd(best);
+            __m128d M0 = _mm_cmplt_sd(TT, BEST);
+            BEST = _mm_min_sd(TT, BEST);
+            __m128d T1 = _mm_unpackhi_pd(TT, TT);
+            __m128d BOUND1 = _mm_mul_sd(BEST, _mm_mul_sd(MINUS2, _mm_unpackhi_pd(B, B)));
+            __m128d M1 = _mm_and_pd(_mm_cmplt_sd(T1, BEST),
+                                    _mm_cmplt_sd(_mm_unpackhi_pd(C, C), BOUND1));
+            BEST = _mm_or_pd(_mm_and_pd(M1, T1), _mm_andnot_pd(M1, BEST));
+            best = _mm_cvtsd_f64(BEST);
+            int32_t m0 = -(_mm_movemask_pd(M0) & 1), m1 = -(_mm_movemask_pd(M1) & 1);
+            won ^= (won ^ cand[k]) & m0;
+            won ^= (won ^ cand[k + 1]) & m1;
         }
     }
 #else
     (void)i;
     for (int k = 0; k < n; ++k)
-        test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, best,
-                  partner);
+        test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, &best, &won);
 #endif
+    *best_io = best;
+    *partner_io = won;
 }
 
 /* Scan the small discs of the cells at offsets [x0, x1] x [y0, y1] from disc i's cell. */
@@ -343,8 +348,9 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
             double gap = up ? (L - di->r) - x : x - di->r;
             double dt = gap / fabs(v);
             dt = dt > 0.0 ? dt : 0.0;
-            /* kind and side packed into one int: one conditional move, not a jump */
-            code = dt < best ? EDMD__EV_WALL * 4 + s : code;
+            /* kind and side packed into one int, chosen by a mask: which edge comes first is a
+             * coin toss (and compilers turned the plain select into a jump) */
+            code ^= (code ^ (EDMD__EV_WALL * 4 + s)) & -(int)(dt < best);
             best = dt < best ? dt : best;
             if (edge_cell == 0 || edge_cell == ncell[axis])
                 continue; /* the wall is the edge */
@@ -352,8 +358,9 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
         double edge = edge_cell == ncell[axis] ? L : (double)edge_cell * width[axis];
         double dt = (edge - x) / v;
         dt = dt > 0.0 ? dt : 0.0;
-        /* kind and side packed into one int: one conditional move, not a jump */
-        code = dt < best ? EDMD__EV_CROSS * 4 + s : code;
+        /* kind and side packed into one int, chosen by a mask: which edge comes first is a
+         * coin toss (and compilers turned the plain select into a jump) */
+        code ^= (code ^ (EDMD__EV_CROSS * 4 + s)) & -(int)(dt < best);
         best = dt < best ? dt : best;
     }
     *kind = (uint8_t)(code / 4);

@@ -5,10 +5,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Target number of events per bucket: the heap stays this small. Measured at N = 1e4 and 1e5,
- * phi = 0.6: 4 is slow at 1e5 (the ring then spans only ~2 mean event times ahead and the
- * overflow list is walked often), 16 to 32 are best, 64 a little slower. */
-#define PER_BUCKET 16.0
+/* Target number of events per bucket: the heap stays this small. Measured at phi = 0.6 (same-run
+ * A/B, once the rest of an event had become cheaper): 8 against 16, 1.02-1.04x at N = 1e4,
+ * 1.07x at 1e5, 1.04x at 1e6; 4 against 8, 1.01x at 1e4, 0.99x at 1e5, 0.96x at 1e6 (the ring
+ * then spans few mean event times and the overflow list is walked often); 64 was slower. */
+#define PER_BUCKET 8.0
 
 int edmd__queue_init(edmd__queue *q, size_t n)
 {

@@ -29,13 +29,10 @@ enum {
     EDMD__EV_CROSS     /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
 };
 
-/* The earliest disc-disc collision found by the last scan is kept even when a wall or cell
- * crossing comes first (after a crossing only the newly adjacent cells need scanning); a
- * pair event is that collision, so it needs no partner fields of its own. 24 bytes. */
+/* A disc's scheduled event (its time is its key in the queue). 12 bytes. */
 typedef struct edmd__event {
-    double pair_time;         /* absolute time of the pair candidate, +inf if none */
-    int32_t pair_partner;     /* the candidate (the partner of an EDMD__EV_PAIR), -1 if none */
-    uint32_t pair_version;    /* its trajectory version when predicted */
+    int32_t pair_partner;     /* the partner of an EDMD__EV_PAIR, -1 otherwise */
+    uint32_t pair_version;    /* the partner's trajectory version when predicted */
     uint8_t kind, sub;
 } edmd__event;
 

@@ -368,27 +368,21 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
     return best;
 }
 
-/* The search. With `crossed` >= 0 disc i has just crossed into a new cell on that side and
- * its previous pair candidate is still valid: only the newly adjacent row or column of cells
- * is scanned, and the candidate competes with what it holds. */
-static double find(const edmd_sim *sim, int32_t i, int crossed, edmd__event *ev)
+/* The search: the wall or cell edge first, then only the pairs that touch before it. A pair
+ * that touches later is found by the scan after that crossing, so the scan can start with
+ * the boundary time as the best: far more candidates fail the cheap rejections, and fewer
+ * pay for a square root (measured: 1.085x at N = 1e4, 0.6, against keeping the earliest pair
+ * beyond the crossing to rescan only the new row of cells after it). */
+static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
     const edmd__grid *g = &sim->grid;
+    uint8_t kind, sub;
+    double dt = boundary_event(sim, &sim->disc[i], &kind, &sub);
     best_event b;
-    b.pair_dt = INFINITY;
+    /* only pairs that touch before the disc's next wall or cell edge matter */
+    b.pair_dt = dt;
     b.pair_partner = -1;
-    if (crossed >= 0) {
-        /* previous candidate, as a time from now */
-        b.pair_dt = ev->pair_time - sim->time;
-        b.pair_partner = ev->pair_partner;
-        int32_t lo = crossed & 1 ? 1 : -1;
-        if (crossed < 2)
-            scan_cells(sim, i, lo, lo, -1, 1, &b);
-        else
-            scan_cells(sim, i, -1, 1, lo, lo, &b);
-        if (g->nbig)
-            scan_big(sim, i, g->reach_small, &b);
-    } else if (g->is_big[i]) {
+    if (g->is_big[i]) {
         int32_t k = g->reach_small;
         scan_cells(sim, i, -k, k, -k, k, &b);
         scan_big(sim, i, g->reach_big, &b);
@@ -397,21 +391,15 @@ static double find(const edmd_sim *sim, int32_t i, int crossed, edmd__event *ev)
         if (g->nbig)
             scan_big(sim, i, g->reach_small, &b);
     }
-    uint8_t kind, sub;
-    double dt = boundary_event(sim, &sim->disc[i], &kind, &sub);
     if (b.pair_partner >= 0) {
-        if (b.pair_dt < dt) {
-            dt = b.pair_dt;
-            kind = EDMD__EV_PAIR;
-            sub = 0;
-        }
+        dt = b.pair_dt;
+        kind = EDMD__EV_PAIR;
+        sub = 0;
         ev->pair_partner = b.pair_partner;
         ev->pair_version = sim->disc[b.pair_partner].version;
-        ev->pair_time = sim->time + b.pair_dt;
     } else {
         ev->pair_partner = -1;
         ev->pair_version = 0;
-        ev->pair_time = INFINITY;
     }
     ev->kind = kind;
     ev->sub = sub;
@@ -420,22 +408,12 @@ static double find(const edmd_sim *sim, int32_t i, int crossed, edmd__event *ev)
 
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return find(sim, i, -1, ev);
+    return find(sim, i, ev);
 }
 
 void edmd__predict(edmd_sim *sim, int32_t i)
 {
-    double dt = find(sim, i, -1, &sim->event[i]);
-    edmd__queue_update(&sim->queue, i, sim->time + dt);
-}
-
-void edmd__predict_after_crossing(edmd_sim *sim, int32_t i, int side)
-{
-    edmd__event *ev = &sim->event[i];
-    /* A big disc scans a wide block; a stale candidate could hide a pair: full scan then. */
-    int partial = !sim->grid.is_big[i] && ev->pair_partner >= 0 &&
-                  sim->disc[ev->pair_partner].version == ev->pair_version;
-    double dt = find(sim, i, partial ? side : -1, ev);
+    double dt = find(sim, i, &sim->event[i]);
     edmd__queue_update(&sim->queue, i, sim->time + dt);
 }
 

@@ -35,12 +35,6 @@ static inline double edmd__pair_dt(double dx, double dy, double dvx, double dvy,
  * in sim->event[i] and reschedule i in the queue. */
 void edmd__predict(edmd_sim *sim, int32_t i);
 
-/* Reschedule disc i after it crossed into a new cell on `side` (0 -x, 1 +x, 2 -y, 3 +y).
- * Its earlier pair candidate stands if that partner has not changed course, so only the new
- * row or column of neighbour cells is scanned: each candidate dropped in the old cells was
- * later than the kept one, whose event (valid or not) brings a full scan before them. */
-void edmd__predict_after_crossing(edmd_sim *sim, int32_t i, int side);
-
 /* The same search without scheduling: the time until disc i's earliest event, and the event.
  * Used by tests against a brute-force search. */
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev);

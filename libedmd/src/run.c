@@ -184,7 +184,7 @@ static void cross_event(edmd_sim *sim, int32_t i, int side)
     }
     edmd__grid_move(g, i, cx, cy);
     sim->ledger.n_cell_crossings++;
-    edmd__predict_after_crossing(sim, i, side);
+    edmd__predict(sim, i);
 }
 
 static int check_stop(const edmd_sim *sim, const edmd_stop *stop, uint64_t coll0,

@@ -316,7 +316,6 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         /* no event yet; reordering before the first predictions remaps these indices */
         memset(&sim->event[i], 0, sizeof sim->event[i]);
         sim->event[i].pair_partner = -1;
-        sim->event[i].pair_time = INFINITY;
         sim->n_coll[i] = sim->n_wall[i] = 0;
         sim->t_last[i] = -INFINITY;
         sim->tiny_streak[i] = 0;
@@ -489,7 +488,6 @@ void edmd__rebase(edmd_sim *sim)
     for (size_t i = 0; i < sim->n; ++i) {
         sim->disc[i].t -= shift;
         sim->t_last[i] -= shift;
-        sim->event[i].pair_time -= shift;
     }
     sim->time -= shift;
     sim->origin = origin;

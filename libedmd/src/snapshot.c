@@ -71,7 +71,6 @@ static void put_event(cursor *c, const edmd__event *e)
     put(c, &e->sub, 1);
     put(c, &e->pair_partner, sizeof e->pair_partner);
     put(c, &e->pair_version, sizeof e->pair_version);
-    put(c, &e->pair_time, sizeof e->pair_time);
 }
 
 static void get_event(cursor *c, edmd__event *e)
@@ -81,11 +80,10 @@ static void get_event(cursor *c, edmd__event *e)
     get(c, &e->sub, 1);
     get(c, &e->pair_partner, sizeof e->pair_partner);
     get(c, &e->pair_version, sizeof e->pair_version);
-    get(c, &e->pair_time, sizeof e->pair_time);
 }
 
 /* Bytes of one event as written above. */
-#define EVENT_BYTES (1 + 1 + 4 + 4 + 8)
+#define EVENT_BYTES (1 + 1 + 4 + 4)
 
 static void write_payload(const edmd_sim *sim, cursor *c)
 {

@@ -13,7 +13,7 @@
  * big discs' reach), so that the cell offsets and the minimum image name the same image.
  *
  * For every disc i, with edmd__predict_find(sim, i, &ev):
- *  - the grid's best pair candidate (partner ev.pair_partner, time ev.pair_time - sim->time)
+ *  - the grid's pair event (partner ev.pair_partner, at the returned time)
  *    is a real collision: an independent brute-force quadratic for that pair (minimum image,
  *    long double textbook root) gives the same time to 1e-9 relative;
  *  - it is no later than the earliest collision of disc i among all N - 1 discs (brute-force
@@ -288,7 +288,10 @@ static void check_state(edmd_sim *sim, int cfg, int stage, tally *tl, const unsi
         int32_t p_g = ev.pair_partner;
         if (p_g >= 0) {
             tl->pair_found++;
-            pair_g = ev.kind == EDMD__EV_PAIR ? dt : ev.pair_time - now;
+            pair_g = dt;
+            /* a pair candidate is kept only as the disc's event */
+            CHECK_MSG(ev.kind == EDMD__EV_PAIR, "config %d: partner %d but event kind %d", cfg,
+                      (int)p_g, ev.kind);
             CHECK_MSG(p_g < (int32_t)n && (size_t)p_g != i, "config %d: partner %d", cfg, (int)p_g);
             if ((size_t)p_g < n)
                 CHECK_MSG(same_time(pair_g, t[p_g], abs_floor),
@@ -296,7 +299,7 @@ static void check_state(edmd_sim *sim, int cfg, int stage, tally *tl, const unsi
                           "force for that pair %.17g",
                           cfg, stage, i, (int)p_g, pair_g, t[p_g]);
         } else {
-            CHECK(ev.pair_time == INFINITY);
+            CHECK(ev.kind != EDMD__EV_PAIR);
         }
         if (best_hor < INFINITY) {
             tl->horizon_pairs++;
@@ -585,7 +588,7 @@ int main(void)
     for (int cfg = NCONFIG; cfg < NCONFIG + nlarge; ++cfg)
         tested_large += run_config(cfg, &tl, &cells_min, 1);
     CHECK_INT_EQ(tested_large, nlarge);
-    CHECK(tl.pair_found > tl.discs / 2);
+    CHECK(tl.pair_found > tl.discs / 5); /* (dilute configurations: mostly cell crossings) */
     /* the overflow chains were exercised (the fast path is taken only without them) */
     printf("grid: %ld checks with overflow chains; fullest cell %d discs (%d slots)\n",
            chained_checks, fullest_cell, EDMD__CELL_SLOTS);

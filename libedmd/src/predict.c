@@ -323,6 +323,25 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *
     }
 }
 
+/* If dt (clamped at 0 from below: round-off) beats *best, take it and the event code `code`
+ * into *best and *event. Which edge comes first is a coin toss, so this is done without a
+ * jump; compilers see through plain C selects and masks and branch anyway, so with SSE2 the
+ * comparison goes through a movemask they cannot see through. */
+static inline void earlier(double dt, int code, double *best, int *event)
+{
+#if EDMD__SSE2 || EDMD__AVX
+    __m128d DT = _mm_max_sd(_mm_set_sd(dt), _mm_setzero_pd());
+    __m128d BEST = _mm_set_sd(*best);
+    int lt = _mm_movemask_pd(_mm_cmplt_sd(DT, BEST)) & 1;
+    *best = _mm_cvtsd_f64(_mm_min_sd(DT, BEST));
+    *event ^= (*event ^ code) & -lt;
+#else
+    dt = dt > 0.0 ? dt : 0.0;
+    *event = dt < *best ? code : *event;
+    *best = dt < *best ? dt : *best;
+#endif
+}
+
 /* The earliest of disc i's wall hits (non-periodic axes) and exits from its cell: the time
  * from now, with its kind and side in *kind and *sub (EDMD__EV_NONE and +inf if none). Which
  * way a disc moves is a coin toss, so the edge it heads for is chosen by arithmetic, not by a
@@ -346,22 +365,12 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
         int32_t edge_cell = cell[axis] + up; /* the cell boundary ahead, 0..ncell */
         if (!periodic) {
             double gap = up ? (L - di->r) - x : x - di->r;
-            double dt = gap / fabs(v);
-            dt = dt > 0.0 ? dt : 0.0;
-            /* kind and side packed into one int, chosen by a mask: which edge comes first is a
-             * coin toss (and compilers turned the plain select into a jump) */
-            code ^= (code ^ (EDMD__EV_WALL * 4 + s)) & -(int)(dt < best);
-            best = dt < best ? dt : best;
+            earlier(gap / fabs(v), EDMD__EV_WALL * 4 + s, &best, &code);
             if (edge_cell == 0 || edge_cell == ncell[axis])
                 continue; /* the wall is the edge */
         }
         double edge = edge_cell == ncell[axis] ? L : (double)edge_cell * width[axis];
-        double dt = (edge - x) / v;
-        dt = dt > 0.0 ? dt : 0.0;
-        /* kind and side packed into one int, chosen by a mask: which edge comes first is a
-         * coin toss (and compilers turned the plain select into a jump) */
-        code ^= (code ^ (EDMD__EV_CROSS * 4 + s)) & -(int)(dt < best);
-        best = dt < best ? dt : best;
+        earlier((edge - x) / v, EDMD__EV_CROSS * 4 + s, &best, &code); /* (kind * 4 + side) */
     }
     *kind = (uint8_t)(code / 4);
     *sub = (uint8_t)(code % 4);

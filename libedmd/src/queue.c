@@ -20,7 +20,7 @@ int edmd__queue_init(edmd__queue *q, size_t n)
     size_t nslot = 16;
     while (nslot < n / 2 && nslot < ((size_t)1 << 30))
         nslot <<= 1;
-    q->node = malloc(n * sizeof *q->node);
+    q->node = malloc((n + 1) * sizeof *q->node); /* + a scratch node, see scratch() */
     q->slot = malloc(nslot * sizeof *q->slot);
     if (!q->node || !q->slot) {
         edmd__queue_free(q);
@@ -50,7 +50,7 @@ void edmd__queue_free(edmd__queue *q)
 int edmd__queue_copy(edmd__queue *dst, const edmd__queue *src)
 {
     *dst = *src;
-    dst->node = malloc(src->n * sizeof *src->node);
+    dst->node = malloc((src->n + 1) * sizeof *src->node);
     dst->slot = malloc(src->nslot * sizeof *src->slot);
     if (!dst->node || !dst->slot) {
         edmd__queue_free(dst);
@@ -59,6 +59,16 @@ int edmd__queue_copy(edmd__queue *dst, const edmd__queue *src)
     memcpy(dst->node, src->node, src->n * sizeof *src->node);
     memcpy(dst->slot, src->slot, src->nslot * sizeof *src->slot);
     return 0;
+}
+
+/* Node i, or the scratch node n (never in the queue) when i is -1: a link to "no node" can
+ * then be written without a jump on whether the node exists (a coin toss in the heap and in
+ * short bucket lists). */
+static inline int32_t scratch(const edmd__queue *q, int32_t i)
+{
+    /* i is -1 or a node: arithmetic, as compilers turn a select into a jump again */
+    int32_t none = (int32_t)((uint32_t)i >> 31);
+    return i + none * ((int32_t)q->n + 1);
 }
 
 /* ---- pairing heap */
@@ -79,8 +89,7 @@ static int32_t link(edmd__queue *q, int32_t a, int32_t b)
     b = loser;
     int32_t c = nd[a].child;
     nd[b].next = c;
-    if (c >= 0)
-        nd[c].prev = b;
+    nd[scratch(q, c)].prev = b;
     nd[b].prev = a;
     nd[a].child = b;
     return a;
@@ -127,12 +136,8 @@ static void cut(edmd__queue *q, int32_t i)
 {
     edmd__qnode *nd = q->node;
     int32_t p = nd[i].prev, nx = nd[i].next;
-    if (nd[p].child == i)
-        nd[p].child = nx;
-    else
-        nd[p].next = nx;
-    if (nx >= 0)
-        nd[nx].prev = p;
+    *(nd[p].child == i ? &nd[p].child : &nd[p].next) = nx;
+    nd[scratch(q, nx)].prev = p;
     nd[i].next = nd[i].prev = -1;
 }
 
@@ -180,20 +185,16 @@ static void list_push(edmd__queue *q, int32_t *head, int32_t i, int32_t where)
     nd[i].prev = -1;
     nd[i].next = *head;
     nd[i].child = -1;
-    if (*head >= 0)
-        nd[*head].prev = i;
+    nd[scratch(q, *head)].prev = i;
     *head = i;
 }
 
 static void list_unlink(edmd__queue *q, int32_t *head, int32_t i)
 {
     edmd__qnode *nd = q->node;
-    if (nd[i].prev >= 0)
-        nd[nd[i].prev].next = nd[i].next;
-    else
-        *head = nd[i].next;
-    if (nd[i].next >= 0)
-        nd[nd[i].next].prev = nd[i].prev;
+    int32_t prev = nd[i].prev, next = nd[i].next;
+    *(prev >= 0 ? &nd[prev].next : head) = next;
+    nd[scratch(q, next)].prev = prev;
     nd[i].next = nd[i].prev = -1;
 }
 

@@ -338,7 +338,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     sim->grid.slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     sim->grid.count = malloc(ncell);
     sim->grid.is_big = malloc(sim->n);
-    sim->queue.node = malloc(sim->n * sizeof *sim->queue.node);
+    sim->queue.node = malloc((sim->n + 1) * sizeof *sim->queue.node); /* (+ scratch) */
     sim->queue.slot = malloc((size_t)nslot * sizeof *sim->queue.slot);
     if (!sim->grid.slot || !sim->grid.count || !sim->grid.is_big || !sim->queue.node || !sim->queue.slot) {
         edmd_free(sim);

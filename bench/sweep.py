@@ -24,7 +24,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def find_bench() -> Path:
+def find_bench(given: str | None = None) -> Path:
+    if given:
+        return Path(given)
     for candidate in (ROOT / "build/release/bench/edmd_bench", ROOT / "build/bench/edmd_bench"):
         if candidate.exists():
             return candidate
@@ -75,9 +77,11 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=3, help="repeats per point (median reported)")
     ap.add_argument("--python", action="store_true", help="also time the runs through pyedmd")
     ap.add_argument("--out", default="out/bench", help="output folder for JSON and the plot")
+    ap.add_argument("--bench", help="the edmd_bench binary (default: build/release/bench/edmd_bench; "
+                                    "e.g. build/native/bench/edmd_bench for -march=native)")
     args = ap.parse_args()
 
-    bench = find_bench()
+    bench = find_bench(args.bench)
     sizes = [1000, 10000] if args.quick else [1000, 10000, 100000, 1000000]
     if args.huge:
         sizes.append(10000000)
@@ -123,7 +127,8 @@ def main() -> int:
     crater["ratio"] = crater["bed+projectile"]["median"] / crater["bed"]["median"]
     print(f"crater set-up N=1e4 phi=0.5 walls: projectile costs x{crater['ratio']:.3f} per collision")
 
-    meta = {"machine": os.uname().machine, "cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d")}
+    meta = {"machine": os.uname().machine, "cpus": os.cpu_count(), "date": time.strftime("%Y-%m-%d"),
+            "bench": str(bench)}
     (out / "sweep.json").write_text(json.dumps({"meta": meta, "points": results, "crater": crater},
                                                indent=1))
     try:

@@ -40,10 +40,14 @@ def run_c(bench: Path, n: int, phi: float, extra: list[str]) -> dict:
     return json.loads(out)
 
 
-def run_python(n: int, phi: float, equil: float = 10.0) -> dict:
-    """The same measurement through pyedmd: Gas.run(mean_collisions=...)."""
+def run_python(n: int, phi: float, equil: float = 10.0, rounds: int = 7) -> dict:
+    """pyedmd against the C library on the same gas, in one process: stretches of the run go
+    alternately through Gas.run(collisions=...) and straight to edmd_run (through cffi, no
+    wrapper), so that both see the same machine at the same moment; the overhead is the
+    ratio of the medians of their ns per collision."""
     import numpy as np
     import pyedmd
+    from pyedmd._ffi import ffi, lib
 
     L = float(np.sqrt(n))
     radius = float(np.sqrt(phi * L * L / (n * np.pi)))
@@ -55,14 +59,24 @@ def run_python(n: int, phi: float, equil: float = 10.0) -> dict:
     vel = pyedmd.maxwell_velocities(n, 1.0, seed=2)
     gas = pyedmd.Gas(pos, vel, radius, box=(L, L), periodic=True)
     gas.run(mean_collisions=equil)
-    measure = max(2e6 * 2.0 / n, 5.0)
-    c0 = gas.n_collisions
-    t0 = time.perf_counter()
-    gas.run(mean_collisions=equil + measure)
-    seconds = time.perf_counter() - t0
-    coll = gas.n_collisions - c0
-    return {"n": n, "phi": phi, "seconds": seconds, "collisions": coll,
-            "collisions_per_s": coll / seconds, "ns_per_collision": 1e9 * seconds / coll}
+    stretch = int(max(2e5, n / 2))
+    stop = ffi.new("edmd_stop *")
+    stop[0] = lib.edmd_default_stop()
+    stop.use_collisions = 1
+    stop.collisions = stretch
+    why = ffi.new("edmd_stop_reason *")
+    py_ns, c_ns = [], []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        gas.run(collisions=stretch)
+        py_ns.append(1e9 * (time.perf_counter() - t0) / stretch)
+        t0 = time.perf_counter()
+        if lib.edmd_run(gas._sim, stop, why) != 0:
+            raise RuntimeError("edmd_run failed")
+        c_ns.append(1e9 * (time.perf_counter() - t0) / stretch)
+    py, c = statistics.median(py_ns), statistics.median(c_ns)
+    return {"n": n, "phi": phi, "collisions_per_s": 1e9 / py, "ns_per_collision": py,
+            "c_ns_per_collision": c, "overhead": py / c - 1.0}
 
 
 def median_point(samples: list[dict], key: str) -> dict:
@@ -91,11 +105,9 @@ def main() -> int:
     results = []
     for n in sizes:
         for phi in fractions:
-            samples, py = [], []
+            samples = []
             for r in range(args.repeats):
                 samples.append(run_c(bench, n, phi, ["--seed", str(r + 1)]))
-                if args.python:  # interleaved with the C runs: the machine's speed drifts
-                    py.append(run_python(n, phi))
             point = {"n": n, "phi": phi, "boundary": "periodic", "repeats": args.repeats,
                      "samples": samples}
             for key in ("collisions_per_s", "ns_per_collision", "events_per_s", "pair_per_s",
@@ -103,9 +115,9 @@ def main() -> int:
                         "create_s", "peak_rss_bytes"):
                 point[key] = median_point(samples, key)
             if args.python:
-                point["python_collisions_per_s"] = median_point(py, "collisions_per_s")
-                point["python_overhead"] = (point["collisions_per_s"]["median"] /
-                                            point["python_collisions_per_s"]["median"] - 1.0)
+                py = run_python(n, phi)
+                point["python"] = py
+                point["python_overhead"] = py["overhead"]
             results.append(point)
             c = point["collisions_per_s"]
             line = (f"N={n:>8} phi={phi:.2f}: {c['median'] / 1e6:6.3f} M coll/s "

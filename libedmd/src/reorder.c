@@ -4,13 +4,33 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* out[perm[k]] = in[k] for n elements of `size` bytes, through scratch, back into in. */
-static void permute(void *in, size_t size, size_t n, const int32_t *perm, char *scratch)
+/* a[perm[k]] = a[k] for n elements of `size` bytes (at most 64), in place: each cycle of the
+ * permutation is followed once, `done` (n bytes, zeroed on entry and left set) marking the
+ * places already filled. A scratch copy of the largest array (the 64-byte disc records) made
+ * creation peak at ~300 bytes per disc; this keeps the peak near the handle's own size. */
+static void permute(void *base, size_t size, size_t n, const int32_t *perm, unsigned char *done)
 {
-    const char *src = in;
-    for (size_t k = 0; k < n; ++k)
-        memcpy(scratch + (size_t)perm[k] * size, src + k * size, size);
-    memcpy(in, scratch, n * size);
+    unsigned char carry[64], save[64];
+    char *a = base;
+    memset(done, 0, n);
+    for (size_t s = 0; s < n; ++s) {
+        if (done[s])
+            continue;
+        memcpy(carry, a + s * size, size);
+        size_t pos = s;
+        for (;;) {
+            size_t dst = (size_t)perm[pos];
+            done[dst] = 1;
+            if (dst == s) {
+                memcpy(a + dst * size, carry, size);
+                break;
+            }
+            memcpy(save, a + dst * size, size);
+            memcpy(a + dst * size, carry, size);
+            memcpy(carry, save, size);
+            pos = dst;
+        }
+    }
 }
 
 int edmd__reorder(edmd_sim *sim)
@@ -21,12 +41,12 @@ int edmd__reorder(edmd_sim *sim)
     /* calloc, not malloc: GCC (-O2 with sanitizers) cannot see that the sort fills it */
     int32_t *perm = calloc(n, sizeof *perm);
     size_t *start = calloc(ncell + 1, sizeof *start);
-    char *scratch = malloc(n * sizeof *sim->disc);
+    unsigned char *done = malloc(n);
     double *keys = malloc(n * sizeof *keys);
-    if (!perm || !start || !scratch || !keys) {
+    if (!perm || !start || !done || !keys) {
         free(perm);
         free(start);
-        free(scratch);
+        free(done);
         free(keys);
         return -1;
     }
@@ -43,23 +63,23 @@ int edmd__reorder(edmd_sim *sim)
     }
     for (size_t k = 0; k < n; ++k)
         keys[k] = edmd__queue_key(&sim->queue, (int32_t)k);
-    permute(keys, sizeof *keys, n, perm, scratch);
+    permute(keys, sizeof *keys, n, perm, done);
 
     for (size_t k = 0; k < n; ++k) {
         edmd__event *e = &sim->event[k];
         if (e->pair_partner >= 0)
             e->pair_partner = perm[e->pair_partner];
     }
-    permute(sim->disc, sizeof *sim->disc, n, perm, scratch);
-    permute(sim->mass, sizeof *sim->mass, n, perm, scratch);
-    permute(sim->species, sizeof *sim->species, n, perm, scratch);
-    permute(sim->id, sizeof *sim->id, n, perm, scratch);
-    permute(sim->n_coll, sizeof *sim->n_coll, n, perm, scratch);
-    permute(sim->n_wall, sizeof *sim->n_wall, n, perm, scratch);
-    permute(sim->t_last, sizeof *sim->t_last, n, perm, scratch);
-    permute(sim->tiny_streak, sizeof *sim->tiny_streak, n, perm, scratch);
-    permute(sim->event, sizeof *sim->event, n, perm, scratch);
-    permute(g->is_big, sizeof *g->is_big, n, perm, scratch);
+    permute(sim->disc, sizeof *sim->disc, n, perm, done);
+    permute(sim->mass, sizeof *sim->mass, n, perm, done);
+    permute(sim->species, sizeof *sim->species, n, perm, done);
+    permute(sim->id, sizeof *sim->id, n, perm, done);
+    permute(sim->n_coll, sizeof *sim->n_coll, n, perm, done);
+    permute(sim->n_wall, sizeof *sim->n_wall, n, perm, done);
+    permute(sim->t_last, sizeof *sim->t_last, n, perm, done);
+    permute(sim->tiny_streak, sizeof *sim->tiny_streak, n, perm, done);
+    permute(sim->event, sizeof *sim->event, n, perm, done);
+    permute(g->is_big, sizeof *g->is_big, n, perm, done);
     for (int32_t b = 0; b < g->nbig; ++b)
         g->big[b] = perm[g->big[b]];
 
@@ -73,7 +93,7 @@ int edmd__reorder(edmd_sim *sim)
 
     free(perm);
     free(start);
-    free(scratch);
+    free(done);
     free(keys);
     return 0;
 }

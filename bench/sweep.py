@@ -66,6 +66,13 @@ def run_python(n: int, phi: float, equil: float = 10.0, rounds: int = 7) -> dict
     stop.collisions = stretch
     why = ffi.new("edmd_stop_reason *")
     py_ns, c_ns = [], []
+    # One core for the whole process: Gas.run calls the library from a helper thread, and
+    # unpinned the two threads may land on different cores (measured: -24 % .. +46 %
+    # "overhead" from that alone at N = 1e4; pinned: 0-1 %).
+    pinned = hasattr(os, "sched_setaffinity")
+    if pinned:
+        cpus = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(cpus)})
     for _ in range(rounds):
         t0 = time.perf_counter()
         gas.run(collisions=stretch)
@@ -74,6 +81,8 @@ def run_python(n: int, phi: float, equil: float = 10.0, rounds: int = 7) -> dict
         if lib.edmd_run(gas._sim, stop, why) != 0:
             raise RuntimeError("edmd_run failed")
         c_ns.append(1e9 * (time.perf_counter() - t0) / stretch)
+    if pinned:
+        os.sched_setaffinity(0, cpus)
     py, c = statistics.median(py_ns), statistics.median(c_ns)
     return {"n": n, "phi": phi, "collisions_per_s": 1e9 / py, "ns_per_collision": py,
             "c_ns_per_collision": c, "overhead": py / c - 1.0}

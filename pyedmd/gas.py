@@ -612,6 +612,13 @@ class Gas:
         lib.edmd_get_stats(self._sim, st)
         return st
 
+    def _counters(self):
+        """edmd_get_stats without its O(N) sums (kinetic energy and momentum are NaN): what
+        run() and the counter properties need, in O(1)."""
+        st = ffi.new("edmd_stats *")
+        lib.edmd_get_counters(self._sim, st)
+        return st
+
     def stats(self) -> Stats:
         """All the bookkeeping at the current time, in one O(N) C call. Arrays are copies."""
         st = self._stats()
@@ -648,13 +655,13 @@ class Gas:
     @property
     def initial_kinetic_energy(self) -> float:
         """Kinetic energy at creation (energy)."""
-        return float(self._stats().initial_kinetic_energy)
+        return float(self._counters().initial_kinetic_energy)
 
     @property
     def dissipated_energy(self) -> float:
         """Energy lost in inelastic disc-disc and disc-wall collisions since creation
         (energy); kinetic + dissipated = initial."""
-        return float(self._stats().dissipated_energy)
+        return float(self._counters().dissipated_energy)
 
     @property
     def momentum(self) -> np.ndarray:
@@ -675,43 +682,43 @@ class Gas:
         (length*momentum = energy*time), r_ij = x_i - x_j at contact (minimum image), dp_i the
         impulse on i. In 2D the compressibility factor over an interval is
         Z = P A / (N k T) = 1 + delta(virial) / (2 delta(t) K), K the kinetic energy."""
-        return float(self._stats().virial)
+        return float(self._counters().virial)
 
     @property
     def max_overlap(self) -> float:
         """Largest overlap ever seen between two discs, relative to their contact distance
         (dimensionless)."""
-        return float(self._stats().max_overlap)
+        return float(self._counters().max_overlap)
 
     @property
     def n_collisions(self) -> int:
         """Disc-disc collisions since creation."""
-        return int(self._stats().n_collisions)
+        return int(self._counters().n_collisions)
 
     @property
     def n_wall_collisions(self) -> int:
         """Disc-wall collisions since creation."""
-        return int(self._stats().n_wall_collisions)
+        return int(self._counters().n_wall_collisions)
 
     @property
     def n_events(self) -> int:
         """Events of every kind popped from the queue since creation (invalid ones included)."""
-        return int(self._stats().n_events)
+        return int(self._counters().n_events)
 
     @property
     def n_invalid(self) -> int:
         """Events discarded since creation because a partner had changed course."""
-        return int(self._stats().n_invalid)
+        return int(self._counters().n_invalid)
 
     @property
     def n_cell_crossings(self) -> int:
         """Cell-crossing (grid bookkeeping) events since creation."""
-        return int(self._stats().n_cell_crossings)
+        return int(self._counters().n_cell_crossings)
 
     @property
     def n_tc_elastic(self) -> int:
         """Collisions made elastic by the TC model since creation."""
-        return int(self._stats().n_tc_elastic)
+        return int(self._counters().n_tc_elastic)
 
     # -----------------------------------------------------------------------------------------
     # running
@@ -882,7 +889,7 @@ class Gas:
         try:
             start = _time.perf_counter()
             self._interrupted = False
-            st0 = self._stats()
+            st0 = self._counters()
             c0, w0, e0 = int(st0.n_collisions), int(st0.n_wall_collisions), int(st0.n_events)
             n_samples = 0
             if dt is None:
@@ -896,7 +903,7 @@ class Gas:
                     chunk_until = t_sample if t_sample is not None else until
                     left_c = left_e = None
                     if collisions is not None or events is not None:
-                        st = self._stats() if not first else st0
+                        st = self._counters() if not first else st0
                         if collisions is not None:
                             left_c = collisions - (int(st.n_collisions) - c0)
                         if events is not None:
@@ -921,7 +928,7 @@ class Gas:
                     if until is not None and t_sample == until:
                         break
                     clock.k += 1
-            st1 = self._stats()
+            st1 = self._counters()
             return RunResult(
                 reason=reason,
                 time=float(st1.time),

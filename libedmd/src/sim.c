@@ -569,24 +569,15 @@ void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
         out[sim->id[i]] = sim->n_wall[i];
 }
 
-void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
+void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
 {
     const edmd__ledger *l = &sim->ledger;
-    edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
-    for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double m = sim->mass[i];
-        edmd__sum_add(&k, 0.5 * m * (d->vx * d->vx + d->vy * d->vy));
-        edmd__sum_add(&px, m * d->vx);
-        edmd__sum_add(&py, m * d->vy);
-    }
     memset(out, 0, sizeof *out);
     out->time = edmd__now(sim);
-    out->kinetic_energy = edmd__sum_value(&k);
+    out->kinetic_energy = NAN;
+    out->momentum[0] = out->momentum[1] = NAN;
     out->initial_kinetic_energy = l->initial_kinetic_energy;
     out->dissipated_energy = edmd__sum_value(&l->dissipated);
-    out->momentum[0] = edmd__sum_value(&px);
-    out->momentum[1] = edmd__sum_value(&py);
     for (int w = 0; w < 4; ++w)
         for (int a = 0; a < 2; ++a)
             out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
@@ -598,6 +589,22 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
     out->n_cell_crossings = l->n_cell_crossings;
     out->n_invalid = l->n_invalid;
     out->n_events = l->n_events;
+}
+
+void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
+{
+    edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double m = sim->mass[i];
+        edmd__sum_add(&k, 0.5 * m * (d->vx * d->vx + d->vy * d->vy));
+        edmd__sum_add(&px, m * d->vx);
+        edmd__sum_add(&py, m * d->vy);
+    }
+    edmd_get_counters(sim, out);
+    out->kinetic_energy = edmd__sum_value(&k);
+    out->momentum[0] = edmd__sum_value(&px);
+    out->momentum[1] = edmd__sum_value(&py);
 }
 
 int edmd_set_restitution(edmd_sim *sim, double restitution)

@@ -17,6 +17,8 @@
  */
 #include "check.h"
 
+#include <string.h>
+
 #include <stdlib.h>
 
 static edmd_sim *gas(size_t n, unsigned periodic, double xi, double xi_wall, uint64_t seed)
@@ -53,6 +55,20 @@ static edmd_stats stats(const edmd_sim *sim)
     return s;
 }
 
+/* edmd_get_counters is edmd_get_stats without the sums over the discs: every other field
+ * the same bits, kinetic energy and momentum NaN. */
+static void same_counters(const edmd_sim *sim)
+{
+    edmd_stats s, c;
+    edmd_get_stats(sim, &s);
+    edmd_get_counters(sim, &c);
+    CHECK(isnan(c.kinetic_energy) && isnan(c.momentum[0]) && isnan(c.momentum[1]));
+    c.kinetic_energy = s.kinetic_energy;
+    c.momentum[0] = s.momentum[0];
+    c.momentum[1] = s.momentum[1];
+    CHECK_MSG(memcmp(&s, &c, sizeof s) == 0, "edmd_get_counters differs from edmd_get_stats");
+}
+
 static void counts(void)
 {
     edmd_sim *sim = gas(500, 0, 1.0, 1.0, 1);
@@ -75,6 +91,7 @@ static void counts(void)
         CHECK_STATUS(edmd_run(sim, &s, &why), EDMD_OK);
         CHECK_INT_EQ(why, EDMD_STOP_EVENTS);
         CHECK_U64_EQ(stats(sim).n_events - a.n_events, ks[k]);
+        same_counters(sim);
     }
     edmd_free(sim);
 }

@@ -13,7 +13,7 @@ cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release -DEDMD_BUILD_TESTS=ON >/d
 cmake --build build/release -j "$jobs" >/dev/null
 ctest --test-dir build/release --output-on-failure -j "$jobs"
 
-echo "== C tests (EDMD_NATIVE: -march=native, the AVX scan where the processor has it)"
+echo "== C tests (EDMD_NATIVE: -march=native)"
 cmake -S . -B build/native -DCMAKE_BUILD_TYPE=Release -DEDMD_NATIVE=ON -DEDMD_BUILD_TESTS=ON \
   -DEDMD_BUILD_BENCH=OFF -DEDMD_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build build/native -j "$jobs" >/dev/null

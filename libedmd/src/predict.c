@@ -10,10 +10,7 @@
 
 /* SSE2 (every x86-64) tests two gathered candidates at a time; elsewhere, or with
  * EDMD_NO_SIMD defined, the plain C loop does. Both give the same bits. */
-#if defined(__AVX__) && !defined(EDMD_NO_SIMD)
-#include <immintrin.h>
-#define EDMD__AVX 1 /* four at a time (an EDMD_NATIVE build on a machine with AVX) */
-#elif defined(__SSE2__) && !defined(EDMD_NO_SIMD)
+#if defined(__SSE2__) && !defined(EDMD_NO_SIMD)
 #include <emmintrin.h>
 #define EDMD__SSE2 1
 #endif
@@ -80,7 +77,7 @@ static inline void test_pair(const edmd__disc *dj, int32_t j, int shifted, doubl
 }
 
 /* Candidates of at most a 3 x 3 block, gathered as plain indices before any is tested. */
-#define MAX_GATHER (9 * EDMD__CELL_SLOTS + 3) /* (+3: the SIMD loops pad the list) */
+#define MAX_GATHER (9 * EDMD__CELL_SLOTS + 1) /* (+1: the SSE2 loop pads to even length) */
 
 /* Append the discs of `cells` consecutive cells (without chains) to cand[n..]: each cell's
  * slots are copied whole (occupied ones come first) and n advances by its count. */
@@ -123,61 +120,7 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
 {
     double best = *best_io;
     int32_t won = *partner_io;
-#if EDMD__AVX
-    cand[n] = cand[n + 1] = cand[n + 2] = i;
-    const __m256d XI = _mm256_set1_pd(xi), YI = _mm256_set1_pd(yi);
-    const __m256d VXI = _mm256_set1_pd(vxi), VYI = _mm256_set1_pd(vyi);
-    const __m256d TI = _mm256_set1_pd(ti), RI = _mm256_set1_pd(ri);
-    const __m256d ZERO = _mm256_setzero_pd(), MINUS2 = _mm256_set1_pd(-2.0);
-    for (int k = 0; k < n; k += 4) {
-        const edmd__disc *d0 = &disc[cand[k]], *d1 = &disc[cand[k + 1]];
-        const edmd__disc *d2 = &disc[cand[k + 2]], *d3 = &disc[cand[k + 3]];
-        /* (x, y, vx, vy) of four records, transposed */
-        __m256d r0 = _mm256_loadu_pd(&d0->x), r1 = _mm256_loadu_pd(&d1->x);
-        __m256d r2 = _mm256_loadu_pd(&d2->x), r3 = _mm256_loadu_pd(&d3->x);
-        __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-        __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-        __m256d X = _mm256_permute2f128_pd(t0, t2, 0x20), VX = _mm256_permute2f128_pd(t0, t2, 0x31);
-        __m256d Y = _mm256_permute2f128_pd(t1, t3, 0x20), VY = _mm256_permute2f128_pd(t1, t3, 0x31);
-        __m128d q0 = _mm_loadu_pd(&d0->t), q1 = _mm_loadu_pd(&d1->t);
-        __m128d q2 = _mm_loadu_pd(&d2->t), q3 = _mm_loadu_pd(&d3->t);
-        __m256d T = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_unpacklo_pd(q0, q1)),
-                                         _mm_unpacklo_pd(q2, q3), 1);
-        __m256d R = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_unpackhi_pd(q0, q1)),
-                                         _mm_unpackhi_pd(q2, q3), 1);
-        __m256d tj = _mm256_sub_pd(TI, T);
-        __m256d DVX = _mm256_sub_pd(VX, VXI), DVY = _mm256_sub_pd(VY, VYI);
-        __m256d DX = _mm256_sub_pd(_mm256_add_pd(X, _mm256_mul_pd(VX, tj)), XI);
-        __m256d DY = _mm256_sub_pd(_mm256_add_pd(Y, _mm256_mul_pd(VY, tj)), YI);
-        __m256d B = _mm256_add_pd(_mm256_mul_pd(DX, DVX), _mm256_mul_pd(DY, DVY));
-        __m256d RR = _mm256_add_pd(RI, R);
-        __m256d C = _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(DX, DX), _mm256_mul_pd(DY, DY)),
-                                  _mm256_mul_pd(RR, RR));
-        __m256d BOUND = _mm256_mul_pd(_mm256_set1_pd(best), _mm256_mul_pd(MINUS2, B));
-        __m256d HOPE = _mm256_and_pd(_mm256_cmp_pd(B, ZERO, _CMP_LT_OQ),
-                                     _mm256_cmp_pd(C, BOUND, _CMP_LT_OQ));
-        if (_mm256_movemask_pd(HOPE)) {
-            __m256d V2 = _mm256_add_pd(_mm256_mul_pd(DVX, DVX), _mm256_mul_pd(DVY, DVY));
-            __m256d DISC = _mm256_sub_pd(_mm256_mul_pd(B, B), _mm256_mul_pd(V2, C));
-            __m256d ROOT = _mm256_sqrt_pd(_mm256_max_pd(DISC, ZERO));
-            __m256d TT = _mm256_max_pd(_mm256_div_pd(C, _mm256_sub_pd(ROOT, B)), ZERO);
-            __m256d OK = _mm256_and_pd(HOPE, _mm256_or_pd(_mm256_cmp_pd(DISC, ZERO, _CMP_GT_OQ),
-                                                          _mm256_cmp_pd(C, ZERO, _CMP_LE_OQ)));
-            TT = _mm256_blendv_pd(_mm256_set1_pd(INFINITY), TT, OK);
-            double tt[4], bb[4], cc[4];
-            _mm256_storeu_pd(tt, TT);
-            _mm256_storeu_pd(bb, B);
-            _mm256_storeu_pd(cc, C);
-            /* in order, each lane after the first asked again against the best so far, as
-             * test_pair would (the same bits as the plain loop) */
-            for (int l = 0; l < 4; ++l)
-                if (tt[l] < best && (l == 0 || cc[l] < best * (-2.0 * bb[l]))) {
-                    best = tt[l];
-                    won = cand[k + l];
-                }
-        }
-    }
-#elif EDMD__SSE2
+#if EDMD__SSE2
     cand[n] = i;
     const __m128d XI = _mm_set1_pd(xi), YI = _mm_set1_pd(yi), VXI = _mm_set1_pd(vxi);
     const __m128d VYI = _mm_set1_pd(vyi), TI = _mm_set1_pd(ti), RI = _mm_set1_pd(ri);
@@ -329,7 +272,7 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *
  * comparison goes through a movemask they cannot see through. */
 static inline void earlier(double dt, int code, double *best, int *event)
 {
-#if EDMD__SSE2 || EDMD__AVX
+#if EDMD__SSE2
     __m128d DT = _mm_max_sd(_mm_set_sd(dt), _mm_setzero_pd());
     __m128d BEST = _mm_set_sd(*best);
     int lt = _mm_movemask_pd(_mm_cmplt_sd(DT, BEST)) & 1;

@@ -604,8 +604,9 @@ class Gas:
         check_sim(lib.edmd_set_tc(self._sim, _number("tc", value)), self._sim)
 
     # -----------------------------------------------------------------------------------------
-    # bookkeeping (edmd_get_stats sums energy and momentum over the discs: O(N) per property;
-    # use stats() to read everything at once)
+    # bookkeeping: kinetic_energy, momentum, wall_impulse and stats() sum over the discs
+    # (edmd_get_stats, O(N) per call: use stats() to read everything at once); the counters,
+    # time-like sums and max_overlap come from edmd_get_counters, O(1)
 
     def _stats(self):
         st = ffi.new("edmd_stats *")

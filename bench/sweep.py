@@ -96,7 +96,8 @@ def median_point(samples: list[dict], key: str) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="small sweep (N 1e3, 1e4)")
-    ap.add_argument("--huge", action="store_true", help="include N = 1e7 (about 2 GB)")
+    ap.add_argument("--huge", action="store_true",
+                    help="include N = 1e7 (about 2.4 GB; 2 + 1 collisions per disc, ~1 min a run)")
     ap.add_argument("--repeats", type=int, default=3, help="repeats per point (median reported)")
     ap.add_argument("--python", action="store_true", help="also time the runs through pyedmd")
     ap.add_argument("--out", default="out/bench", help="output folder for JSON and the plot")
@@ -116,7 +117,9 @@ def main() -> int:
         for phi in fractions:
             samples = []
             for r in range(args.repeats):
-                samples.append(run_c(bench, n, phi, ["--seed", str(r + 1)]))
+                # (at 1e7 the default 10 + 5 collisions per disc would take ~4 min a run)
+                short = ["--equil", "2", "--measure", "1"] if n >= 10**7 else []
+                samples.append(run_c(bench, n, phi, ["--seed", str(r + 1), *short]))
             point = {"n": n, "phi": phi, "boundary": "periodic", "repeats": args.repeats,
                      "samples": samples}
             for key in ("collisions_per_s", "ns_per_collision", "events_per_s", "pair_per_s",

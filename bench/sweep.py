@@ -127,7 +127,7 @@ def main() -> int:
                         "create_s", "peak_rss_bytes"):
                 point[key] = median_point(samples, key)
             if args.python:
-                py = run_python(n, phi)
+                py = run_python(n, phi, equil=2.0 if n >= 10**6 else 10.0)
                 point["python"] = py
                 point["python_overhead"] = py["overhead"]
             results.append(point)

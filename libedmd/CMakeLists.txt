@@ -38,6 +38,14 @@ edmd_configure(edmd_static)
 set_target_properties(edmd_static PROPERTIES OUTPUT_NAME edmd)
 add_library(edmd::edmd_static ALIAS edmd_static)
 
+if(EDMD_BUILD_TESTS)
+  # The same library with the plain C candidate loop instead of the SSE2 one, for ctest's
+  # c_predict_scalar (both must give the same results).
+  add_library(edmd_static_scalar STATIC EXCLUDE_FROM_ALL ${EDMD_SOURCES})
+  edmd_configure(edmd_static_scalar)
+  target_compile_definitions(edmd_static_scalar PRIVATE EDMD_NO_SIMD)
+endif()
+
 if(DEFINED SKBUILD)
   # Python wheel: the package carries the shared library and the header its cffi layer reads.
   set_target_properties(edmd PROPERTIES INSTALL_RPATH "$ORIGIN")

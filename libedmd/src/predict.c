@@ -20,59 +20,26 @@ typedef struct best_event {
     int32_t pair_partner;
 } best_event;
 
-/* Candidate j against i, with j's image shifted by (sx, sy). */
-static inline void consider_pair(const edmd_sim *sim, const edmd__disc *di, int32_t j, double sx,
-                                 double sy, best_event *b)
-{
-    const edmd__disc *dj = &sim->disc[j];
-    double tj = di->t - dj->t;
-    double dx = dj->x + dj->vx * tj + sx - di->x;
-    double dy = dj->y + dj->vy * tj + sy - di->y;
-    double dt = edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, di->r + dj->r,
-                              b->pair_dt);
-    if (dt < b->pair_dt) {
-        b->pair_dt = dt;
-        b->pair_partner = j;
-    }
-}
-
 /* One candidate j (its image shifted by sx, sy when `shifted`; a constant, so the unshifted
  * copy has no additions of zero) against disc i, whose record is unpacked into the arguments;
- * the best time so far and its partner stay in registers.
- *
- * The arithmetic of edmd__pair_dt, arranged for the branch predictor. Whether a pair
- * approaches is a coin toss, so the first two rejections (receding, b >= 0; the lower bound
- * c / (-2b) of the time not beating the best) are combined without a jump between them; only
- * the pairs passing both (about one in six, nearly all of which do improve the best) compute
- * the discriminant and pay for the square root and the division. Measured at N = 1e4, 0.6:
- * 1.7 -> 1.0 million mispredicted branches per 30 000 collisions. Disc i itself (dx = dv = 0,
- * b = 0) fails like any receding pair. */
+ * the best time so far and its partner stay in registers. edmd__pair_dt does the test
+ * (measured at N = 1e4, 0.6, against early exits one by one: 1.7 -> 1.0 million mispredicted
+ * branches per 30 000 collisions). Disc i itself (dx = dv = 0, b = 0) fails it like any
+ * receding pair. */
 static inline void test_pair(const edmd__disc *dj, int32_t j, int shifted, double sx, double sy,
                              double xi, double yi, double vxi, double vyi, double ti, double ri,
                              double *best, int32_t *partner)
 {
     double tj = ti - dj->t;
-    double dvx = dj->vx - vxi, dvy = dj->vy - vyi;
     double ax = dj->x + dj->vx * tj, ay = dj->y + dj->vy * tj;
     if (shifted) {
         ax += sx;
         ay += sy;
     }
-    double dx = ax - xi, dy = ay - yi;
-    double b = dx * dvx + dy * dvy;
-    double R = ri + dj->r;
-    double c = dx * dx + dy * dy - R * R;
-    if ((b < 0.0) & (c < *best * (-2.0 * b))) {
-        double disc = b * b - (dvx * dvx + dvy * dvy) * c;
-        /* (c <= 0: touching already, which an underflowed disc must not hide) */
-        if (disc > 0.0 || c <= 0.0) {
-            double t = c / (sqrt(disc > 0.0 ? disc : 0.0) - b);
-            t = t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
-            if (t < *best) {
-                *best = t;
-                *partner = j;
-            }
-        }
+    double t = edmd__pair_dt(ax - xi, ay - yi, dj->vx - vxi, dj->vy - vyi, ri + dj->r, *best);
+    if (t < *best) {
+        *best = t;
+        *partner = j;
     }
 }
 
@@ -109,8 +76,8 @@ static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *
 }
 
 /* Test the gathered candidates cand[0..n) (no image shifts) against disc i, in their order.
- * With SSE2 two at a time: the packed arithmetic is test_pair's, operation for operation, so
- * the bits are the same as the plain loop's; only when one of the two passes the cheap
+ * With SSE2 two at a time: the packed arithmetic is edmd__pair_dt's, operation for operation,
+ * so the bits are the same as the plain loop's; only when one of the two passes the cheap
  * rejections are both roots computed (packed, no branch per lane). Measured at N = 1e4, 0.6:
  * 1.13x (median of 16 interleaved pairs). The list is padded to even length with disc i
  * itself, which every test rejects (b = 0). */
@@ -153,8 +120,8 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
             TT = _mm_max_pd(TT, ZERO);
             __m128d OK = _mm_and_pd(HOPE, _mm_or_pd(_mm_cmpgt_pd(DISC, ZERO), _mm_cmple_pd(C, ZERO)));
             TT = _mm_or_pd(_mm_and_pd(OK, TT), _mm_andnot_pd(OK, _mm_set1_pd(INFINITY)));
-            /* lane 0, then lane 1 asked again against the result of lane 0 (test_pair would
-             * ask with it: the same bits), all by masks: which lane wins is a coin toss */
+            /* lane 0, then lane 1 asked again against the result of lane 0 (the plain loop
+             * would ask with it: the same bits), all by masks: which lane wins is a coin toss */
             __m128d BEST = _mm_set_sd(best);
             __m128d M0 = _mm_cmplt_sd(TT, BEST);
             BEST = _mm_min_sd(TT, BEST);
@@ -178,9 +145,9 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
     *partner_io = won;
 }
 
-/* Scan the small discs of the cells at offsets [x0, x1] x [y0, y1] from disc i's cell. */
-static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_t x1, int32_t y0,
-                       int32_t y1, best_event *b)
+/* Scan the small discs of the cells within `reach` cells of disc i's (1: the 3 x 3 block of
+ * a small disc; more for a big one). */
+static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, best_event *b)
 {
     const edmd__grid *g = &sim->grid;
     const edmd__disc *disc = sim->disc;
@@ -189,37 +156,31 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t x0, int32_
     const int32_t cx = di->cell.cx, cy = di->cell.cy, nx = g->nx;
     double best = b->pair_dt;
     int32_t partner = b->pair_partner;
-    if (g->nchained == 0 && cx + x0 >= 0 && cx + x1 < nx && cy + y0 >= 0 && cy + y1 < g->ny &&
-        x1 - x0 <= 2 && y1 - y0 <= 2) {
+    if (reach == 1 && g->nchained == 0 && cx >= 1 && cx + 1 < nx && cy >= 1 && cy + 1 < g->ny) {
         /* Inside the grid and no chains anywhere: no wrapping, no image shifts, and the
-         * slots of a row of cells lie side by side. */
+         * slots of a row of cells lie side by side; unrolled, no loop to mispredict. */
         int32_t cand[MAX_GATHER];
         int n = 0;
-        size_t first = (size_t)(cy + y0) * (size_t)nx + (size_t)(cx + x0);
-        if (x1 - x0 == 2 && y1 - y0 == 2) { /* the full block, unrolled: no loop to mispredict */
-            n = gather_run(g, first, 3, cand, n);
-            if (g->is_big[i]) { /* (a big disc with a reach of one cell) is in no cell */
-                n = gather_run(g, first + (size_t)nx, 3, cand, n);
-            } else {
-                n = gather_run(g, first + (size_t)nx, 1, cand, n);
-                n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
-                n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
-            }
-            n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
+        size_t first = (size_t)(cy - 1) * (size_t)nx + (size_t)(cx - 1);
+        n = gather_run(g, first, 3, cand, n);
+        if (g->is_big[i]) { /* (a big disc with a reach of one cell) is in no cell */
+            n = gather_run(g, first + (size_t)nx, 3, cand, n);
         } else {
-            for (int32_t oy = y0; oy <= y1; ++oy, first += (size_t)nx)
-                n = gather_run(g, first, (int)(x1 - x0 + 1), cand, n);
+            n = gather_run(g, first + (size_t)nx, 1, cand, n);
+            n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
+            n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
         }
+        n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
         test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, &best, &partner);
     } else {
         int px = (sim->periodic & EDMD_PERIODIC_X) != 0;
         int py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
-        for (int32_t oy = y0; oy <= y1; ++oy) {
+        for (int32_t oy = -reach; oy <= reach; ++oy) {
             int32_t y;
             double sy;
             if (!edmd__grid_wrap(cy + oy, g->ny, py, sim->box[1], &y, &sy))
                 continue;
-            for (int32_t ox = x0; ox <= x1; ++ox) {
+            for (int32_t ox = -reach; ox <= reach; ++ox) {
                 int32_t x;
                 double sx;
                 if (!edmd__grid_wrap(cx + ox, nx, px, sim->box[0], &x, &sx))
@@ -262,7 +223,8 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *
             continue;
         double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
         double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
-        consider_pair(sim, di, j, sx, sy, b);
+        test_pair(&sim->disc[j], j, 1, sx, sy, di->x, di->y, di->vx, di->vy, di->t, di->r,
+                  &b->pair_dt, &b->pair_partner);
     }
 }
 
@@ -335,11 +297,10 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
     b.pair_dt = dt;
     b.pair_partner = -1;
     if (g->is_big[i]) {
-        int32_t k = g->reach_small;
-        scan_cells(sim, i, -k, k, -k, k, &b);
+        scan_cells(sim, i, g->reach_small, &b);
         scan_big(sim, i, g->reach_big, &b);
     } else {
-        scan_cells(sim, i, -1, 1, -1, 1, &b);
+        scan_cells(sim, i, 1, &b);
         if (g->nbig)
             scan_big(sim, i, g->reach_small, &b);
     }

@@ -13,22 +13,23 @@
  * A pair already overlapping by round-off while approaching (c <= 0, b < 0) touches now.
  * Since sqrt(b^2 - v^2 c) <= -b, t >= c / (-2b): that bound rejects most pairs without a
  * square root. */
+/* Arranged for the branch predictor (this is the engine's pair test, predict.c): whether a
+ * pair approaches is a coin toss, so the first two rejections (receding, b >= 0; the bound not
+ * beating t_best) are combined without a jump between them, and only the pairs passing both
+ * (about one in six in a dense gas) compute the discriminant. */
 static inline double edmd__pair_dt(double dx, double dy, double dvx, double dvy, double R,
                                    double t_best)
 {
     double b = dx * dvx + dy * dvy;
-    if (b >= 0.0)
-        return INFINITY;
     double c = dx * dx + dy * dy - R * R;
-    if (c <= 0.0)
-        return 0.0;
-    if (c >= t_best * (-2.0 * b))
+    if (!((b < 0.0) & (c < t_best * (-2.0 * b))))
         return INFINITY;
-    double v2 = dvx * dvx + dvy * dvy;
-    double disc = b * b - v2 * c;
-    if (disc <= 0.0)
+    double disc = b * b - (dvx * dvx + dvy * dvy) * c;
+    /* (c <= 0: touching already, which an underflowed disc must not hide) */
+    if (!(disc > 0.0 || c <= 0.0))
         return INFINITY;
-    return c / (sqrt(disc) - b);
+    double t = c / (sqrt(disc > 0.0 ? disc : 0.0) - b);
+    return t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
 }
 
 /* Find disc i's earliest event from the current time (disc i must be at sim->time), store it

@@ -60,7 +60,7 @@ static void get(cursor *c, void *p, size_t size)
     X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder) X(sim->ledger)      \
     X(sim->grid.nx) X(sim->grid.ny) X(sim->grid.wx) X(sim->grid.wy) X(sim->grid.box)         \
     X(sim->grid.periodic) X(sim->grid.reach_small) X(sim->grid.reach_big) X(sim->grid.r_cut) \
-    X(sim->grid.big) X(sim->grid.nbig) X(sim->grid.nchained) X(sim->queue.root) X(sim->queue.overflow)             \
+    X(sim->grid.big) X(sim->grid.nbig) X(sim->queue.root) X(sim->queue.overflow)             \
     X(sim->queue.to_spill) X(sim->queue.never) X(sim->queue.delta)                       \
     X(sim->queue.inv_delta) X(sim->queue.current) X(sim->queue.in_ring)                      \
     X(sim->queue.countdown)
@@ -187,21 +187,15 @@ static const char *check_structure(const edmd_sim *sim)
             FAULT("big-disc flag out of range");
     }
     memset(seen, 0, n);
-    size_t chained = 0;
     for (size_t c = 0; c < ncell; ++c) {
         const int32_t *s = edmd__grid_slots(g, c);
         for (int k = 0; k < EDMD__CELL_SLOTS; ++k) {
             int32_t v = s[k];
             if (v >= 0 ? !IN(v) : v < EDMD__CELL_EMPTY && (k != EDMD__CELL_SLOTS - 1 || !IN(-2 - v)))
                 FAULT("cell slot out of range");
+            /* (so a chain, only ever in the last slot, has every slot before it full) */
             if (k > 0 && v != EDMD__CELL_EMPTY && s[k - 1] == EDMD__CELL_EMPTY)
                 FAULT("cell with an occupied slot after an empty one");
-            if (v < EDMD__CELL_EMPTY) {
-                chained++;
-                for (int m = 0; m < k; ++m)
-                    if (s[m] < 0)
-                        FAULT("cell with an overflow chain has an empty slot");
-            }
         }
         size_t steps = 0;
         edmd__cell_walk w = edmd__grid_walk(g, c);
@@ -214,8 +208,6 @@ static const char *check_structure(const edmd_sim *sim)
         if (s[EDMD__CELL_SLOTS - 1] < EDMD__CELL_EMPTY && steps < EDMD__CELL_SLOTS + 1)
             FAULT("overflow chain shorter than two discs");
     }
-    if (chained != g->nchained)
-        FAULT("overflow chain count inconsistent");
     for (size_t i = 0; i < n; ++i)
         if (!g->is_big[i] && !seen[i])
             FAULT("a disc is missing from its cell list");

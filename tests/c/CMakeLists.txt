@@ -6,12 +6,16 @@
 
 set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism)
 
-foreach(name ${EDMD_C_TESTS})
-  add_executable(test_${name} test_${name}.c)
-  target_link_libraries(test_${name} PRIVATE edmd::edmd_static edmd_build_flags GSL::gsl)
-  target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/libedmd/src)
-  set_target_properties(test_${name} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+function(edmd_c_test target source library)
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE ${library} edmd_build_flags GSL::gsl)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/libedmd/src)
+  set_target_properties(${target} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                         C_EXTENSIONS OFF)
+endfunction()
+
+foreach(name ${EDMD_C_TESTS})
+  edmd_c_test(test_${name} test_${name}.c edmd::edmd_static)
 endforeach()
 
 # test_ledger takes the number of disc-disc collisions of its long elastic run: the issue's
@@ -30,27 +34,10 @@ foreach(name ${EDMD_C_TESTS})
   endif()
 endforeach()
 
-# The prediction once more against brute force through the plain C candidate loop: a second
-# static library built with EDMD_NO_SIMD (where the compiler has SSE2, the fast scan tests two
-# candidates at a time; both paths must give the same results).
-file(GLOB _edmd_lib_sources ${PROJECT_SOURCE_DIR}/libedmd/src/*.c)
-add_library(edmd_static_scalar STATIC EXCLUDE_FROM_ALL ${_edmd_lib_sources})
-target_compile_definitions(edmd_static_scalar PRIVATE EDMD_NO_SIMD)
-target_include_directories(edmd_static_scalar PUBLIC ${PROJECT_SOURCE_DIR}/libedmd/include)
-target_link_libraries(edmd_static_scalar PRIVATE GSL::gsl edmd_build_flags)
-find_library(_edmd_libm m)
-if(_edmd_libm)
-  target_link_libraries(edmd_static_scalar PUBLIC ${_edmd_libm})
-endif()
-set_target_properties(edmd_static_scalar PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
-                      C_EXTENSIONS OFF)
-target_compile_options(edmd_static_scalar PRIVATE
-  $<$<C_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno -fno-trapping-math>)
-add_executable(test_predict_scalar test_predict.c)
-target_link_libraries(test_predict_scalar PRIVATE edmd_static_scalar edmd_build_flags GSL::gsl)
-target_include_directories(test_predict_scalar PRIVATE ${PROJECT_SOURCE_DIR}/libedmd/src)
-set_target_properties(test_predict_scalar PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
-                      C_EXTENSIONS OFF)
+# The prediction once more against brute force through the plain C candidate loop
+# (edmd_static_scalar, libedmd/CMakeLists.txt: where the compiler has SSE2, the fast scan tests
+# two candidates at a time; both paths must give the same results).
+edmd_c_test(test_predict_scalar test_predict.c edmd_static_scalar)
 add_test(NAME c_predict_scalar COMMAND test_predict_scalar)
 
 # The queue once more with keys of any sign (its interface takes any double).

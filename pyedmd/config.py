@@ -412,7 +412,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
 
     import pyedmd
 
-    from . import progress as _progress
+    from . import _sigint, progress as _progress
     from .experiments import Output, _jsonable
 
     cfg = copy.deepcopy(cfg)
@@ -442,8 +442,10 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     last = {"time": None}
 
     def write(g):
-        traj(g)
-        last["time"] = g.time
+        # (a Ctrl-C between the two would make the handler below write the frame twice)
+        with _sigint.held():
+            traj(g)
+            last["time"] = g.time
 
     if ou["trajectory"]:
         tpath = o.path(ou["trajectory"])

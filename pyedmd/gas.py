@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import errors
+from . import _sigint, errors
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .errors import check, check_sim
 
@@ -754,12 +754,17 @@ class Gas:
                     done.set()
 
             worker = threading.Thread(target=target, name="pyedmd-run", daemon=True)
-            worker.start()
             # Wait on an Event, not on worker.join(): a KeyboardInterrupt inside join() can
             # mark a still-running thread as stopped (CPython's bpo-45274 handling), and the
             # gas must never be touched while the library runs on it.
-            interrupted = False
+            interrupted = started = False
             try:
+                # a Ctrl-C inside start() would otherwise leave the thread running on the gas
+                # unwaited-for (seen: a checkpoint saved mid-run, refused when loaded), and
+                # one before it must not be waited on forever (no thread to set `done`)
+                with _sigint.held():
+                    worker.start()
+                    started = True
                 while True:
                     try:
                         while not done.wait(0.25):
@@ -772,7 +777,7 @@ class Gas:
                         interrupted = True
                         lib.edmd_interrupt(sim)
             finally:
-                while not done.is_set():  # only if leaving by another exception
+                while started and not done.is_set():  # only if leaving by an exception
                     lib.edmd_interrupt(sim)
                     done.wait(0.05)
             if interrupted:

@@ -122,15 +122,16 @@ static inline void advance(disc *d, double t)
     d->t = t;
 }
 
-static void prefetch(void *context, int32_t i)
+static void prefetch(nl *s, int32_t i)
 {
 #if defined(__GNUC__)
-    nl *s = context;
+    if (i < 0)
+        return;
     __builtin_prefetch(&s->d[i]);
     __builtin_prefetch(&s->ev[i]);
     __builtin_prefetch(&s->list[(size_t)i * (size_t)s->cap]);
 #else
-    (void)context;
+    (void)s;
     (void)i;
 #endif
 }
@@ -406,8 +407,6 @@ static void nl_init(nl *s, size_t n, double L, double radius, double skin_diam, 
     for (size_t i = 0; i < n; ++i)
         predict(s, (int32_t)i, 0, NULL, 0);
     edmd__queue_retune(&s->q);
-    s->q.on_load = prefetch;
-    s->q.context = s;
 }
 
 static void nl_free(nl *s)
@@ -451,6 +450,7 @@ static void nl_run(nl *s, uint64_t coll, double until)
         if (until < 0.0 && s->n_coll >= target)
             break;
         int32_t i = edmd__queue_top(&s->q);
+        prefetch(s, edmd__queue_lookahead(&s->q));
         double t = edmd__queue_key(&s->q, i);
         if (until >= 0.0 && t > until) {
             s->time = until;

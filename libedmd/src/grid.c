@@ -1,5 +1,6 @@
 /* Cell grid construction and maintenance; see grid.h. */
 #include "grid.h"
+#include "hot.h"
 
 #include "../include/edmd.h"
 
@@ -129,9 +130,9 @@ int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double b
     }
 
     size_t ncell = (size_t)g->nx * (size_t)g->ny;
-    g->slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *g->slot);
-    g->count = malloc(ncell);
-    g->is_big = calloc(n, 1);
+    g->slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *g->slot);
+    g->count = edmd__alloc_hot(ncell);
+    g->is_big = edmd__calloc_hot(n);
     if (!g->slot || !g->count || !g->is_big) {
         edmd__grid_free(g);
         return -1;
@@ -161,9 +162,9 @@ int edmd__grid_copy(edmd__grid *dst, const edmd__grid *src, void *members)
     size_t n = src->n, ncell = (size_t)src->nx * (size_t)src->ny;
     *dst = *src;
     dst->members = members;
-    dst->slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *dst->slot);
-    dst->count = malloc(ncell);
-    dst->is_big = malloc(n);
+    dst->slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *dst->slot);
+    dst->count = edmd__alloc_hot(ncell);
+    dst->is_big = edmd__alloc_hot(n);
     if (!dst->slot || !dst->count || !dst->is_big) {
         edmd__grid_free(dst);
         return -1;

@@ -11,6 +11,13 @@
 #include <stdint.h>
 
 #define EDMD__MSG 512
+/* Prefetching needs the GCC/Clang builtin; elsewhere the pipeline is compiled out. */
+#if defined(__GNUC__)
+#define EDMD__HAVE_PREFETCH 1
+#else
+#define EDMD__HAVE_PREFETCH 0
+#endif
+#define EDMD__PIPE 16u /* steps the prefetch pipeline remembers (a power of two) */
 
 /* Hot per-disc record: everything a prediction reads about a neighbour, in one 64-byte cache
  * line (the array is 64-byte aligned). Position (x, y) is the centre at the disc's own time t;
@@ -64,6 +71,10 @@ struct edmd_sim {
     uint64_t next_reorder;/* event count at which the discs are next renumbered */
     edmd__ledger ledger;
 
+    int prefetch;         /* the pipeline is on (edmd__set_prefetch) */
+    uint32_t pipe_at;     /* its step count */
+    int32_t pipe[EDMD__PIPE]; /* the discs it named at the last steps, -1 for none */
+
     volatile sig_atomic_t interrupt;
     char err[EDMD__MSG];
 };
@@ -90,13 +101,12 @@ edmd_sim *edmd__alloc_sim(size_t n);
 /* Advance every disc to time t; no event may lie before t. */
 void edmd__sync_all(edmd_sim *sim, double t);
 
-/* Hint that the data of disc i will be needed soon (a no-op where the compiler has no
- * prefetch builtin). */
-void edmd__prefetch_disc(void *sim, int32_t i);
-/* The second stage, once disc i's record is in cache: what its event will read. */
-void edmd__prefetch_event(void *sim, int32_t i);
-/* Install the prefetch stages in the queue when the hot data outgrows the caches. */
+/* Switch the prefetch pipeline on when the hot data outgrows the caches, and empty it. */
 void edmd__set_prefetch(edmd_sim *sim);
+#if EDMD__HAVE_PREFETCH
+/* One step of the prefetch pipeline; the event loop takes one per event. */
+void edmd__prefetch_step(edmd_sim *sim);
+#endif
 
 /* The caller's current time. */
 static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->time; }

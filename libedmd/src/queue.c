@@ -1,5 +1,6 @@
 /* Pairing heap behind a bucket calendar; see queue.h. */
 #include "queue.h"
+#include "hot.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -9,7 +10,9 @@
  * A/B, once the rest of an event had become cheaper): 8 against 16, 1.02-1.04x at N = 1e4,
  * 1.07x at 1e5, 1.04x at 1e6; 4 against 8, 1.01x at 1e4, 0.99x at 1e5, 0.96x at 1e6 (the ring
  * then spans few mean event times and the overflow list is walked often); 64 was slower. */
+#ifndef PER_BUCKET
 #define PER_BUCKET 8.0
+#endif
 
 int edmd__queue_init(edmd__queue *q, size_t n)
 {
@@ -20,8 +23,8 @@ int edmd__queue_init(edmd__queue *q, size_t n)
     size_t nslot = 16;
     while (nslot < n / 2 && nslot < ((size_t)1 << 30))
         nslot <<= 1;
-    q->node = malloc((n + 1) * sizeof *q->node); /* + a scratch node, see scratch() */
-    q->slot = malloc(nslot * sizeof *q->slot);
+    q->node = edmd__alloc_hot((n + 1) * sizeof *q->node); /* + a scratch node, see scratch() */
+    q->slot = edmd__alloc_hot(nslot * sizeof *q->slot);
     if (!q->node || !q->slot) {
         edmd__queue_free(q);
         return -1;
@@ -50,8 +53,8 @@ void edmd__queue_free(edmd__queue *q)
 int edmd__queue_copy(edmd__queue *dst, const edmd__queue *src)
 {
     *dst = *src;
-    dst->node = malloc((src->n + 1) * sizeof *src->node);
-    dst->slot = malloc(src->nslot * sizeof *src->slot);
+    dst->node = edmd__alloc_hot((src->n + 1) * sizeof *src->node);
+    dst->slot = edmd__alloc_hot(src->nslot * sizeof *src->slot);
     if (!dst->node || !dst->slot) {
         edmd__queue_free(dst);
         return -1;
@@ -248,6 +251,7 @@ static void rebuild(edmd__queue *q)
             delta = 0.0;
     }
     q->root = q->overflow = q->never = -1;
+    q->npending = 0; /* (pending nodes are filed below with the rest) */
     q->to_spill = q->nslot / 2;
     for (size_t s = 0; s < q->nslot; ++s)
         q->slot[s] = -1;
@@ -280,6 +284,7 @@ static void spill_overflow(edmd__queue *q)
  * revolution of the ring), or start again from the overflow. */
 static void refill(edmd__queue *q)
 {
+    edmd__queue_flush(q);
     while (q->root < 0 && q->delta > 0.0) {
         if (q->in_ring == 0 && q->overflow < 0)
             return;
@@ -300,19 +305,73 @@ static void refill(edmd__queue *q)
             int32_t nx = q->node[i].next;
             q->in_ring--;
             heap_insert(q, i);
-            if (q->on_load)
-                q->on_load(q->context, i);
             i = nx;
         }
-        if (q->on_ahead)
-            for (int32_t j = q->slot[(s + 1) & (int32_t)(q->nslot - 1)]; j >= 0; j = q->node[j].next)
-                q->on_ahead(q->context, j);
     }
+}
+
+int32_t edmd__queue_lookahead(edmd__queue *q)
+{
+    if (q->delta == 0.0)
+        return -1;
+    const uint64_t mask = q->nslot - 1;
+    int64_t lag = q->ahead_bucket - q->current;
+    if (lag < 1 || lag > 3) { /* the heap overtook the cursor (or the ring was rebuilt) */
+        q->ahead_bucket = q->current + 1;
+        q->ahead_node = q->slot[(uint64_t)q->ahead_bucket & mask];
+    }
+    int32_t i = q->ahead_node;
+    if (i < 0) {
+        if (q->ahead_bucket - q->current >= 3)
+            return -1;
+        q->ahead_bucket++;
+        i = q->slot[(uint64_t)q->ahead_bucket & mask];
+        if (i < 0) {
+            q->ahead_node = -1;
+            return -1;
+        }
+    }
+    int32_t next = q->node[i].next; /* -1 or a node, whichever list i is in by now */
+    q->ahead_node = next;
+#if defined(__GNUC__)
+    __builtin_prefetch(&q->node[scratch(q, next)]);
+#endif
+    return i;
+}
+
+void edmd__queue_defer(edmd__queue *q, int on)
+{
+    edmd__queue_flush(q);
+    q->defer = on;
+}
+
+void edmd__queue_flush(edmd__queue *q)
+{
+    for (int32_t k = 0; k < q->npending; ++k)
+        place(q, q->pending[k]);
+    q->npending = 0;
 }
 
 void edmd__queue_insert(edmd__queue *q, int32_t i, double key)
 {
     q->node[i].key = key;
+    if (q->defer && q->delta > 0.0 && key < INFINITY) {
+        int64_t ahead = bucket_of(q, key) - q->current;
+        if (ahead > 3 && ahead < (int64_t)q->nslot) {
+            if (q->npending == EDMD__Q_DEFER) {
+                place(q, q->pending[0]);
+                for (int32_t k = 1; k < EDMD__Q_DEFER; ++k)
+                    q->pending[k - 1] = q->pending[k];
+                q->npending--;
+            }
+            q->pending[q->npending++] = i;
+            q->node[i].where = EDMD__Q_PENDING;
+#if defined(__GNUC__)
+            __builtin_prefetch(&q->slot[(uint64_t)(q->current + ahead) & (q->nslot - 1)], 1);
+#endif
+            return;
+        }
+    }
     place(q, i);
 }
 
@@ -328,6 +387,13 @@ void edmd__queue_remove(edmd__queue *q, int32_t i)
     } else if (w >= 0) {
         list_unlink(q, &q->slot[w], i);
         q->in_ring--;
+    } else if (w == EDMD__Q_PENDING) {
+        int32_t k = 0;
+        while (q->pending[k] != i)
+            ++k;
+        for (; k + 1 < q->npending; ++k)
+            q->pending[k] = q->pending[k + 1];
+        q->npending--;
     }
     q->node[i].where = EDMD__Q_OUT;
 }

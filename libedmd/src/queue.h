@@ -26,7 +26,11 @@ typedef struct edmd__qnode {
     int32_t where; /* EDMD__Q_HEAP, _OVERFLOW, _NEVER, _OUT or a ring slot >= 0 */
 } edmd__qnode;
 
-enum { EDMD__Q_HEAP = -1, EDMD__Q_OVERFLOW = -2, EDMD__Q_NEVER = -3, EDMD__Q_OUT = -4 };
+enum { EDMD__Q_HEAP = -1, EDMD__Q_OVERFLOW = -2, EDMD__Q_NEVER = -3, EDMD__Q_OUT = -4,
+       EDMD__Q_PENDING = -5 };
+
+/* Inserts held back at most (see edmd__queue_defer). */
+#define EDMD__Q_DEFER 4
 
 typedef struct edmd__queue {
     edmd__qnode *node;  /* [n] */
@@ -41,13 +45,13 @@ typedef struct edmd__queue {
     int64_t current;    /* index of the bucket the heap holds */
     size_t in_ring;     /* nodes in ring buckets */
     size_t countdown;   /* operations (heap-only start) or bucket advances left to a rebuild */
-    /* Called for each node of a bucket as it enters the heap: those events come next, so the
-     * owner can prefetch their data (at N = 1e6 every event otherwise waits on memory). */
-    void (*on_load)(void *context, int32_t node);
-    /* Called for each node of the bucket after it, as a bucket enters the heap: the owner can
-     * start the loads that on_load will need (a two-stage prefetch). */
-    void (*on_ahead)(void *context, int32_t node);
-    void *context;
+    /* Deferred inserts, oldest first (edmd__queue_defer). */
+    int defer;
+    int32_t pending[EDMD__Q_DEFER];
+    int32_t npending;
+    /* Lookahead cursor (edmd__queue_lookahead): the bucket it walks and its next node. */
+    int64_t ahead_bucket;
+    int32_t ahead_node;
 } edmd__queue;
 
 /* Allocate room for n nodes, all outside the queue. Returns 0 or -1 on allocation failure
@@ -75,6 +79,21 @@ void edmd__queue_retune(edmd__queue *q);
 void edmd__queue_reset(edmd__queue *q, const double *keys);
 /* Subtract `shift` from every key (order is preserved because rounding is monotonic). */
 void edmd__queue_shift_keys(edmd__queue *q, double shift);
+
+/* A lookahead for prefetching: each call returns the next node of the buckets two and three
+ * after the heap's, walking their lists one node per call (so each step's load has time to
+ * arrive), or -1 when it has nothing to offer now. A hint, not a view: the lists change under
+ * the cursor, so a node may be skipped, returned twice or no longer be in those buckets. */
+int32_t edmd__queue_lookahead(edmd__queue *q);
+
+/* With `on` set, a node inserted into a ring bucket more than three buckets ahead waits
+ * until EDMD__Q_DEFER later inserts (or the next bucket change) before it is linked in, and
+ * the bucket's head is prefetched meanwhile: with a ring of megabytes the head is a cache
+ * miss, on the critical path of every prediction otherwise. The order of pops is the same
+ * (ties apart, which the order of insertion breaks). Off by default. */
+void edmd__queue_defer(edmd__queue *q, int on);
+/* Link in every deferred insert (before the nodes and lists are read from outside). */
+void edmd__queue_flush(edmd__queue *q);
 
 /* Key of node i. */
 static inline double edmd__queue_key(const edmd__queue *q, int32_t i) { return q->node[i].key; }

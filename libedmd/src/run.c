@@ -289,6 +289,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             sim->next_reorder = sim->ledger.n_events + (uint64_t)sim->n * EDMD__REORDER_EVERY;
         }
         int32_t i = edmd__queue_top(&sim->queue);
+#if EDMD__HAVE_PREFETCH
+        if (sim->prefetch)
+            edmd__prefetch_step(sim);
+#endif
         double t = edmd__queue_key(&sim->queue, i);
         if (stop->use_until && t > until) {
             edmd__sync_all(sim, until);
@@ -335,6 +339,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         }
     }
 done:
+    edmd__queue_flush(&sim->queue); /* the queue is whole again between runs */
     if (why)
         *why = reason;
     return status;

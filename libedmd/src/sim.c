@@ -1,5 +1,6 @@
 /* Handle lifecycle, validation of input, state access, error messages. */
 #include "internal.h"
+#include "hot.h"
 #include "predict.h"
 #include "reorder.h"
 
@@ -102,18 +103,18 @@ edmd_sim *edmd__alloc_sim(size_t n)
     sim->n = n;
     sim->queue.root = -1;
     /* 64-byte alignment by hand (C99 has no aligned_alloc): one record, one cache line. */
-    sim->disc_block = malloc(n * sizeof *sim->disc + 63);
+    sim->disc_block = edmd__alloc_hot(n * sizeof *sim->disc + 63);
     if (sim->disc_block)
         sim->disc = (edmd__disc *)(void *)((char *)sim->disc_block +
                                            ((64 - (uintptr_t)sim->disc_block % 64) % 64));
-    sim->mass = malloc(n * sizeof *sim->mass);
+    sim->mass = edmd__alloc_hot(n * sizeof *sim->mass);
     sim->species = malloc(n * sizeof *sim->species);
     sim->id = malloc(n * sizeof *sim->id);
-    sim->n_coll = malloc(n * sizeof *sim->n_coll);
+    sim->n_coll = edmd__alloc_hot(n * sizeof *sim->n_coll);
     sim->n_wall = malloc(n * sizeof *sim->n_wall);
-    sim->t_last = malloc(n * sizeof *sim->t_last);
-    sim->tiny_streak = malloc(n * sizeof *sim->tiny_streak);
-    sim->event = malloc(n * sizeof *sim->event);
+    sim->t_last = edmd__alloc_hot(n * sizeof *sim->t_last);
+    sim->tiny_streak = edmd__alloc_hot(n * sizeof *sim->tiny_streak);
+    sim->event = edmd__alloc_hot(n * sizeof *sim->event);
     if (!sim->disc || !sim->mass || !sim->species || !sim->id || !sim->n_coll ||
         !sim->n_wall || !sim->t_last || !sim->tiny_streak || !sim->event) {
         edmd_free(sim);
@@ -355,7 +356,6 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     for (size_t i = 0; i < n; ++i)
         edmd__predict(sim, (int32_t)i);
     edmd__set_prefetch(sim);
-    sim->queue.context = sim;
     edmd__queue_retune(&sim->queue);
     free(radii);
     *out = sim;
@@ -399,7 +399,6 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
         edmd_free(sim);
         return EDMD_ENOMEM;
     }
-    sim->queue.context = sim;
     sim->interrupt = 0;
     *out = sim;
     return EDMD_OK;
@@ -417,61 +416,137 @@ size_t edmd_count(const edmd_sim *sim) { return sim->n; }
 
 double edmd_time(const edmd_sim *sim) { return edmd__now(sim); }
 
-void edmd__prefetch_disc(void *context, int32_t i)
-{
-#if defined(__GNUC__)
-    const edmd_sim *sim = context;
-    __builtin_prefetch(&sim->disc[i]);
-    __builtin_prefetch(&sim->event[i]);
-#else
-    (void)context;
-    (void)i;
-#endif
-}
-
 /* Below this many discs the hot data (~180 bytes per disc) about fits a core's L2 cache (2 MB
- * here), where the prefetch stages only cost instructions. Same-run A/B: without them 1.041x
+ * here), where prefetching only costs instructions. Same-run A/B: without them 1.041x
  * at N = 1e4; with them 1.06x at N = 2e4. */
 #define PREFETCH_MIN_N 16384u
 
 void edmd__set_prefetch(edmd_sim *sim)
 {
-    int on = sim->n >= PREFETCH_MIN_N;
-    sim->queue.on_load = on ? edmd__prefetch_event : NULL;
-    sim->queue.on_ahead = on ? edmd__prefetch_disc : NULL;
-    sim->queue.context = sim;
+    sim->prefetch = EDMD__HAVE_PREFETCH && sim->n >= PREFETCH_MIN_N;
+    edmd__queue_defer(&sim->queue, sim->n >= PREFETCH_MIN_N);
+    sim->pipe_at = 0;
+    for (unsigned k = 0; k < EDMD__PIPE; ++k)
+        sim->pipe[k] = -1;
 }
 
-void edmd__prefetch_event(void *context, int32_t i)
+#if EDMD__HAVE_PREFETCH
+/* The prefetch pipeline (edmd__prefetch_step). Every event, the queue's lookahead names one
+ * disc whose event lies two or three buckets ahead (~16-24 events), and three stages run on
+ * the discs named PIPE_GAP and 2 PIPE_GAP steps earlier, each reading only what the stage
+ * before brought in: its record and event; then the cell slots around it, its partner and
+ * counters; then the records of the discs in those slots. At N = 1e6 every one of these is
+ * otherwise a miss, and a bucket's worth issued at once (as first done) queued up behind the
+ * few line-fill buffers of the core. */
+#ifndef PIPE_GAP
+#define PIPE_GAP 3u
+#endif
+/* A function that only prefetches looks pure to GCC, and a call whose result is unused is then
+ * dropped: the stages are inlined into edmd__prefetch_step, which has side effects. */
+#define STAGE static inline __attribute__((always_inline)) void
+
+STAGE stage_record(const edmd_sim *sim, int32_t i)
 {
-#if defined(__GNUC__)
-    /* The record and the event came in with edmd__prefetch_disc a bucket ago; now what the
-     * event will read: the three rows of slots around the disc, its partner, its counters. */
-    const edmd_sim *sim = context;
+    __builtin_prefetch(&sim->disc[i]);
+    __builtin_prefetch(&sim->event[i]);
+}
+
+/* The cell of disc i's event partner, or of the cell it crosses into, else its own. */
+STAGE event_cell(const edmd_sim *sim, int32_t i, int32_t *cx, int32_t *cy)
+{
+    const edmd__event *ev = &sim->event[i];
+    const edmd__disc *d = &sim->disc[i];
+    *cx = d->cell.cx;
+    *cy = d->cell.cy;
+    if (ev->kind == EDMD__EV_PAIR) {
+        *cx = sim->disc[ev->pair_partner].cell.cx;
+        *cy = sim->disc[ev->pair_partner].cell.cy;
+    } else if (ev->kind == EDMD__EV_CROSS) {
+        *cx += ev->sub == 0 ? -1 : ev->sub == 1;
+        *cy += ev->sub == 2 ? -1 : ev->sub == 3;
+    }
+}
+
+/* Cell rows y0..y1 by columns x0..x1 around (cx, cy) and (ox, oy), clamped into the grid. */
+STAGE block_of(const edmd__grid *g, int32_t cx, int32_t cy, int32_t ox, int32_t oy,
+                     int32_t *x0, int32_t *x1, int32_t *y0, int32_t *y1)
+{
+    *x0 = (cx < ox ? cx : ox) - 1;
+    *x1 = (cx > ox ? cx : ox) + 1;
+    *y0 = (cy < oy ? cy : oy) - 1;
+    *y1 = (cy > oy ? cy : oy) + 1;
+    *x0 = *x0 < 0 ? 0 : *x0;
+    *y0 = *y0 < 0 ? 0 : *y0;
+    *x1 = *x1 >= g->nx ? g->nx - 1 : *x1;
+    *y1 = *y1 >= g->ny ? g->ny - 1 : *y1;
+}
+
+STAGE stage_cells(const edmd_sim *sim, int32_t i)
+{
     const edmd__grid *g = &sim->grid;
     const edmd__disc *d = &sim->disc[i];
     int32_t partner = sim->event[i].pair_partner;
-    if (partner >= 0)
-        __builtin_prefetch(&sim->disc[partner]);
-    __builtin_prefetch(&sim->t_last[i]);
-    __builtin_prefetch(&sim->n_coll[i]);
-    __builtin_prefetch(&sim->mass[i]);
-    int32_t x = d->cell.cx > 0 ? d->cell.cx - 1 : 0;
-    for (int32_t dy = -1; dy <= 1; ++dy) {
-        int32_t y = d->cell.cy + dy;
-        if (y < 0 || y >= g->ny)
-            continue;
-        size_t c = (size_t)y * (size_t)g->nx + (size_t)x;
-        const int32_t *slot = edmd__grid_slots(g, c);
-        __builtin_prefetch(slot);
-        __builtin_prefetch(slot + 3 * EDMD__CELL_SLOTS - 1);
-        __builtin_prefetch(&g->count[c]);
+    /* what a collision reads and writes of both discs besides their records: counters, and
+     * the partner's queue node, which its new prediction moves */
+    int32_t both[2] = {i, partner >= 0 ? partner : i};
+    for (int k = 0; k < 2; ++k) {
+        __builtin_prefetch(&sim->t_last[both[k]], 1);
+        __builtin_prefetch(&sim->n_coll[both[k]], 1);
+        __builtin_prefetch(&sim->tiny_streak[both[k]], 1);
+        __builtin_prefetch(&sim->mass[both[k]]);
     }
-#else
-    (void)context;
-    (void)i;
-#endif
+    __builtin_prefetch(&sim->disc[both[1]]);
+    __builtin_prefetch(&sim->queue.node[both[1]], 1);
+    /* the partner's cell is not known yet: rows and columns two cells out */
+    int32_t x0, x1, y0, y1;
+    block_of(g, d->cell.cx - 1, d->cell.cy - 1, d->cell.cx + 1, d->cell.cy + 1, &x0, &x1, &y0, &y1);
+    for (int32_t y = y0; y <= y1; ++y) {
+        size_t c = (size_t)y * (size_t)g->nx;
+        __builtin_prefetch(edmd__grid_slots(g, c + (size_t)x0));
+        __builtin_prefetch(edmd__grid_slots(g, c + (size_t)x1) + EDMD__CELL_SLOTS - 1);
+        __builtin_prefetch(&g->count[c + (size_t)x0]);
+    }
 }
+
+STAGE stage_neighbours(const edmd_sim *sim, int32_t i)
+{
+    const edmd__grid *g = &sim->grid;
+    const edmd__disc *d = &sim->disc[i];
+    int32_t ox, oy, x0, x1, y0, y1;
+    event_cell(sim, i, &ox, &oy);
+    block_of(g, d->cell.cx, d->cell.cy, ox, oy, &x0, &x1, &y0, &y1);
+    for (int32_t y = y0; y <= y1; ++y) {
+        const int32_t *slot = edmd__grid_slots(g, (size_t)y * (size_t)g->nx + (size_t)x0);
+        /* empty slots (and chain heads) aim at disc i itself: no jump on a coin toss */
+        for (int32_t k = 0; k < (x1 - x0 + 1) * EDMD__CELL_SLOTS; ++k) {
+            int32_t j = slot[k];
+            __builtin_prefetch(&sim->disc[j >= 0 ? j : i]);
+        }
+    }
+}
+
+void edmd__prefetch_step(edmd_sim *sim)
+{
+    int again = 0;
+step:;
+    uint32_t at = sim->pipe_at++;
+    int32_t i = edmd__queue_lookahead(&sim->queue);
+
+    sim->pipe[at % EDMD__PIPE] = i;
+    if (i >= 0)
+        stage_record(sim, i);
+    i = sim->pipe[(at - PIPE_GAP) % EDMD__PIPE];
+    if (i >= 0)
+        stage_cells(sim, i);
+    i = sim->pipe[(at - 2 * PIPE_GAP) % EDMD__PIPE];
+    if (i >= 0)
+        stage_neighbours(sim, i);
+    /* a cursor still in the bucket after the heap's catches up */
+    if (sim->queue.ahead_bucket - sim->queue.current < 2 && sim->queue.ahead_node >= 0 && !again) {
+        again = 1; goto step;
+    }
+}
+#endif
 
 void edmd__rebase(edmd_sim *sim)
 {

@@ -7,6 +7,7 @@
  *   "EDMDSNAP" | u32 format version | u32 byte-order mark 0x01020304 | u64 payload bytes |
  *   u64 FNV-1a checksum of the payload | payload. */
 #include "internal.h"
+#include "hot.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -327,11 +328,11 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot payload does not match its header");
     }
-    sim->grid.slot = malloc(ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
-    sim->grid.count = malloc(ncell);
-    sim->grid.is_big = malloc(sim->n);
-    sim->queue.node = malloc((sim->n + 1) * sizeof *sim->queue.node); /* (+ scratch) */
-    sim->queue.slot = malloc((size_t)nslot * sizeof *sim->queue.slot);
+    sim->grid.slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
+    sim->grid.count = edmd__alloc_hot(ncell);
+    sim->grid.is_big = edmd__alloc_hot(sim->n);
+    sim->queue.node = edmd__alloc_hot((sim->n + 1) * sizeof *sim->queue.node); /* (+ scratch) */
+    sim->queue.slot = edmd__alloc_hot((size_t)nslot * sizeof *sim->queue.slot);
     if (!sim->grid.slot || !sim->grid.count || !sim->grid.is_big || !sim->queue.node || !sim->queue.slot) {
         edmd_free(sim);
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
@@ -339,7 +340,6 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     }
     sim->grid.n = sim->queue.n = sim->n;
     edmd__set_prefetch(sim);
-    sim->queue.context = sim;
     sim->queue.nslot = (size_t)nslot;
     sim->grid.members = (char *)&sim->disc[0].cell;
     sim->grid.stride = sizeof *sim->disc;

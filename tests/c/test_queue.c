@@ -147,13 +147,17 @@ static void drain_pair(edmd__queue *a, edmd__queue *b, size_t expect)
 
 /* One random run on a queue of n nodes; returns the number of mismatches. The key pattern
  * changes every 4000 operations. */
-static long run_size(size_t n, long ops, uint64_t seed)
+/* Random operations on a queue of n nodes against the reference; with `defer`, inserts far
+ * ahead are held back (edmd__queue_defer) and the lookahead cursor is walked at every step. */
+static long run_size(size_t n, long ops, uint64_t seed, int defer)
 {
     test_rng rng;
     test_rng_seed(&rng, seed);
     edmd__queue q;
     if (!CHECK(edmd__queue_init(&q, n) == 0))
         return 1;
+    edmd__queue_defer(&q, defer);
+    long deferred = 0, looked = 0, bad_look = 0;
     CHECK_INT_EQ(edmd__queue_top(&q), -1);
     CHECK_INT_EQ(edmd__queue_pop(&q), -1);
     ref r;
@@ -279,6 +283,12 @@ static long run_size(size_t n, long ops, uint64_t seed)
                 }
             }
         }
+        if (defer) { /* the cursor names a node or nothing, never out of range */
+            int32_t la = edmd__queue_lookahead(&q);
+            looked += la >= 0;
+            bad_look += la < -1 || la >= (int32_t)n;
+            deferred += q.npending > 0;
+        }
         /* the top always carries the reference minimum */
         int32_t top = edmd__queue_top(&q);
         if (r.count == 0) {
@@ -326,8 +336,56 @@ static long run_size(size_t n, long ops, uint64_t seed)
     edmd__queue_free(&q);
     free(r.key);
     free(r.in);
-    printf("  n = %5zu: %7ld operations, %6ld pops, %ld mismatches\n", n, ops, pops, mismatches);
+    if (defer) {
+        CHECK_INT_EQ(bad_look, 0);
+        if (n >= 100 && ops >= 100000) /* the path was taken */
+            CHECK_MSG(deferred > 0, "n=%zu: no insert was deferred", n);
+    }
+    printf("  n = %5zu%s: %7ld operations, %6ld pops, %ld mismatches", n,
+           defer ? " (deferred inserts)" : "", ops, pops, mismatches);
+    if (defer)
+        printf(", %ld steps with inserts held back, %ld lookahead hits", deferred, looked);
+    printf("\n");
     return mismatches;
+}
+
+/* The lookahead over a queue that is only popped: each node it names is still queued, none is
+ * named twice, and it names nearly every node before that node's pop (what the prefetching
+ * relies on), taking one step per pop. */
+static void lookahead_coverage(size_t n, uint64_t seed)
+{
+    test_rng rng;
+    test_rng_seed(&rng, seed);
+    edmd__queue q;
+    if (!CHECK(edmd__queue_init(&q, n) == 0))
+        return;
+    edmd__queue_defer(&q, 1);
+    for (size_t i = 0; i < n; ++i)
+        edmd__queue_insert(&q, (int32_t)i, test_rng_uniform(&rng));
+    edmd__queue_retune(&q);
+    unsigned char *named = calloc(n, 1), *popped = calloc(n, 1);
+    size_t twice = 0, stale = 0, covered = 0, pops = 0;
+    for (int32_t i; (i = edmd__queue_top(&q)) >= 0;) {
+        int32_t la = edmd__queue_lookahead(&q);
+        if (la >= 0) {
+            twice += named[la];
+            stale += popped[la];
+            named[la] = 1;
+        }
+        i = edmd__queue_pop(&q);
+        covered += named[i];
+        popped[i] = 1;
+        ++pops;
+    }
+    CHECK_INT_EQ((long)pops, (long)n);
+    CHECK_INT_EQ((long)twice, 0L);
+    CHECK_INT_EQ((long)stale, 0L);
+    CHECK_MSG(covered >= n * 9 / 10, "lookahead named %zu of %zu nodes before their pop",
+              covered, n);
+    printf("  lookahead: %zu of %zu nodes named before their pop\n", covered, n);
+    free(named);
+    free(popped);
+    edmd__queue_free(&q);
 }
 
 /* Fill with n keys and pop them all: sorted output (a heap sort), ties and +inf included;
@@ -416,13 +474,15 @@ int main(int argc, char **argv)
     long done = 0, bad = 0;
     for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; ++k) {
         long ops = (long)(share[k] * (double)total);
-        bad += run_size(sizes[k], ops, (allow_negative ? 2000 : 1000) + k);
+        bad += run_size(sizes[k], ops / 2, (allow_negative ? 2000 : 1000) + k, 0);
+        bad += run_size(sizes[k], ops - ops / 2, (allow_negative ? 3000 : 4000) + k, 1);
         done += ops;
     }
     if (allow_negative)
         far_keys_after_negative();
     heap_sort(1, 7);
     heap_sort(100000, 8);
+    lookahead_coverage(100000, 9);
     printf("test_queue: %ld random operations (%ld mismatches) in %.2f s\n", done, bad,
            check_seconds() - t0);
     return check_summary("test_queue");

@@ -1,0 +1,113 @@
+/* test_prefetch: the prefetch pipeline and the deferred queue inserts (sim.c, queue.c) are
+ * invisible in the results.
+ *  - They are on from N = 16384 (and off below), and after every run the queue holds no
+ *    deferred insert (a snapshot then sees whole bucket lists).
+ *  - A gas with them on and the same gas with them switched off run to identical state
+ *    hashes and bookkeeping, periodic and with walls, past a spatial renumbering (32 events
+ *    per disc) and across a snapshot saved and loaded mid-run.
+ */
+#include "check.h"
+#include "internal.h"
+#include "reorder.h"
+
+#include <stdlib.h>
+
+static edmd_sim *make(size_t n, unsigned periodic, uint64_t seed)
+{
+    double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
+    double *radii = malloc(n * sizeof *radii);
+    for (size_t i = 0; i < n; ++i)
+        radii[i] = 1.0;
+    double L = sqrt((double)n * CHECK_PI / 0.45);
+    double region[4] = {0.0, L, 0.0, L};
+    char msg[512];
+    edmd_sim *sim = NULL;
+    if (CHECK_MSG(edmd_place_random(n, radii, 0.0, region, periodic, seed, pos, msg,
+                                    sizeof msg) == EDMD_OK,
+                  "%s", msg) &&
+        CHECK(edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed + 1, vel, msg, sizeof msg) ==
+              EDMD_OK)) {
+        edmd_def d = edmd_default_def();
+        d.n = n;
+        d.positions = pos;
+        d.velocities = vel;
+        d.radii = radii;
+        d.box[0] = d.box[1] = L;
+        d.periodic = periodic;
+        CHECK_MSG(edmd_create(&d, &sim, msg, sizeof msg) == EDMD_OK, "edmd_create: %s", msg);
+    }
+    free(pos);
+    free(vel);
+    free(radii);
+    return sim;
+}
+
+static void switch_off(edmd_sim *sim)
+{
+    sim->prefetch = 0;
+    edmd__queue_defer(&sim->queue, 0);
+}
+
+static void run_events(edmd_sim *sim, uint64_t events)
+{
+    edmd_stop stop = edmd_default_stop();
+    stop.use_events = 1;
+    stop.events = events;
+    CHECK_INT_EQ(edmd_run(sim, &stop, NULL), EDMD_OK);
+    CHECK_INT_EQ(sim->queue.npending, 0);
+}
+
+static void same(const edmd_sim *a, const edmd_sim *b, const char *what)
+{
+    edmd_stats sa, sb;
+    edmd_get_stats(a, &sa);
+    edmd_get_stats(b, &sb);
+    CHECK_MSG(edmd_state_hash(a) == edmd_state_hash(b) && sa.n_collisions == sb.n_collisions &&
+                  sa.n_events == sb.n_events && sa.kinetic_energy == sb.kinetic_energy,
+              "%s: on and off differ (collisions %llu / %llu)", what,
+              (unsigned long long)sa.n_collisions, (unsigned long long)sb.n_collisions);
+}
+
+static void compare(size_t n, unsigned periodic, const char *what)
+{
+    edmd_sim *on = make(n, periodic, 11), *off = make(n, periodic, 11);
+    if (!on || !off)
+        goto out;
+    CHECK_MSG(on->prefetch == (n >= 16384 && EDMD__HAVE_PREFETCH), "%s: pipeline switch", what);
+    CHECK_MSG(on->queue.defer == (n >= 16384), "%s: deferral switch", what);
+    switch_off(off);
+    uint64_t stretch = (uint64_t)n * 12;
+    run_events(on, stretch);
+    run_events(off, stretch);
+    same(on, off, what);
+    /* through a snapshot: the loaded handle switches the pipeline on again by itself */
+    size_t size = 0;
+    CHECK_INT_EQ(edmd_save(on, NULL, &size), EDMD_OK);
+    void *buf = malloc(size);
+    edmd_sim *loaded = NULL;
+    if (CHECK(buf && edmd_save(on, buf, &size) == EDMD_OK) &&
+        CHECK_INT_EQ(edmd_load(buf, size, &loaded, NULL, 0), EDMD_OK)) {
+        CHECK_INT_EQ(loaded->prefetch, on->prefetch);
+        for (int k = 0; k < 3; ++k) { /* 36 more events per disc: a renumbering on the way */
+            run_events(loaded, stretch);
+            run_events(off, stretch);
+        }
+        same(loaded, off, what);
+        CHECK_MSG(loaded->ledger.n_events > (uint64_t)n * EDMD__REORDER_EVERY,
+                  "%s: the runs did not reach a renumbering", what);
+    }
+    edmd_free(loaded);
+    free(buf);
+out:
+    edmd_free(on);
+    edmd_free(off);
+}
+
+int main(void)
+{
+    printf("test_prefetch\n");
+    compare(16384, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, "periodic, N = 16384");
+    compare(20000, 0, "walls, N = 20000");
+    compare(1000, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, "periodic, N = 1000 (off)");
+    return check_summary("test_prefetch");
+}

@@ -28,6 +28,16 @@ typedef struct edmd__disc {
     uint32_t version;
 } edmd__disc;
 
+/* What a collision reads and writes of a disc besides its record, side by side: 32 bytes,
+ * half a cache line, where four arrays made four misses per disc at N = 1e6. */
+typedef struct edmd__tally {
+    double mass;
+    double t_last;        /* time of the disc's last collision (TC model, collapse check) */
+    uint64_t n_coll;      /* disc-disc collisions */
+    uint32_t tiny_streak; /* consecutive collisions at vanishing intervals */
+    uint32_t unused;      /* (padding: a record never straddles two lines) */
+} edmd__tally;
+
 /* Event kinds. One scheduled event per disc (its earliest); see run.c for validity. */
 enum {
     EDMD__EV_NONE = 0, /* nothing ahead: time is +inf */
@@ -47,13 +57,10 @@ struct edmd_sim {
     size_t n;
     edmd__disc *disc;     /* [n], 64-byte aligned inside disc_block */
     void *disc_block;
-    double *mass;
+    edmd__tally *tally;   /* mass and collision counters */
     int32_t *species;
     int32_t *id;          /* the caller's index of each disc (internal order is spatial) */
-    uint64_t *n_coll;     /* disc-disc collisions per disc */
     uint64_t *n_wall;     /* wall collisions per disc */
-    double *t_last;       /* time of the disc's last collision (TC model, collapse check) */
-    uint32_t *tiny_streak;/* consecutive collisions of this disc at vanishing intervals */
     edmd__event *event;
 
     edmd__queue queue;

@@ -80,9 +80,10 @@ void edmd__queue_reset(edmd__queue *q, const double *keys);
 /* Subtract `shift` from every key (order is preserved because rounding is monotonic). */
 void edmd__queue_shift_keys(edmd__queue *q, double shift);
 
-/* A lookahead for prefetching: each call returns the next node of the buckets two and three
+/* A lookahead for prefetching: each call returns the next node of the buckets one to three
  * after the heap's, walking their lists one node per call (so each step's load has time to
- * arrive), or -1 when it has nothing to offer now. A hint, not a view: the lists change under
+ * arrive), or -1 when it has nothing to offer now. A cursor the heap has overtaken starts
+ * again at the bucket after the heap's. A hint, not a view: the lists change under
  * the cursor, so a node may be skipped, returned twice or no longer be in those buckets. */
 int32_t edmd__queue_lookahead(edmd__queue *q);
 

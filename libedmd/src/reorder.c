@@ -71,13 +71,10 @@ int edmd__reorder(edmd_sim *sim)
             e->pair_partner = perm[e->pair_partner];
     }
     permute(sim->disc, sizeof *sim->disc, n, perm, done);
-    permute(sim->mass, sizeof *sim->mass, n, perm, done);
+    permute(sim->tally, sizeof *sim->tally, n, perm, done);
     permute(sim->species, sizeof *sim->species, n, perm, done);
     permute(sim->id, sizeof *sim->id, n, perm, done);
-    permute(sim->n_coll, sizeof *sim->n_coll, n, perm, done);
     permute(sim->n_wall, sizeof *sim->n_wall, n, perm, done);
-    permute(sim->t_last, sizeof *sim->t_last, n, perm, done);
-    permute(sim->tiny_streak, sizeof *sim->tiny_streak, n, perm, done);
     permute(sim->event, sizeof *sim->event, n, perm, done);
     permute(g->is_big, sizeof *g->is_big, n, perm, done);
     for (int32_t b = 0; b < g->nbig; ++b)

@@ -50,13 +50,13 @@ static double mean_free_time(const edmd_sim *sim)
  * dissipation, and a rattling disc in a TC-regularised bed is legitimate. */
 static int note_collision(edmd_sim *sim, int32_t i, double tiny, int elastic)
 {
-    double interval = sim->time - sim->t_last[i];
-    sim->t_last[i] = sim->time;
+    double interval = sim->time - sim->tally[i].t_last;
+    sim->tally[i].t_last = sim->time;
     if (!elastic && interval < tiny) {
-        if (++sim->tiny_streak[i] >= COLLAPSE_STREAK)
+        if (++sim->tally[i].tiny_streak >= COLLAPSE_STREAK)
             return 1;
     } else {
-        sim->tiny_streak[i] = 0;
+        sim->tally[i].tiny_streak = 0;
     }
     return 0;
 }
@@ -65,7 +65,7 @@ static int collapse_error(edmd_sim *sim, int32_t i)
 {
     /* the next run starts counting afresh (with, one hopes, t_c > 0) */
     for (size_t k = 0; k < sim->n; ++k)
-        sim->tiny_streak[k] = 0;
+        sim->tally[k].tiny_streak = 0;
     return edmd__fail(sim, EDMD_ECOLLAPSE,
                       "inelastic collapse at t = %.17g: disc %d collided %u times in a row at "
                       "intervals below %.3g of the mean free time (restitution %.17g, t_c = "
@@ -94,12 +94,12 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     }
     double dv[2] = {dj->vx - di->vx, dj->vy - di->vy};
     double xi = sim->restitution;
-    if (xi != 1.0 && (sim->time - sim->t_last[i] < sim->tc || sim->time - sim->t_last[j] < sim->tc)) {
+    if (xi != 1.0 && (sim->time - sim->tally[i].t_last < sim->tc || sim->time - sim->tally[j].t_last < sim->tc)) {
         xi = 1.0;
         sim->ledger.n_tc_elastic++;
     }
     edmd__pair_outcome out;
-    edmd__collide_pair(dx, dv, sim->mass[i], sim->mass[j], xi, &out);
+    edmd__collide_pair(dx, dv, sim->tally[i].mass, sim->tally[j].mass, xi, &out);
     di->vx += out.dvi[0];
     di->vy += out.dvi[1];
     dj->vx += out.dvj[0];
@@ -112,8 +112,8 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     edmd__ledger_pair(&sim->ledger, out.dissipated, out.virial, overlap);
     sim->disc[i].version++;
     sim->disc[j].version++;
-    sim->n_coll[i]++;
-    sim->n_coll[j]++;
+    sim->tally[i].n_coll++;
+    sim->tally[j].n_coll++;
     int collapsed_i = note_collision(sim, i, tiny, xi == 1.0);
     int collapsed_j = note_collision(sim, j, tiny, xi == 1.0);
     edmd__predict(sim, i);
@@ -131,12 +131,12 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
     edmd__advance(d, sim->time);
     int axis = wall / 2;
     double xi = sim->wall_restitution, tangential = sim->wall_tangential;
-    if ((xi != 1.0 || tangential != 1.0) && sim->time - sim->t_last[i] < sim->tc) {
+    if ((xi != 1.0 || tangential != 1.0) && sim->time - sim->tally[i].t_last < sim->tc) {
         xi = tangential = 1.0;
         sim->ledger.n_tc_elastic++;
     }
     double v[2] = {d->vx, d->vy}, v_new[2], impulse[2];
-    double lost = edmd__collide_wall(axis, v, sim->mass[i], xi, tangential, v_new, impulse);
+    double lost = edmd__collide_wall(axis, v, sim->tally[i].mass, xi, tangential, v_new, impulse);
     d->vx = v_new[0];
     d->vy = v_new[1];
     double pos = axis ? d->y : d->x;

@@ -107,16 +107,13 @@ edmd_sim *edmd__alloc_sim(size_t n)
     if (sim->disc_block)
         sim->disc = (edmd__disc *)(void *)((char *)sim->disc_block +
                                            ((64 - (uintptr_t)sim->disc_block % 64) % 64));
-    sim->mass = edmd__alloc_hot(n * sizeof *sim->mass);
+    sim->tally = edmd__alloc_hot(n * sizeof *sim->tally);
     sim->species = malloc(n * sizeof *sim->species);
     sim->id = malloc(n * sizeof *sim->id);
-    sim->n_coll = edmd__alloc_hot(n * sizeof *sim->n_coll);
     sim->n_wall = malloc(n * sizeof *sim->n_wall);
-    sim->t_last = edmd__alloc_hot(n * sizeof *sim->t_last);
-    sim->tiny_streak = edmd__alloc_hot(n * sizeof *sim->tiny_streak);
     sim->event = edmd__alloc_hot(n * sizeof *sim->event);
-    if (!sim->disc || !sim->mass || !sim->species || !sim->id || !sim->n_coll ||
-        !sim->n_wall || !sim->t_last || !sim->tiny_streak || !sim->event) {
+    if (!sim->disc || !sim->tally || !sim->species || !sim->id || !sim->n_wall ||
+        !sim->event) {
         edmd_free(sim);
         return NULL;
     }
@@ -128,13 +125,10 @@ void edmd_free(edmd_sim *sim)
     if (!sim)
         return;
     free(sim->disc_block);
-    free(sim->mass);
+    free(sim->tally);
     free(sim->species);
     free(sim->id);
-    free(sim->n_coll);
     free(sim->n_wall);
-    free(sim->t_last);
-    free(sim->tiny_streak);
     free(sim->event);
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
@@ -307,20 +301,20 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         d->t = 0.0;
         d->r = def->radii ? def->radii[i] : def->radius;
         radii[i] = d->r;
-        sim->mass[i] = def->masses ? def->masses[i] : def->mass;
+        sim->tally[i].mass = def->masses ? def->masses[i] : def->mass;
         sim->species[i] = def->species ? def->species[i] : 0;
         sim->id[i] = (int32_t)i;
-        status = check_disc(def, i, d, sim->mass[i], msg, msg_size);
+        status = check_disc(def, i, d, sim->tally[i].mass, msg, msg_size);
         if (status != EDMD_OK)
             goto fail;
         d->version = 0;
         /* no event yet; reordering before the first predictions remaps these indices */
         memset(&sim->event[i], 0, sizeof sim->event[i]);
         sim->event[i].pair_partner = -1;
-        sim->n_coll[i] = sim->n_wall[i] = 0;
-        sim->t_last[i] = -INFINITY;
-        sim->tiny_streak[i] = 0;
-        edmd__sum_add(&energy, 0.5 * sim->mass[i] * (d->vx * d->vx + d->vy * d->vy));
+        sim->tally[i].n_coll = sim->n_wall[i] = 0;
+        sim->tally[i].t_last = -INFINITY;
+        sim->tally[i].tiny_streak = 0;
+        edmd__sum_add(&energy, 0.5 * sim->tally[i].mass * (d->vx * d->vx + d->vy * d->vy));
     }
     sim->ledger.initial_kinetic_energy = edmd__sum_value(&energy);
 
@@ -383,13 +377,10 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
     sim->disc_block = keep.disc_block;
     sim->disc = keep.disc;
     memcpy(sim->disc, src->disc, n * sizeof *src->disc);
-    COPY(mass);
+    COPY(tally);
     COPY(species);
     COPY(id);
-    COPY(n_coll);
     COPY(n_wall);
-    COPY(t_last);
-    COPY(tiny_streak);
     COPY(event);
 #undef COPY
     memset(&sim->queue, 0, sizeof sim->queue);
@@ -432,12 +423,13 @@ void edmd__set_prefetch(edmd_sim *sim)
 
 #if EDMD__HAVE_PREFETCH
 /* The prefetch pipeline (edmd__prefetch_step). Every event, the queue's lookahead names one
- * disc whose event lies two or three buckets ahead (~16-24 events), and three stages run on
- * the discs named PIPE_GAP and 2 PIPE_GAP steps earlier, each reading only what the stage
- * before brought in: its record and event; then the cell slots around it, its partner and
- * counters; then the records of the discs in those slots. At N = 1e6 every one of these is
- * otherwise a miss, and a bucket's worth issued at once (as first done) queued up behind the
- * few line-fill buffers of the core. */
+ * disc whose event lies one to three buckets ahead (16-64 events for most), and four stages
+ * run on the discs named 0, PIPE_GAP, 2 PIPE_GAP and 3 PIPE_GAP steps earlier, each reading
+ * only what the stage before brought in: the disc's record and event; the partner's record
+ * and queue node and both discs' counters; the cell slots of the union of both 3 x 3 blocks;
+ * the records of the discs in those slots. At N = 1e6 each of these is otherwise a miss of
+ * ~190 ns here, and a bucket's worth issued at once (as first done) queued up behind the few
+ * line-fill buffers of the core. */
 #ifndef PIPE_GAP
 #define PIPE_GAP 3u
 #endif
@@ -481,25 +473,26 @@ STAGE block_of(const edmd__grid *g, int32_t cx, int32_t cy, int32_t ox, int32_t 
     *y1 = *y1 >= g->ny ? g->ny - 1 : *y1;
 }
 
-STAGE stage_cells(const edmd_sim *sim, int32_t i)
+STAGE stage_partner(const edmd_sim *sim, int32_t i)
 {
-    const edmd__grid *g = &sim->grid;
-    const edmd__disc *d = &sim->disc[i];
     int32_t partner = sim->event[i].pair_partner;
     /* what a collision reads and writes of both discs besides their records: counters, and
      * the partner's queue node, which its new prediction moves */
     int32_t both[2] = {i, partner >= 0 ? partner : i};
     for (int k = 0; k < 2; ++k) {
-        __builtin_prefetch(&sim->t_last[both[k]], 1);
-        __builtin_prefetch(&sim->n_coll[both[k]], 1);
-        __builtin_prefetch(&sim->tiny_streak[both[k]], 1);
-        __builtin_prefetch(&sim->mass[both[k]]);
+        __builtin_prefetch(&sim->tally[both[k]], 1);
     }
     __builtin_prefetch(&sim->disc[both[1]]);
     __builtin_prefetch(&sim->queue.node[both[1]], 1);
-    /* the partner's cell is not known yet: rows and columns two cells out */
-    int32_t x0, x1, y0, y1;
-    block_of(g, d->cell.cx - 1, d->cell.cy - 1, d->cell.cx + 1, d->cell.cy + 1, &x0, &x1, &y0, &y1);
+}
+
+STAGE stage_cells(const edmd_sim *sim, int32_t i)
+{
+    const edmd__grid *g = &sim->grid;
+    const edmd__disc *d = &sim->disc[i];
+    int32_t ox, oy, x0, x1, y0, y1;
+    event_cell(sim, i, &ox, &oy);
+    block_of(g, d->cell.cx, d->cell.cy, ox, oy, &x0, &x1, &y0, &y1);
     for (int32_t y = y0; y <= y1; ++y) {
         size_t c = (size_t)y * (size_t)g->nx;
         __builtin_prefetch(edmd__grid_slots(g, c + (size_t)x0));
@@ -537,8 +530,11 @@ step:;
         stage_record(sim, i);
     i = sim->pipe[(at - PIPE_GAP) % EDMD__PIPE];
     if (i >= 0)
-        stage_cells(sim, i);
+        stage_partner(sim, i);
     i = sim->pipe[(at - 2 * PIPE_GAP) % EDMD__PIPE];
+    if (i >= 0)
+        stage_cells(sim, i);
+    i = sim->pipe[(at - 3 * PIPE_GAP) % EDMD__PIPE];
     if (i >= 0)
         stage_neighbours(sim, i);
     /* a cursor still in the bucket after the heap's catches up */
@@ -562,7 +558,7 @@ void edmd__rebase(edmd_sim *sim)
     edmd__sync_all(sim, sim->time);
     for (size_t i = 0; i < sim->n; ++i) {
         sim->disc[i].t -= shift;
-        sim->t_last[i] -= shift;
+        sim->tally[i].t_last -= shift;
     }
     sim->time -= shift;
     sim->origin = origin;
@@ -623,7 +619,7 @@ void edmd_get_radii(const edmd_sim *sim, double *out)
 void edmd_get_masses(const edmd_sim *sim, double *out)
 {
     for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->mass[i];
+        out[sim->id[i]] = sim->tally[i].mass;
 }
 
 void edmd_get_species(const edmd_sim *sim, int32_t *out)
@@ -635,7 +631,7 @@ void edmd_get_species(const edmd_sim *sim, int32_t *out)
 void edmd_get_collision_counts(const edmd_sim *sim, uint64_t *out)
 {
     for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->n_coll[i];
+        out[sim->id[i]] = sim->tally[i].n_coll;
 }
 
 void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
@@ -671,7 +667,7 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
     edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
     for (size_t i = 0; i < sim->n; ++i) {
         const edmd__disc *d = &sim->disc[i];
-        double m = sim->mass[i];
+        double m = sim->tally[i].mass;
         edmd__sum_add(&k, 0.5 * m * (d->vx * d->vx + d->vy * d->vy));
         edmd__sum_add(&px, m * d->vx);
         edmd__sum_add(&py, m * d->vy);
@@ -744,7 +740,7 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
         uint64_t h = 14695981039346656037ull;
         h = fnv(h, &sim->id[i], sizeof sim->id[i]);
         h = fnv(h, s, sizeof s);
-        h = fnv(h, &sim->n_coll[i], sizeof sim->n_coll[i]);
+        h = fnv(h, &sim->tally[i].n_coll, sizeof sim->tally[i].n_coll);
         h = fnv(h, &sim->n_wall[i], sizeof sim->n_wall[i]);
         discs += h;
     }
@@ -760,10 +756,10 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
 size_t edmd_memory_usage(const edmd_sim *sim)
 {
     size_t n = sim->n;
-    size_t per_disc = sizeof *sim->disc + sizeof *sim->mass + sizeof *sim->species +
+    size_t per_disc = sizeof *sim->disc + sizeof *sim->tally + sizeof *sim->species +
                       sizeof *sim->id +
-                      sizeof *sim->n_coll + sizeof *sim->n_wall +
-                      sizeof *sim->t_last + sizeof *sim->tiny_streak + sizeof *sim->event;
+                      sizeof *sim->n_wall +
+                      sizeof *sim->event;
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */

@@ -83,6 +83,17 @@ static void get_event(cursor *c, edmd__event *e)
     get(c, &e->pair_version, sizeof e->pair_version);
 }
 
+/* A field of every tally record, as the array the format has always stored. */
+#define PUT_TALLY(field)                                                                   \
+    for (size_t i = 0; i < sim->n; ++i)                                                    \
+        put(c, &sim->tally[i].field, sizeof sim->tally[i].field);
+#define GET_TALLY(field)                                                                   \
+    for (size_t i = 0; i < sim->n; ++i)                                                    \
+        get(&c, &sim->tally[i].field, sizeof sim->tally[i].field);
+
+/* Bytes of one tally record as written above (its padding is not). */
+#define TALLY_BYTES (8 + 8 + 8 + 4)
+
 /* Bytes of one event as written above. */
 #define EVENT_BYTES (1 + 1 + 4 + 4)
 
@@ -96,13 +107,13 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     FIELDS(PUT, 0)
 #undef PUT
     put(c, sim->disc, sim->n * sizeof *sim->disc);
-    put(c, sim->mass, sim->n * sizeof *sim->mass);
+    PUT_TALLY(mass)
     put(c, sim->species, sim->n * sizeof *sim->species);
     put(c, sim->id, sim->n * sizeof *sim->id);
-    put(c, sim->n_coll, sim->n * sizeof *sim->n_coll);
+    PUT_TALLY(n_coll)
     put(c, sim->n_wall, sim->n * sizeof *sim->n_wall);
-    put(c, sim->t_last, sim->n * sizeof *sim->t_last);
-    put(c, sim->tiny_streak, sim->n * sizeof *sim->tiny_streak);
+    PUT_TALLY(t_last)
+    PUT_TALLY(tiny_streak)
     for (size_t i = 0; i < sim->n; ++i)
         put_event(c, &sim->event[i]);
     put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
@@ -318,9 +329,8 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     }
     /* what the rest of the payload must hold, checked before anything that size is allocated
      * (a forged header could otherwise ask for gigabytes and fail as out of memory) */
-    uint64_t rest = (uint64_t)sim->n * (sizeof *sim->disc + sizeof *sim->mass + sizeof *sim->species +
-                            sizeof *sim->id + sizeof *sim->n_coll + sizeof *sim->n_wall +
-                            sizeof *sim->t_last + sizeof *sim->tiny_streak + EVENT_BYTES + 1 +
+    uint64_t rest = (uint64_t)sim->n * (sizeof *sim->disc + TALLY_BYTES + sizeof *sim->species +
+                            sizeof *sim->id + sizeof *sim->n_wall + EVENT_BYTES + 1 +
                             sizeof *sim->queue.node) +
                     (uint64_t)ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot +
                     nslot * sizeof *sim->queue.slot;
@@ -344,13 +354,13 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     sim->grid.members = (char *)&sim->disc[0].cell;
     sim->grid.stride = sizeof *sim->disc;
     get(&c, sim->disc, sim->n * sizeof *sim->disc);
-    get(&c, sim->mass, sim->n * sizeof *sim->mass);
+    GET_TALLY(mass)
     get(&c, sim->species, sim->n * sizeof *sim->species);
     get(&c, sim->id, sim->n * sizeof *sim->id);
-    get(&c, sim->n_coll, sim->n * sizeof *sim->n_coll);
+    GET_TALLY(n_coll)
     get(&c, sim->n_wall, sim->n * sizeof *sim->n_wall);
-    get(&c, sim->t_last, sim->n * sizeof *sim->t_last);
-    get(&c, sim->tiny_streak, sim->n * sizeof *sim->tiny_streak);
+    GET_TALLY(t_last)
+    GET_TALLY(tiny_streak)
     for (size_t i = 0; i < sim->n; ++i)
         get_event(&c, &sim->event[i]);
     get(&c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);

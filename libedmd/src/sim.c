@@ -509,11 +509,11 @@ STAGE stage_neighbours(const edmd_sim *sim, int32_t i)
     event_cell(sim, i, &ox, &oy);
     block_of(g, d->cell.cx, d->cell.cy, ox, oy, &x0, &x1, &y0, &y1);
     for (int32_t y = y0; y <= y1; ++y) {
-        const int32_t *slot = edmd__grid_slots(g, (size_t)y * (size_t)g->nx + (size_t)x0);
-        /* empty slots (and chain heads) aim at disc i itself: no jump on a coin toss */
-        for (int32_t k = 0; k < (x1 - x0 + 1) * EDMD__CELL_SLOTS; ++k) {
-            int32_t j = slot[k];
-            __builtin_prefetch(&sim->disc[j >= 0 ? j : i]);
+        size_t c0 = (size_t)y * (size_t)g->nx;
+        for (int32_t x = x0; x <= x1; ++x) {
+            const int32_t *slot = edmd__grid_slots(g, c0 + (size_t)x);
+            for (int k = 0; k < g->count[c0 + (size_t)x]; ++k)
+                __builtin_prefetch(&sim->disc[slot[k]]);
         }
     }
 }

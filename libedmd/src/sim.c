@@ -436,11 +436,16 @@ void edmd__set_prefetch(edmd_sim *sim)
 /* A function that only prefetches looks pure to GCC, and a call whose result is unused is then
  * dropped: the stages are inlined into edmd__prefetch_step, which has side effects. */
 #define STAGE static inline __attribute__((always_inline)) void
+#ifndef EDMD__PF_LOC
+#define EDMD__PF_LOC 2
+#endif
+#define PREFETCH(p) __builtin_prefetch((p), 0, EDMD__PF_LOC)
+#define PREFETCH_W(p) __builtin_prefetch((p), 1, EDMD__PF_LOC)
 
 STAGE stage_record(const edmd_sim *sim, int32_t i)
 {
-    __builtin_prefetch(&sim->disc[i]);
-    __builtin_prefetch(&sim->event[i]);
+    PREFETCH(&sim->disc[i]);
+    PREFETCH(&sim->event[i]);
 }
 
 /* The cell of disc i's event partner, or of the cell it crosses into, else its own. */
@@ -480,10 +485,10 @@ STAGE stage_partner(const edmd_sim *sim, int32_t i)
      * the partner's queue node, which its new prediction moves */
     int32_t both[2] = {i, partner >= 0 ? partner : i};
     for (int k = 0; k < 2; ++k) {
-        __builtin_prefetch(&sim->tally[both[k]], 1);
+        PREFETCH_W(&sim->tally[both[k]]);
     }
-    __builtin_prefetch(&sim->disc[both[1]]);
-    __builtin_prefetch(&sim->queue.node[both[1]], 1);
+    PREFETCH(&sim->disc[both[1]]);
+    PREFETCH_W(&sim->queue.node[both[1]]);
 }
 
 STAGE stage_cells(const edmd_sim *sim, int32_t i)
@@ -495,9 +500,9 @@ STAGE stage_cells(const edmd_sim *sim, int32_t i)
     block_of(g, d->cell.cx, d->cell.cy, ox, oy, &x0, &x1, &y0, &y1);
     for (int32_t y = y0; y <= y1; ++y) {
         size_t c = (size_t)y * (size_t)g->nx;
-        __builtin_prefetch(edmd__grid_slots(g, c + (size_t)x0));
-        __builtin_prefetch(edmd__grid_slots(g, c + (size_t)x1) + EDMD__CELL_SLOTS - 1);
-        __builtin_prefetch(&g->count[c + (size_t)x0]);
+        PREFETCH(edmd__grid_slots(g, c + (size_t)x0));
+        PREFETCH(edmd__grid_slots(g, c + (size_t)x1) + EDMD__CELL_SLOTS - 1);
+        PREFETCH(&g->count[c + (size_t)x0]);
     }
 }
 
@@ -513,7 +518,7 @@ STAGE stage_neighbours(const edmd_sim *sim, int32_t i)
         for (int32_t x = x0; x <= x1; ++x) {
             const int32_t *slot = edmd__grid_slots(g, c0 + (size_t)x);
             for (int k = 0; k < g->count[c0 + (size_t)x]; ++k)
-                __builtin_prefetch(&sim->disc[slot[k]]);
+                PREFETCH(&sim->disc[slot[k]]);
         }
     }
 }

@@ -407,15 +407,20 @@ size_t edmd_count(const edmd_sim *sim) { return sim->n; }
 
 double edmd_time(const edmd_sim *sim) { return edmd__now(sim); }
 
-/* Below this many discs the hot data (~180 bytes per disc) about fits a core's L2 cache (2 MB
- * here), where prefetching only costs instructions. Same-run A/B: without them 1.041x
- * at N = 1e4; with them 1.06x at N = 2e4. */
-#define PREFETCH_MIN_N 16384u
+/* Below this many discs the pipeline and the deferred inserts cost more than they save: the
+ * hot data (~175 bytes per disc) sits in the caches and the TLB reach. Same-run A/B at 0.60
+ * (bench/ab.py, 6 rounds, on against off): 0.65x at N = 1e4, 0.82x at 2e4, 0.95x at 3.5e4,
+ * 1.02x at 5e4, 1.11x at 7e4, 1.42x at 1e5. */
+#ifndef PREFETCH_MIN_N
+#define PREFETCH_MIN_N 50000u
+#endif
 
-void edmd__set_prefetch(edmd_sim *sim)
+void edmd__set_prefetch(edmd_sim *sim) { edmd__switch_prefetch(sim, sim->n >= PREFETCH_MIN_N); }
+
+void edmd__switch_prefetch(edmd_sim *sim, int on)
 {
-    sim->prefetch = EDMD__HAVE_PREFETCH && sim->n >= PREFETCH_MIN_N;
-    edmd__queue_defer(&sim->queue, sim->n >= PREFETCH_MIN_N);
+    sim->prefetch = EDMD__HAVE_PREFETCH && on;
+    edmd__queue_defer(&sim->queue, on);
     sim->pipe_at = 0;
     for (unsigned k = 0; k < EDMD__PIPE; ++k)
         sim->pipe[k] = -1;

@@ -1,10 +1,11 @@
 /* test_prefetch: the prefetch pipeline and the deferred queue inserts (sim.c, queue.c) are
  * invisible in the results.
- *  - They are on from N = 16384 (and off below), and after every run the queue holds no
+ *  - They are on from N = 50000 (and off below), and after every run the queue holds no
  *    deferred insert (a snapshot then sees whole bucket lists).
- *  - A gas with them on and the same gas with them switched off run to identical state
+ *  - A gas with them switched on and the same gas with them off run to identical state
  *    hashes and bookkeeping, periodic and with walls, past a spatial renumbering (32 events
- *    per disc) and across a snapshot saved and loaded mid-run.
+ *    per disc) and across a snapshot saved and loaded mid-run (which switches them on or
+ *    off by N again: both handles are then set by hand).
  */
 #include "check.h"
 #include "internal.h"
@@ -42,12 +43,6 @@ static edmd_sim *make(size_t n, unsigned periodic, uint64_t seed)
     return sim;
 }
 
-static void switch_off(edmd_sim *sim)
-{
-    sim->prefetch = 0;
-    edmd__queue_defer(&sim->queue, 0);
-}
-
 static void run_events(edmd_sim *sim, uint64_t events)
 {
     edmd_stop stop = edmd_default_stop();
@@ -73,21 +68,19 @@ static void compare(size_t n, unsigned periodic, const char *what)
     edmd_sim *on = make(n, periodic, 11), *off = make(n, periodic, 11);
     if (!on || !off)
         goto out;
-    CHECK_MSG(on->prefetch == (n >= 16384 && EDMD__HAVE_PREFETCH), "%s: pipeline switch", what);
-    CHECK_MSG(on->queue.defer == (n >= 16384), "%s: deferral switch", what);
-    switch_off(off);
+    edmd__switch_prefetch(on, 1);
+    edmd__switch_prefetch(off, 0);
     uint64_t stretch = (uint64_t)n * 12;
     run_events(on, stretch);
     run_events(off, stretch);
     same(on, off, what);
-    /* through a snapshot: the loaded handle switches the pipeline on again by itself */
     size_t size = 0;
     CHECK_INT_EQ(edmd_save(on, NULL, &size), EDMD_OK);
     void *buf = malloc(size);
     edmd_sim *loaded = NULL;
     if (CHECK(buf && edmd_save(on, buf, &size) == EDMD_OK) &&
         CHECK_INT_EQ(edmd_load(buf, size, &loaded, NULL, 0), EDMD_OK)) {
-        CHECK_INT_EQ(loaded->prefetch, on->prefetch);
+        edmd__switch_prefetch(loaded, 1);
         for (int k = 0; k < 3; ++k) { /* 36 more events per disc: a renumbering on the way */
             run_events(loaded, stretch);
             run_events(off, stretch);
@@ -103,11 +96,35 @@ out:
     edmd_free(off);
 }
 
+/* On by N: from 50000 discs, for created and for loaded handles. */
+static void switched_by_size(size_t n)
+{
+    edmd_sim *sim = make(n, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 5);
+    if (!sim)
+        return;
+    int expect = n >= 50000;
+    CHECK_MSG(sim->prefetch == (expect && EDMD__HAVE_PREFETCH) && sim->queue.defer == expect,
+              "N = %zu: pipeline %d, deferral %d", n, sim->prefetch, sim->queue.defer);
+    size_t size = 0;
+    void *buf = NULL;
+    edmd_sim *loaded = NULL;
+    if (CHECK_INT_EQ(edmd_save(sim, NULL, &size), EDMD_OK) && (buf = malloc(size)) &&
+        CHECK_INT_EQ(edmd_save(sim, buf, &size), EDMD_OK) &&
+        CHECK_INT_EQ(edmd_load(buf, size, &loaded, NULL, 0), EDMD_OK))
+        CHECK_MSG(loaded->prefetch == sim->prefetch && loaded->queue.defer == expect,
+                  "N = %zu loaded: pipeline %d, deferral %d", n, loaded->prefetch,
+                  loaded->queue.defer);
+    edmd_free(loaded);
+    free(buf);
+    edmd_free(sim);
+}
+
 int main(void)
 {
     printf("test_prefetch\n");
-    compare(16384, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, "periodic, N = 16384");
-    compare(20000, 0, "walls, N = 20000");
-    compare(1000, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, "periodic, N = 1000 (off)");
+    compare(10000, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, "periodic, N = 10000");
+    compare(12000, 0, "walls, N = 12000");
+    switched_by_size(49999);
+    switched_by_size(50000);
     return check_summary("test_prefetch");
 }

@@ -12,3 +12,9 @@ set_target_properties(edmd_nlist_proto PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
 add_executable(edmd_soak soak.c)
 target_link_libraries(edmd_soak PRIVATE edmd::edmd_static edmd_build_flags GSL::gsl)
 set_target_properties(edmd_soak PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+
+# Memory latency and misses in flight on this machine (bench/README.md, large systems).
+add_executable(edmd_memlat memlat.c)
+target_include_directories(edmd_memlat PRIVATE ${PROJECT_SOURCE_DIR}/libedmd/src)
+target_link_libraries(edmd_memlat PRIVATE edmd::edmd_static edmd_build_flags)
+set_target_properties(edmd_memlat PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)

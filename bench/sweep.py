@@ -40,11 +40,13 @@ def run_c(bench: Path, n: int, phi: float, extra: list[str]) -> dict:
     return json.loads(out)
 
 
-def run_python(n: int, phi: float, equil: float = 10.0, rounds: int = 7) -> dict:
+def run_python(n: int, phi: float, equil: float = 10.0, rounds: int = 12) -> dict:
     """pyedmd against the C library on the same gas, in one process: stretches of the run go
-    alternately through Gas.run(collisions=...) and straight to edmd_run (through cffi, no
-    wrapper), so that both see the same machine at the same moment; the overhead is the
-    ratio of the medians of their ns per collision."""
+    alternately (ABBA, so that a drift of the machine's speed cancels) through
+    Gas.run(collisions=...) and straight to edmd_run (through cffi, no wrapper), so that both
+    see the same machine at nearly the same moment; the overhead is the median over the
+    rounds of the ratio of their ns per collision (a median of ratios, not a ratio of medians:
+    this machine changes speed by up to 2x within a minute)."""
     import numpy as np
     import pyedmd
     from pyedmd._ffi import ffi, lib
@@ -73,19 +75,26 @@ def run_python(n: int, phi: float, equil: float = 10.0, rounds: int = 7) -> dict
     if pinned:
         cpus = os.sched_getaffinity(0)
         os.sched_setaffinity(0, {min(cpus)})
-    for _ in range(rounds):
+    def through_python() -> None:
         t0 = time.perf_counter()
         gas.run(collisions=stretch)
         py_ns.append(1e9 * (time.perf_counter() - t0) / stretch)
+
+    def through_c() -> None:
         t0 = time.perf_counter()
         if lib.edmd_run(gas._sim, stop, why) != 0:
             raise RuntimeError("edmd_run failed")
         c_ns.append(1e9 * (time.perf_counter() - t0) / stretch)
+
+    for r in range(rounds):
+        for step in ((through_python, through_c) if r % 2 == 0 else (through_c, through_python)):
+            step()
     if pinned:
         os.sched_setaffinity(0, cpus)
     py, c = statistics.median(py_ns), statistics.median(c_ns)
+    ratio = statistics.median(p / q for p, q in zip(py_ns, c_ns))
     return {"n": n, "phi": phi, "collisions_per_s": 1e9 / py, "ns_per_collision": py,
-            "c_ns_per_collision": c, "overhead": py / c - 1.0}
+            "c_ns_per_collision": c, "overhead": ratio - 1.0}
 
 
 def median_point(samples: list[dict], key: str) -> dict:

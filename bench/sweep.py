@@ -111,7 +111,7 @@ def main() -> int:
     ap.add_argument("--python", action="store_true", help="also time the runs through pyedmd")
     ap.add_argument("--out", default="out/bench", help="output folder for JSON and the plot")
     ap.add_argument("--bench", help="the edmd_bench binary (default: build/release/bench/edmd_bench; "
-                                    "e.g. build/native/bench/edmd_bench for -march=native)")
+                                    "e.g. build/native-bench/bench/edmd_bench for -march=native)")
     args = ap.parse_args()
 
     bench = find_bench(args.bench)

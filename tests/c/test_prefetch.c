@@ -5,7 +5,8 @@
  *  - A gas with them switched on and the same gas with them off run to identical state
  *    hashes and bookkeeping, periodic and with walls, past a spatial renumbering (32 events
  *    per disc) and across a snapshot saved and loaded mid-run (which switches them on or
- *    off by N again: both handles are then set by hand).
+ *    off by N again: both handles are then set by hand); also polydisperse, with cells in
+ *    overflow chains and a big disc.
  */
 #include "check.h"
 #include "internal.h"
@@ -13,13 +14,23 @@
 
 #include <stdlib.h>
 
-static edmd_sim *make(size_t n, unsigned periodic, uint64_t seed)
+/* n discs at packing fraction 0.45; with `spread`, radii uniform in [1 - spread, 1 + spread]
+ * (wide spreads crowd cells past their slots: overflow chains) and disc 0 four times larger
+ * (a big disc, outside the cells). */
+static edmd_sim *make(size_t n, unsigned periodic, uint64_t seed, double spread)
 {
     double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
     double *radii = malloc(n * sizeof *radii);
-    for (size_t i = 0; i < n; ++i)
-        radii[i] = 1.0;
-    double L = sqrt((double)n * CHECK_PI / 0.45);
+    test_rng rng;
+    test_rng_seed(&rng, seed);
+    double area = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        radii[i] = spread > 0.0 ? test_rng_range(&rng, 1.0 - spread, 1.0 + spread) : 1.0;
+        if (spread > 0.0 && i == 0)
+            radii[i] = 4.0;
+        area += CHECK_PI * radii[i] * radii[i];
+    }
+    double L = sqrt(area / 0.45);
     double region[4] = {0.0, L, 0.0, L};
     char msg[512];
     edmd_sim *sim = NULL;
@@ -63,13 +74,17 @@ static void same(const edmd_sim *a, const edmd_sim *b, const char *what)
               (unsigned long long)sa.n_collisions, (unsigned long long)sb.n_collisions);
 }
 
-static void compare(size_t n, unsigned periodic, const char *what)
+static void compare(size_t n, unsigned periodic, double spread, const char *what)
 {
-    edmd_sim *on = make(n, periodic, 11), *off = make(n, periodic, 11);
+    edmd_sim *on = make(n, periodic, 11, spread), *off = make(n, periodic, 11, spread);
     if (!on || !off)
         goto out;
     edmd__switch_prefetch(on, 1);
     edmd__switch_prefetch(off, 0);
+    if (spread > 0.0) /* the configuration has what it is for */
+        CHECK_MSG(on->grid.nchained > 0 && on->grid.nbig == 1,
+                  "%s: %zu cells with chains, %d big discs", what, on->grid.nchained,
+                  (int)on->grid.nbig);
     uint64_t stretch = (uint64_t)n * 12;
     run_events(on, stretch);
     run_events(off, stretch);
@@ -99,7 +114,7 @@ out:
 /* On by N: from 50000 discs, for created and for loaded handles. */
 static void switched_by_size(size_t n)
 {
-    edmd_sim *sim = make(n, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 5);
+    edmd_sim *sim = make(n, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 5, 0.0);
     if (!sim)
         return;
     int expect = n >= 50000;
@@ -122,8 +137,9 @@ static void switched_by_size(size_t n)
 int main(void)
 {
     printf("test_prefetch\n");
-    compare(10000, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, "periodic, N = 10000");
-    compare(12000, 0, "walls, N = 12000");
+    compare(10000, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.0, "periodic, N = 10000");
+    compare(12000, 0, 0.0, "walls, N = 12000");
+    compare(9000, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.6, "polydisperse with a big disc");
     switched_by_size(49999);
     switched_by_size(50000);
     return check_summary("test_prefetch");

@@ -470,8 +470,8 @@ STAGE event_cell(const edmd_sim *sim, int32_t i, int32_t *cx, int32_t *cy)
 }
 
 /* Cell rows y0..y1 by columns x0..x1 around (cx, cy) and (ox, oy), clamped into the grid. */
-STAGE block_of(const edmd__grid *g, int32_t cx, int32_t cy, int32_t ox, int32_t oy,
-                     int32_t *x0, int32_t *x1, int32_t *y0, int32_t *y1)
+STAGE block_of(const edmd__grid *g, int32_t cx, int32_t cy, int32_t ox, int32_t oy, int32_t *x0,
+               int32_t *x1, int32_t *y0, int32_t *y1)
 {
     *x0 = (cx < ox ? cx : ox) - 1;
     *x1 = (cx > ox ? cx : ox) + 1;
@@ -488,12 +488,11 @@ STAGE stage_partner(const edmd_sim *sim, int32_t i)
     int32_t partner = sim->event[i].pair_partner;
     /* what a collision reads and writes of both discs besides their records: counters, and
      * the partner's queue node, which its new prediction moves */
-    int32_t both[2] = {i, partner >= 0 ? partner : i};
-    for (int k = 0; k < 2; ++k) {
-        PREFETCH_W(&sim->tally[both[k]]);
-    }
-    PREFETCH(&sim->disc[both[1]]);
-    PREFETCH_W(&sim->queue.node[both[1]]);
+    int32_t j = partner >= 0 ? partner : i;
+    PREFETCH_W(&sim->tally[i]);
+    PREFETCH_W(&sim->tally[j]);
+    PREFETCH(&sim->disc[j]);
+    PREFETCH_W(&sim->queue.node[j]);
 }
 
 STAGE stage_cells(const edmd_sim *sim, int32_t i)
@@ -530,26 +529,25 @@ STAGE stage_neighbours(const edmd_sim *sim, int32_t i)
 
 void edmd__prefetch_step(edmd_sim *sim)
 {
-    int again = 0;
-step:;
-    uint32_t at = sim->pipe_at++;
-    int32_t i = edmd__queue_lookahead(&sim->queue);
-
-    sim->pipe[at % EDMD__PIPE] = i;
-    if (i >= 0)
-        stage_record(sim, i);
-    i = sim->pipe[(at - PIPE_GAP) % EDMD__PIPE];
-    if (i >= 0)
-        stage_partner(sim, i);
-    i = sim->pipe[(at - 2 * PIPE_GAP) % EDMD__PIPE];
-    if (i >= 0)
-        stage_cells(sim, i);
-    i = sim->pipe[(at - 3 * PIPE_GAP) % EDMD__PIPE];
-    if (i >= 0)
-        stage_neighbours(sim, i);
-    /* a cursor still in the bucket after the heap's catches up */
-    if (sim->queue.ahead_bucket - sim->queue.current < 2 && sim->queue.ahead_node >= 0 && !again) {
-        again = 1; goto step;
+    /* a second step when the cursor is still in the bucket right after the heap's: it has
+     * fallen behind and would miss that bucket's tail */
+    for (int step = 0; step < 2; ++step) {
+        uint32_t at = sim->pipe_at++;
+        int32_t i = edmd__queue_lookahead(&sim->queue);
+        sim->pipe[at % EDMD__PIPE] = i;
+        if (i >= 0)
+            stage_record(sim, i);
+        i = sim->pipe[(at - PIPE_GAP) % EDMD__PIPE];
+        if (i >= 0)
+            stage_partner(sim, i);
+        i = sim->pipe[(at - 2 * PIPE_GAP) % EDMD__PIPE];
+        if (i >= 0)
+            stage_cells(sim, i);
+        i = sim->pipe[(at - 3 * PIPE_GAP) % EDMD__PIPE];
+        if (i >= 0)
+            stage_neighbours(sim, i);
+        if (!(sim->queue.ahead_bucket - sim->queue.current < 2 && sim->queue.ahead_node >= 0))
+            break;
     }
 }
 #endif

@@ -339,6 +339,14 @@ int32_t edmd__queue_lookahead(edmd__queue *q)
     return i;
 }
 
+/* Drop entry k of the deferred inserts, keeping the others in order. */
+static void unpend(edmd__queue *q, int32_t k)
+{
+    for (; k + 1 < q->npending; ++k)
+        q->pending[k] = q->pending[k + 1];
+    q->npending--;
+}
+
 void edmd__queue_defer(edmd__queue *q, int on)
 {
     edmd__queue_flush(q);
@@ -359,10 +367,9 @@ void edmd__queue_insert(edmd__queue *q, int32_t i, double key)
         int64_t ahead = bucket_of(q, key) - q->current;
         if (ahead > 3 && ahead < (int64_t)q->nslot) {
             if (q->npending == EDMD__Q_DEFER) {
-                place(q, q->pending[0]);
-                for (int32_t k = 1; k < EDMD__Q_DEFER; ++k)
-                    q->pending[k - 1] = q->pending[k];
-                q->npending--;
+                int32_t oldest = q->pending[0];
+                unpend(q, 0);
+                place(q, oldest);
             }
             q->pending[q->npending++] = i;
             q->node[i].where = EDMD__Q_PENDING;
@@ -391,9 +398,7 @@ void edmd__queue_remove(edmd__queue *q, int32_t i)
         int32_t k = 0;
         while (q->pending[k] != i)
             ++k;
-        for (; k + 1 < q->npending; ++k)
-            q->pending[k] = q->pending[k + 1];
-        q->npending--;
+        unpend(q, k);
     }
     q->node[i].where = EDMD__Q_OUT;
 }

@@ -23,7 +23,7 @@ typedef struct edmd__qnode {
     int32_t child; /* heap: leftmost child, -1 if none */
     int32_t next;  /* heap: right sibling; bucket list: next node; -1 if none */
     int32_t prev;  /* heap: left sibling or parent (-1 for the root); list: previous, -1 */
-    int32_t where; /* EDMD__Q_HEAP, _OVERFLOW, _NEVER, _OUT or a ring slot >= 0 */
+    int32_t where; /* EDMD__Q_HEAP, _OVERFLOW, _NEVER, _OUT, _PENDING or a ring slot >= 0 */
 } edmd__qnode;
 
 enum { EDMD__Q_HEAP = -1, EDMD__Q_OVERFLOW = -2, EDMD__Q_NEVER = -3, EDMD__Q_OUT = -4,
@@ -33,7 +33,7 @@ enum { EDMD__Q_HEAP = -1, EDMD__Q_OVERFLOW = -2, EDMD__Q_NEVER = -3, EDMD__Q_OUT
 #define EDMD__Q_DEFER 4
 
 typedef struct edmd__queue {
-    edmd__qnode *node;  /* [n] */
+    edmd__qnode *node;  /* [n + 1]: the last is a scratch node (queue.c) */
     int32_t *slot;      /* [nslot] head of each ring bucket's list, -1 if empty */
     size_t n, nslot;    /* nodes; ring slots (a power of two) */
     int32_t root;       /* heap root, -1 when the heap is empty */
@@ -86,6 +86,12 @@ void edmd__queue_shift_keys(edmd__queue *q, double shift);
  * again at the bucket after the heap's. A hint, not a view: the lists change under
  * the cursor, so a node may be skipped, returned twice or no longer be in those buckets. */
 int32_t edmd__queue_lookahead(edmd__queue *q);
+/* The cursor is still in the bucket right after the heap's, with nodes left there: it has
+ * fallen behind, and a caller that wants the whole bucket should step again. */
+static inline int edmd__queue_lookahead_behind(const edmd__queue *q)
+{
+    return q->ahead_bucket - q->current < 2 && q->ahead_node >= 0;
+}
 
 /* With `on` set, a node inserted into a ring bucket more than three buckets ahead waits
  * until EDMD__Q_DEFER later inserts (or the next bucket change) before it is linked in, and

@@ -453,26 +453,22 @@ STAGE stage_record(const edmd_sim *sim, int32_t i)
     PREFETCH(&sim->event[i]);
 }
 
-/* The cell of disc i's event partner, or of the cell it crosses into, else its own. */
-STAGE event_cell(const edmd_sim *sim, int32_t i, int32_t *cx, int32_t *cy)
+/* The cells disc i's event will scan: rows y0..y1 by columns x0..x1, the union of the 3 x 3
+ * blocks around its own cell and its partner's (or the cell it crosses into), clamped into
+ * the grid. */
+static inline __attribute__((always_inline)) void
+event_block(const edmd_sim *sim, int32_t i, int32_t *x0, int32_t *x1, int32_t *y0, int32_t *y1)
 {
+    const edmd__grid *g = &sim->grid;
     const edmd__event *ev = &sim->event[i];
-    const edmd__disc *d = &sim->disc[i];
-    *cx = d->cell.cx;
-    *cy = d->cell.cy;
+    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy, ox = cx, oy = cy;
     if (ev->kind == EDMD__EV_PAIR) {
-        *cx = sim->disc[ev->pair_partner].cell.cx;
-        *cy = sim->disc[ev->pair_partner].cell.cy;
+        ox = sim->disc[ev->pair_partner].cell.cx;
+        oy = sim->disc[ev->pair_partner].cell.cy;
     } else if (ev->kind == EDMD__EV_CROSS) {
-        *cx += ev->sub == 0 ? -1 : ev->sub == 1;
-        *cy += ev->sub == 2 ? -1 : ev->sub == 3;
+        ox += ev->sub == 0 ? -1 : ev->sub == 1;
+        oy += ev->sub == 2 ? -1 : ev->sub == 3;
     }
-}
-
-/* Cell rows y0..y1 by columns x0..x1 around (cx, cy) and (ox, oy), clamped into the grid. */
-STAGE block_of(const edmd__grid *g, int32_t cx, int32_t cy, int32_t ox, int32_t oy, int32_t *x0,
-               int32_t *x1, int32_t *y0, int32_t *y1)
-{
     *x0 = (cx < ox ? cx : ox) - 1;
     *x1 = (cx > ox ? cx : ox) + 1;
     *y0 = (cy < oy ? cy : oy) - 1;
@@ -498,10 +494,8 @@ STAGE stage_partner(const edmd_sim *sim, int32_t i)
 STAGE stage_cells(const edmd_sim *sim, int32_t i)
 {
     const edmd__grid *g = &sim->grid;
-    const edmd__disc *d = &sim->disc[i];
-    int32_t ox, oy, x0, x1, y0, y1;
-    event_cell(sim, i, &ox, &oy);
-    block_of(g, d->cell.cx, d->cell.cy, ox, oy, &x0, &x1, &y0, &y1);
+    int32_t x0, x1, y0, y1;
+    event_block(sim, i, &x0, &x1, &y0, &y1);
     for (int32_t y = y0; y <= y1; ++y) {
         size_t c = (size_t)y * (size_t)g->nx;
         PREFETCH(edmd__grid_slots(g, c + (size_t)x0));
@@ -513,10 +507,8 @@ STAGE stage_cells(const edmd_sim *sim, int32_t i)
 STAGE stage_neighbours(const edmd_sim *sim, int32_t i)
 {
     const edmd__grid *g = &sim->grid;
-    const edmd__disc *d = &sim->disc[i];
-    int32_t ox, oy, x0, x1, y0, y1;
-    event_cell(sim, i, &ox, &oy);
-    block_of(g, d->cell.cx, d->cell.cy, ox, oy, &x0, &x1, &y0, &y1);
+    int32_t x0, x1, y0, y1;
+    event_block(sim, i, &x0, &x1, &y0, &y1);
     for (int32_t y = y0; y <= y1; ++y) {
         size_t c0 = (size_t)y * (size_t)g->nx;
         for (int32_t x = x0; x <= x1; ++x) {
@@ -546,7 +538,7 @@ void edmd__prefetch_step(edmd_sim *sim)
         i = sim->pipe[(at - 3 * PIPE_GAP) % EDMD__PIPE];
         if (i >= 0)
             stage_neighbours(sim, i);
-        if (!(sim->queue.ahead_bucket - sim->queue.current < 2 && sim->queue.ahead_node >= 0))
+        if (!edmd__queue_lookahead_behind(&sim->queue))
             break;
     }
 }

@@ -8,7 +8,9 @@
  * queue does, moves it to the current time, and tests it against its eight lattice
  * neighbours with the engine's cheap rejections before any square root. Both layouts run the
  * same arithmetic on the same random sequence (the results must agree); rounds alternate
- * A B B A, median ns per event.
+ * A B B A, median ns per event. Arrays are allocated as the engine's (huge pages from 4 MiB):
+ * at N = 1e5 the records (6.4 MB) would get huge pages and the six arrays (0.8 MB each) not;
+ * run with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 to give both the same.
  *
  *   edmd_layout_bench [--n N] [--events E] [--rounds R]
  */

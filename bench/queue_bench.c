@@ -14,7 +14,13 @@
  * in 1 of 1.54 events, a collision, its partner too), with keys drawn from Exp(1) after the
  * current time and partners drawn at random (a neighbour's queue node is anywhere in the
  * ring). Both queues get the same random numbers and must pop the same sequence (checked by a
- * hash). Rounds alternate A B B A; median ns per event of each.
+ * hash). Rounds alternate A B B A, each followed by a run that only draws the random numbers,
+ * whose time is subtracted in that round; median ns per event of each and of the per-round
+ * ratios. The engine's queue defers inserts from N = 50000 on, as in the engine (its bucket
+ * head is prefetched meanwhile; --defer 0 turns that off); the lazy queues do not. Arrays are
+ * allocated as the engine's (huge pages from 4 MiB), so at some N the two sides get different
+ * page sizes (e.g. at 1e5 the lazy pool has huge pages and the engine's nodes do not);
+ * GLIBC_TUNABLES=glibc.malloc.hugetlb=1 gives both huge pages.
  *
  *   edmd_queue_bench [--n N] [--events E] [--rounds R] [--defer 0|1] [--lazy chunks|list]
  */
@@ -81,7 +87,8 @@ typedef struct lazy_queue {
     size_t n;
     size_t in_use, most_in_use; /* entries (chunks when chunked) taken from the pool */
     int chunked;
-    chunk *c;           /* chunk pool (chunked), free ones linked through next */
+    chunk *c;           /* chunk pool (chunked), free ones linked through next; 64-byte aligned */
+    void *c_block;      /* its allocation */
 } lazy_queue;
 
 static int32_t entry_new(lazy_queue *q, int32_t node, double key)
@@ -165,14 +172,22 @@ static void chunk_free(lazy_queue *q, int32_t k)
     q->in_use--;
 }
 
+/* Entries in use (they come first), counted without a jump: a loop that stops at the first
+ * free one mispredicts on almost every insert (found in review: 0.52x -> ~0.76x at N = 3000). */
+static inline int chunk_fill(const chunk *c)
+{
+    int m = 0;
+    for (int k = 0; k < CHUNK; ++k)
+        m += c->node[k] >= 0;
+    return m;
+}
+
 static void chunk_push(lazy_queue *q, int32_t *head, int32_t node, double key)
 {
     int32_t k = *head;
     if (k < 0 || q->c[k].node[CHUNK - 1] >= 0)
         k = *head = chunk_new(q, k);
-    int m = 0;
-    while (q->c[k].node[m] >= 0)
-        ++m;
+    int m = chunk_fill(&q->c[k]);
     q->c[k].key[m] = key;
     q->c[k].node[m] = node;
 }
@@ -240,7 +255,10 @@ static int lazy_init(lazy_queue *q, size_t n, const double *keys, int chunked)
     if (chunked)
         q->cap = n; /* chunks: up to five entries each */
     q->e = chunked ? NULL : edmd__alloc_hot(q->cap * sizeof *q->e);
-    q->c = chunked ? edmd__alloc_hot(q->cap * sizeof *q->c) : NULL;
+    q->c_block = chunked ? edmd__alloc_hot(q->cap * sizeof *q->c + 64) : NULL;
+    q->c = q->c_block ? (chunk *)(void *)((char *)q->c_block +
+                                         (64 - (uintptr_t)q->c_block % 64) % 64)
+                      : NULL;
     q->slot = edmd__alloc_hot(q->nslot * sizeof *q->slot);
     q->heap_cap = 64;
     q->heap = malloc(q->heap_cap * sizeof *q->heap);
@@ -255,7 +273,7 @@ static void lazy_free(lazy_queue *q)
 {
     free(q->cur);
     free(q->e);
-    free(q->c);
+    free(q->c_block);
     free(q->slot);
     free(q->heap);
 }
@@ -272,7 +290,8 @@ static void chunk_drain(lazy_queue *q, int32_t k, int to_heap)
 {
     while (k >= 0) {
         int32_t next = q->c[k].next;
-        for (int m = 0; m < CHUNK && q->c[k].node[m] >= 0; ++m) {
+        int fill = chunk_fill(&q->c[k]);
+        for (int m = 0; m < fill; ++m) {
             int32_t node = q->c[k].node[m];
             double key = q->c[k].key[m];
             if (key != q->cur[node])
@@ -484,7 +503,7 @@ int main(int argc, char **argv)
         events = n < 2000000 ? 4000000 : 2 * (uint64_t)n;
     if (defer < 0)
         defer = n >= 50000; /* as the engine (sim.c, PREFETCH_MIN_N) */
-    double a[64], b[64];
+    double a[64], b[64], base[64];
     uint64_t ha = 0, hb = 0;
     size_t most = 0;
     for (int r = 0; r < rounds; ++r) {
@@ -501,24 +520,26 @@ int main(int argc, char **argv)
                 most = x.most_in_use;
             }
         }
+        base[r] = run_random_only(n, events);
     }
-    double base = run_random_only(n, events);
+    double ratio[64], raw[64];
     for (int r = 0; r < rounds; ++r) {
-        a[r] -= base;
-        b[r] -= base;
-    }
-    double ratio[64];
-    for (int r = 0; r < rounds; ++r)
+        raw[r] = a[r] / b[r];
+        a[r] -= base[r];
+        b[r] -= base[r];
         ratio[r] = a[r] / b[r];
+    }
     qsort(a, (size_t)rounds, sizeof *a, cmp_double);
     qsort(b, (size_t)rounds, sizeof *b, cmp_double);
     qsort(ratio, (size_t)rounds, sizeof *ratio, cmp_double);
+    qsort(raw, (size_t)rounds, sizeof *raw, cmp_double);
+    qsort(base, (size_t)rounds, sizeof *base, cmp_double);
     printf("N=%zu events=%llu rounds=%d defer=%d lazy=%s: queue time (random numbers, %.1f ns, "
            "subtracted) decrease-key %.1f ns/event, lazy %.1f ns/event, lazy speed-up %.3fx "
-           "(median of per-round ratios; range %.3f..%.3f), same pops: %s; lazy pool in use at "
-           "most %.2f N %s\n",
-           n, (unsigned long long)events, rounds, defer, chunked ? "chunks" : "list", base, a[rounds / 2], b[rounds / 2],
-           ratio[rounds / 2], ratio[0], ratio[rounds - 1], ha == hb ? "yes" : "NO",
+           "(median of per-round ratios; range %.3f..%.3f; with the random numbers %.3fx), "
+           "same pops: %s; lazy pool in use at most %.2f N %s\n",
+           n, (unsigned long long)events, rounds, defer, chunked ? "chunks" : "list", base[rounds / 2], a[rounds / 2], b[rounds / 2],
+           ratio[rounds / 2], ratio[0], ratio[rounds - 1], raw[rounds / 2], ha == hb ? "yes" : "NO",
            (double)most / (double)n, chunked ? "chunks" : "entries");
     return ha == hb ? 0 : 1;
 }

@@ -14,6 +14,7 @@
  *
  *   edmd_layout_bench [--n N] [--events E] [--rounds R]
  */
+#include "bench_util.h"
 #include "hot.h"
 
 #include <math.h>
@@ -31,17 +32,6 @@ typedef struct record {
 typedef struct arrays {
     double *x, *y, *vx, *vy, *t, *r;
 } arrays;
-
-static uint64_t next_random(uint64_t *s)
-{
-    /* splitmix64 (Steele, Lea & Flood 2014) */
-    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-    return z ^ (z >> 31);
-}
-
-static double uniform(uint64_t *s) { return ((double)(next_random(s) >> 11) + 0.5) * 0x1p-53; }
 
 /* Time to contact of a pair at offset (dx, dy), relative velocity (dvx, dvy), contact distance
  * R, if before `best`; +inf otherwise (the receding and lower-bound rejections first). */
@@ -106,6 +96,24 @@ static void neighbours(size_t i, size_t L, size_t nb[8])
 
 static double now_s(void) { return (double)clock() / CLOCKS_PER_SEC; }
 
+/* Disc radius for packing fraction 0.6 on the unit lattice. */
+static double lattice_radius(void) { return sqrt(0.6 / 3.14159265358979323846); }
+
+/* The timed loop of either layout: `events` events on random sites of the L x L lattice, the
+ * time per event into *ns and the results summed into `sum` (needs n, events, s, ns, sum). */
+#define TIMED_EVENTS(X, Y, VX, VY, T, R)                                                      \
+    do {                                                                                      \
+        size_t L = (size_t)sqrt((double)n), nsite = L * L;                                    \
+        double now = 0.0, t0 = now_s();                                                       \
+        for (uint64_t e = 0; e < events; ++e) {                                               \
+            size_t i = (size_t)(next_random(&s) % nsite), nb[8];                              \
+            now += 1e-6;                                                                      \
+            neighbours(i, L, nb);                                                             \
+            EVENT_BODY(X, Y, VX, VY, T, R);                                                   \
+        }                                                                                     \
+        *ns = (now_s() - t0) * 1e9 / (double)events;                                          \
+    } while (0)
+
 /* Lattice with spacing 1 (wrap ignored in the positions: the test only needs the arithmetic
  * and the memory traffic of a real one), radius for packing fraction 0.6. */
 static void initial(size_t n, uint64_t *s, double *x, double *y, double *vx, double *vy)
@@ -127,22 +135,14 @@ static double run_records(size_t n, uint64_t events, double *ns)
         exit(1);
     uint64_t s = 7;
     initial(n, &s, tmp, tmp + n, tmp + 2 * n, tmp + 3 * n);
-    const double radius = sqrt(0.6 / 3.14159265358979323846);
+    const double radius = lattice_radius();
     for (size_t i = 0; i < n; ++i) {
         record r = {tmp[i], tmp[n + i], tmp[2 * n + i], tmp[3 * n + i], 0.0, radius, {0, 0, 0, 0}};
         rec[i] = r;
     }
     free(tmp);
-    size_t L = (size_t)sqrt((double)n), nsite = L * L;
-    double sum = 0.0, now = 0.0;
-    double t0 = now_s();
-    for (uint64_t e = 0; e < events; ++e) {
-        size_t i = (size_t)(next_random(&s) % nsite), nb[8];
-        now += 1e-6;
-        neighbours(i, L, nb);
-        EVENT_BODY(REC_X, REC_Y, REC_VX, REC_VY, REC_T, REC_R);
-    }
-    *ns = (now_s() - t0) * 1e9 / (double)events;
+    double sum = 0.0;
+    TIMED_EVENTS(REC_X, REC_Y, REC_VX, REC_VY, REC_T, REC_R);
     free(rec);
     return sum;
 }
@@ -156,30 +156,16 @@ static double run_arrays(size_t n, uint64_t events, double *ns)
             exit(1);
     uint64_t s = 7;
     initial(n, &s, a.x, a.y, a.vx, a.vy);
-    const double radius = sqrt(0.6 / 3.14159265358979323846);
+    const double radius = lattice_radius();
     for (size_t i = 0; i < n; ++i) {
         a.t[i] = 0.0;
         a.r[i] = radius;
     }
-    size_t L = (size_t)sqrt((double)n), nsite = L * L;
-    double sum = 0.0, now = 0.0;
-    double t0 = now_s();
-    for (uint64_t e = 0; e < events; ++e) {
-        size_t i = (size_t)(next_random(&s) % nsite), nb[8];
-        now += 1e-6;
-        neighbours(i, L, nb);
-        EVENT_BODY(SOA_X, SOA_Y, SOA_VX, SOA_VY, SOA_T, SOA_R);
-    }
-    *ns = (now_s() - t0) * 1e9 / (double)events;
+    double sum = 0.0;
+    TIMED_EVENTS(SOA_X, SOA_Y, SOA_VX, SOA_VY, SOA_T, SOA_R);
     for (int f = 0; f < 6; ++f)
         free(*field[f]);
     return sum;
-}
-
-static int cmp_double(const void *p, const void *q)
-{
-    double x = *(const double *)p, y = *(const double *)q;
-    return (x > y) - (x < y);
 }
 
 int main(int argc, char **argv)

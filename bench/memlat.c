@@ -5,6 +5,7 @@
  *
  *   edmd_memlat [MB] [chains...]      default: 256 MB, chains 1 2 4 8 16 32
  */
+#include "bench_util.h"
 #include "hot.h"
 
 #include <stdint.h>
@@ -13,15 +14,6 @@
 #include <time.h>
 
 #define LINE 8 /* uint64_t per 64-byte line */
-
-static uint64_t next_random(uint64_t *s)
-{
-    /* splitmix64 (Steele, Lea & Flood 2014) */
-    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-    return z ^ (z >> 31);
-}
 
 int main(int argc, char **argv)
 {

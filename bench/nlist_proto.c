@@ -36,6 +36,8 @@
 #define _POSIX_C_SOURCE 199309L
 #include <edmd.h>
 
+#include "bench_util.h"
+
 #include "predict.h" /* edmd__pair_dt: the library's own collision-time root */
 #include "queue.h"
 
@@ -796,7 +798,6 @@ static int check_trajectories(size_t n, double phi, double skin, int cap, double
     return ok;
 }
 
-static int cmp_double(const void *a, const void *b);
 static double median(double *v, int k);
 
 /* Interleaved A/B timing for a loaded machine: one equilibrated system per engine, then
@@ -850,12 +851,6 @@ static void ab(size_t n, double phi, const double *skins, int nskin, int cap, do
     edmd_free(sim);
     free(pos);
     free(vel);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
 }
 
 static double median(double *v, int k)

@@ -24,6 +24,7 @@
  *
  *   edmd_queue_bench [--n N] [--events E] [--rounds R] [--defer 0|1] [--lazy chunks|list]
  */
+#include "bench_util.h"
 #include "hot.h"
 #include "queue.h"
 
@@ -36,16 +37,6 @@
 
 #define PER_BUCKET 8.0 /* as queue.c */
 
-static uint64_t next_random(uint64_t *s)
-{
-    /* splitmix64 (Steele, Lea & Flood 2014) */
-    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-    return z ^ (z >> 31);
-}
-
-static double uniform(uint64_t *s) { return ((double)(next_random(s) >> 11) + 0.5) * 0x1p-53; }
 static double exp1(uint64_t *s) { return -log(uniform(s)); }
 
 /* ---- the lazy queue */
@@ -384,13 +375,20 @@ static uint64_t mix(uint64_t h, int32_t i, double t)
     return (h ^ (uint64_t)(uint32_t)i ^ (bits * 0x9e3779b97f4a7c15u)) * 1099511628211ull;
 }
 
+/* Every node's first key, from Exp(1); both queues start from the same stream. */
+static double *initial_keys(size_t n, uint64_t *s)
+{
+    double *keys = malloc(n * sizeof *keys);
+    for (size_t i = 0; keys && i < n; ++i)
+        keys[i] = exp1(s);
+    return keys;
+}
+
 static result run_engine_queue(size_t n, uint64_t events, int defer)
 {
     edmd__queue q;
-    double *keys = malloc(n * sizeof *keys);
     uint64_t s = 12345;
-    for (size_t i = 0; i < n; ++i)
-        keys[i] = exp1(&s);
+    double *keys = initial_keys(n, &s);
     if (!keys || edmd__queue_init(&q, n) != 0)
         exit(1);
     edmd__queue_reset(&q, keys);
@@ -419,10 +417,8 @@ static result run_engine_queue(size_t n, uint64_t events, int defer)
 static result run_lazy_queue(size_t n, uint64_t events, int chunked)
 {
     lazy_queue q;
-    double *keys = malloc(n * sizeof *keys);
     uint64_t s = 12345;
-    for (size_t i = 0; i < n; ++i)
-        keys[i] = exp1(&s);
+    double *keys = initial_keys(n, &s);
     if (!keys || lazy_init(&q, n, keys, chunked) != 0)
         exit(1);
     uint64_t h = 1469598103934665603ull;
@@ -465,12 +461,6 @@ static double run_random_only(size_t n, uint64_t events)
     }
     double sec = now_s() - t0;
     return sec * 1e9 / (double)events + (sink == 0.0 ? 1e-9 : 0.0);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 int main(int argc, char **argv)

@@ -2,12 +2,6 @@ add_executable(edmd_bench edmd_bench.c)
 target_link_libraries(edmd_bench PRIVATE edmd::edmd_static edmd_build_flags GSL::gsl)
 set_target_properties(edmd_bench PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
 
-# The neighbour-list prototype (bench/README.md): kept building so the measurement can be rerun.
-add_executable(edmd_nlist_proto nlist_proto.c ${PROJECT_SOURCE_DIR}/libedmd/src/queue.c)
-target_include_directories(edmd_nlist_proto PRIVATE ${PROJECT_SOURCE_DIR}/libedmd/src)
-target_link_libraries(edmd_nlist_proto PRIVATE edmd::edmd_static edmd_build_flags GSL::gsl)
-set_target_properties(edmd_nlist_proto PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
-
 # Soak benchmark: 1e9 collisions at packing fraction 0.70, drift, overlap and memory over time.
 add_executable(edmd_soak soak.c)
 target_link_libraries(edmd_soak PRIVATE edmd::edmd_static edmd_build_flags GSL::gsl)

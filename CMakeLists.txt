@@ -19,7 +19,7 @@ endif()
 
 find_package(GSL REQUIRED)
 
-# Flags every target of this project gets (warnings as the brief asks, sanitizers, native).
+# Flags every target of this project gets (strict C99 warnings, sanitizers, native).
 add_library(edmd_build_flags INTERFACE)
 target_compile_options(edmd_build_flags INTERFACE
   $<$<C_COMPILER_ID:GNU,Clang,AppleClang>:-Wall -Wextra -pedantic>)

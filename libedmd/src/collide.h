@@ -10,7 +10,8 @@ typedef struct edmd__pair_outcome {
 } edmd__pair_outcome;
 
 /* Collision of discs i and j with contact vector dx = x_j - x_i and relative velocity
- * dv = v_j - v_i, normal restitution xi (the exercise's rule, eq. of ARCHITECTURE.md):
+ * dv = v_j - v_i, normal restitution xi (momentum conserved, the normal relative velocity
+ * scaled by -xi; Brilliantov & Poeschel, Kinetic Theory of Granular Gases, 2004, ch. 1):
  *   v_i' = v_i + (1+xi) m_j/(m_i+m_j) (dv.dx/|dx|^2) dx, v_j' = v_j - (1+xi) m_i/(m_i+m_j) (...) dx.
  * |dx|^2 is used rather than R^2 (equal at contact) so that the normal component is reversed
  * exactly even when round-off leaves the pair a few ulps from contact: energy then stays

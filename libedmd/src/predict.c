@@ -78,8 +78,8 @@ static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *
 /* Test the gathered candidates cand[0..n) (no image shifts) against disc i, in their order.
  * With SSE2 two at a time: the packed arithmetic is edmd__pair_dt's, operation for operation,
  * so the bits are the same as the plain loop's; only when one of the two passes the cheap
- * rejections are both roots computed (packed, no branch per lane). Measured at N = 1e4, 0.6:
- * 1.13x (median of 16 interleaved pairs). The list is padded to even length with disc i
+ * rejections are both roots computed (packed, no branch per lane); its gain is measured in
+ * bench/README.md (SSE2, two candidates per step). The list is padded to even length with disc i
  * itself, which every test rejects (b = 0). */
 static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i, double xi,
                           double yi, double vxi, double vyi, double ti, double ri,
@@ -285,8 +285,8 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
 /* The search: the wall or cell edge first, then only the pairs that touch before it. A pair
  * that touches later is found by the scan after that crossing, so the scan can start with
  * the boundary time as the best: far more candidates fail the cheap rejections, and fewer
- * pay for a square root (measured: 1.085x at N = 1e4, 0.6, against keeping the earliest pair
- * beyond the crossing to rescan only the new row of cells after it). */
+ * pay for a square root than when the earliest pair beyond the crossing is kept to rescan
+ * only the new row of cells after it (bench/README.md, scans bounded by the boundary time). */
 static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
     const edmd__grid *g = &sim->grid;

@@ -6,10 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Target number of events per bucket: the heap stays this small. Measured at phi = 0.6 (same-run
- * A/B, once the rest of an event had become cheaper): 8 against 16, 1.02-1.04x at N = 1e4,
- * 1.07x at 1e5, 1.04x at 1e6; 4 against 8, 1.01x at 1e4, 0.99x at 1e5, 0.96x at 1e6 (the ring
- * then spans few mean event times and the overflow list is walked often); 64 was slower. */
+/* Target number of events per bucket: the heap stays this small. Fewer spread the ring over
+ * too few mean event times, so the overflow list is walked often; more make the heap deep
+ * (bench/README.md, calendar bucket size). */
 #ifndef PER_BUCKET
 #define PER_BUCKET 8.0
 #endif

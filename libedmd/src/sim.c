@@ -408,9 +408,8 @@ size_t edmd_count(const edmd_sim *sim) { return sim->n; }
 double edmd_time(const edmd_sim *sim) { return edmd__now(sim); }
 
 /* Below this many discs the pipeline and the deferred inserts cost more than they save: the
- * hot data (~175 bytes per disc) sits in the caches and the TLB reach. Same-run A/B at 0.60
- * (bench/ab.py, 6 rounds, on against off): 0.65x at N = 1e4, 0.82x at 2e4, 0.95x at 3.5e4,
- * 1.02x at 5e4, 1.11x at 7e4, 1.42x at 1e5. */
+ * hot data (~175 bytes per disc) sits in the caches and the TLB reach (bench/README.md, the
+ * on/off sweep of the pipeline). */
 #ifndef PREFETCH_MIN_N
 #define PREFETCH_MIN_N 50000u
 #endif

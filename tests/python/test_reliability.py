@@ -1,4 +1,4 @@
-"""Reliability (issue 6): absurd and bad input, failed runs, determinism across processes and
+"""Reliability: absurd and bad input, failed runs, determinism across processes and
 interfaces, threads, checkpoint and restart, damaged snapshots, long-time precision and
 inelastic collapse.
 

@@ -102,6 +102,8 @@ typedef struct edmd_def {
     double wall_restitution;  /* disc-wall normal restitution in [0, 1] (default 1) */
     double wall_tangential;   /* factor on the tangential velocity at a wall, [0, 1] (default 1) */
     double tc;                /* TC-model time, >= 0 (default 0: off) */
+    const int64_t *images;    /* [2n] periodic image counts of the positions (see
+                               * edmd_get_images), 0 on an axis with walls; NULL: all 0 */
 } edmd_def;
 
 /* Stop criteria; fill with edmd_default_stop() (all off) and switch on any combination.
@@ -152,7 +154,8 @@ EDMD_API edmd_stop edmd_default_stop(void);
 
 /* Create a system from `def`, validating every disc (finite values, radius and mass > 0,
  * inside the box, no two overlapping beyond round-off: 1e-9 of the contact distance).
- * Periodic coordinates are wrapped into the box. On success stores a new handle in *out and
+ * Periodic coordinates are wrapped into the box (each wrap counted in the image counts,
+ * see edmd_get_images). On success stores a new handle in *out and
  * returns EDMD_OK; on failure stores NULL, returns a code and, if msg is not NULL, writes a
  * message naming the offending disc and value into msg (at most msg_size bytes, terminated).
  * The caller owns the handle and releases it with edmd_free(). */
@@ -191,6 +194,15 @@ EDMD_API void edmd_get_box(const edmd_sim *sim, double box[2], unsigned *periodi
 /* Copy the centres at the current time into out[2n] (caller-owned); periodic coordinates
  * wrapped into [0, L). */
 EDMD_API void edmd_get_positions(const edmd_sim *sim, double *out);
+
+/* Copy the periodic image counts into out[2n] (caller-owned): how many box sides each disc
+ * has crossed on each periodic axis (+1 per crossing of the upper side), counted from the
+ * creation of the system (plus def->images and the wraps made by edmd_create), so that
+ * position + image * L is the unwrapped centre, continuous in time, for the positions
+ * edmd_get_positions gives at the same time. 0 on an axis with walls. The counts are part of
+ * the state (clone, snapshot) but not of edmd_state_hash, which is a function of the dynamics
+ * and, since they never feed back into it, stayed what it was before they existed. */
+EDMD_API void edmd_get_images(const edmd_sim *sim, int64_t *out);
 
 /* Copy the velocities into out[2n] (caller-owned). */
 EDMD_API void edmd_get_velocities(const edmd_sim *sim, double *out);

@@ -61,6 +61,7 @@ struct edmd_sim {
     int32_t *species;
     int32_t *id;          /* the caller's index of each disc (internal order is spatial) */
     uint64_t *n_wall;     /* wall collisions per disc */
+    int64_t *image;       /* [2n] periodic image counts of the centres (x, y) */
     edmd__event *event;
 
     edmd__queue queue;

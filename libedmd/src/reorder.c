@@ -75,6 +75,7 @@ int edmd__reorder(edmd_sim *sim)
     permute(sim->species, sizeof *sim->species, n, perm, done);
     permute(sim->id, sizeof *sim->id, n, perm, done);
     permute(sim->n_wall, sizeof *sim->n_wall, n, perm, done);
+    permute(sim->image, 2 * sizeof *sim->image, n, perm, done);
     permute(sim->event, sizeof *sim->event, n, perm, done);
     permute(g->is_big, sizeof *g->is_big, n, perm, done);
     for (int32_t b = 0; b < g->nbig; ++b)

@@ -161,24 +161,28 @@ static void cross_event(edmd_sim *sim, int32_t i, int side)
         if (--cx < 0) {
             cx = g->nx - 1;
             d->x += sim->box[0];
+            sim->image[2 * i]--;
         }
         break;
     case 1:
         if (++cx >= g->nx) {
             cx = 0;
             d->x -= sim->box[0];
+            sim->image[2 * i]++;
         }
         break;
     case 2:
         if (--cy < 0) {
             cy = g->ny - 1;
             d->y += sim->box[1];
+            sim->image[2 * i + 1]--;
         }
         break;
     default:
         if (++cy >= g->ny) {
             cy = 0;
             d->y -= sim->box[1];
+            sim->image[2 * i + 1]++;
         }
         break;
     }

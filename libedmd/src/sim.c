@@ -111,9 +111,10 @@ edmd_sim *edmd__alloc_sim(size_t n)
     sim->species = malloc(n * sizeof *sim->species);
     sim->id = malloc(n * sizeof *sim->id);
     sim->n_wall = malloc(n * sizeof *sim->n_wall);
+    sim->image = malloc(2 * n * sizeof *sim->image);
     sim->event = edmd__alloc_hot(n * sizeof *sim->event);
     if (!sim->disc || !sim->tally || !sim->species || !sim->id || !sim->n_wall ||
-        !sim->event) {
+        !sim->image || !sim->event) {
         edmd_free(sim);
         return NULL;
     }
@@ -129,6 +130,7 @@ void edmd_free(edmd_sim *sim)
     free(sim->species);
     free(sim->id);
     free(sim->n_wall);
+    free(sim->image);
     free(sim->event);
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
@@ -161,9 +163,10 @@ static int check_params(double restitution, double wall_restitution, double wall
     return EDMD_OK;
 }
 
-/* Check one disc's own values and bring periodic coordinates into the box. */
-static int check_disc(const edmd_def *def, size_t i, edmd__disc *d, double m, char *msg,
-                      size_t msg_size)
+/* Check one disc's own values and bring periodic coordinates into the box, counting each
+ * wrap in image[2] (which holds the caller's image counts). */
+static int check_disc(const edmd_def *def, size_t i, edmd__disc *d, double m, int64_t image[2],
+                      char *msg, size_t msg_size)
 {
     static const char axis_name[2] = {'x', 'y'};
     static const char *const wall_name[4] = {"left", "right", "bottom", "top"};
@@ -195,13 +198,28 @@ static int check_disc(const edmd_def *def, size_t i, edmd__disc *d, double m, ch
                                 i, 2.0 * d->r, axis_name[a], L);
             double x = pos[a];
             if (x < 0.0 || x >= L) {
-                x -= L * floor(x / L);
-                if (x >= L || x < 0.0)
+                double k = floor(x / L);
+                x -= L * k;
+                if (x >= L) { /* x was a hair below a multiple of L */
                     x = 0.0;
+                    k += 1.0;
+                } else if (x < 0.0) {
+                    x = 0.0;
+                }
+                if (!(fabs(k) < 9.0e18))
+                    return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
+                                    "disc %zu: centre %c = %.17g is %.3g periodic boxes away "
+                                    "from the box (the image count would overflow)",
+                                    i, axis_name[a], pos[a], k);
+                image[a] += (int64_t)k;
             }
             pos[a] = x;
             continue;
         }
+        if (image[a] != 0)
+            return edmd__message(msg, msg_size, EDMD_EINVAL,
+                            "disc %zu: image count %c = %lld on an axis with walls (must be 0)",
+                            i, axis_name[a], (long long)image[a]);
         if (!(2.0 * d->r < L))
             return edmd__message(msg, msg_size, EDMD_EBOX,
                             "disc %zu: diameter %.17g does not fit between the walls: box side "
@@ -304,7 +322,9 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         sim->tally[i].mass = def->masses ? def->masses[i] : def->mass;
         sim->species[i] = def->species ? def->species[i] : 0;
         sim->id[i] = (int32_t)i;
-        status = check_disc(def, i, d, sim->tally[i].mass, msg, msg_size);
+        sim->image[2 * i] = def->images ? def->images[2 * i] : 0;
+        sim->image[2 * i + 1] = def->images ? def->images[2 * i + 1] : 0;
+        status = check_disc(def, i, d, sim->tally[i].mass, &sim->image[2 * i], msg, msg_size);
         if (status != EDMD_OK)
             goto fail;
         d->version = 0;
@@ -381,6 +401,8 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
     COPY(species);
     COPY(id);
     COPY(n_wall);
+    sim->image = keep.image;
+    memcpy(sim->image, src->image, 2 * n * sizeof *src->image);
     COPY(event);
 #undef COPY
     memset(&sim->queue, 0, sizeof sim->queue);
@@ -575,14 +597,20 @@ void edmd_get_box(const edmd_sim *sim, double box[2], unsigned *periodic)
         *periodic = sim->periodic;
 }
 
-static inline double wrap(double x, double L)
+/* x (at most one side outside [0, L), as a disc is between its crossing and the event that
+ * moves it) wrapped into [0, L); *shift is the image count that the wrap adds. */
+static inline double wrap(double x, double L, int *shift)
 {
+    *shift = 0;
     if (x < 0.0) {
         x += L;
         if (x >= L)
-            x = 0.0;
+            x = 0.0; /* -x below round-off of L: the disc is at 0 in its own image */
+        else
+            *shift = -1;
     } else if (x >= L) {
         x -= L;
+        *shift = 1;
     }
     return x;
 }
@@ -596,8 +624,28 @@ void edmd_get_positions(const edmd_sim *sim, double *out)
         double dt = t - d->t;
         double x = d->x + d->vx * dt, y = d->y + d->vy * dt;
         size_t k = (size_t)sim->id[i];
-        out[2 * k] = px ? wrap(x, sim->box[0]) : x;
-        out[2 * k + 1] = py ? wrap(y, sim->box[1]) : y;
+        int shift;
+        out[2 * k] = px ? wrap(x, sim->box[0], &shift) : x;
+        out[2 * k + 1] = py ? wrap(y, sim->box[1], &shift) : y;
+    }
+}
+
+void edmd_get_images(const edmd_sim *sim, int64_t *out)
+{
+    const double t = sim->time;
+    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double dt = t - d->t;
+        size_t k = (size_t)sim->id[i];
+        int sx = 0, sy = 0;
+        /* the same wrap as edmd_get_positions, so that the two agree */
+        if (px)
+            (void)wrap(d->x + d->vx * dt, sim->box[0], &sx);
+        if (py)
+            (void)wrap(d->y + d->vy * dt, sim->box[1], &sy);
+        out[2 * k] = sim->image[2 * i] + sx;
+        out[2 * k + 1] = sim->image[2 * i + 1] + sy;
     }
 }
 
@@ -758,7 +806,7 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     size_t n = sim->n;
     size_t per_disc = sizeof *sim->disc + sizeof *sim->tally + sizeof *sim->species +
                       sizeof *sim->id +
-                      sizeof *sim->n_wall +
+                      sizeof *sim->n_wall + 2 * sizeof *sim->image +
                       sizeof *sim->event;
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);

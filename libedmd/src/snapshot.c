@@ -15,7 +15,7 @@
 #include <string.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 2u /* 2: cells as slots (1: linked lists) */
+#define SNAP_VERSION 3u /* 3: periodic image counts (2: cells as slots; 1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
@@ -112,6 +112,7 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, sim->id, sim->n * sizeof *sim->id);
     PUT_TALLY(n_coll)
     put(c, sim->n_wall, sim->n * sizeof *sim->n_wall);
+    put(c, sim->image, 2 * sim->n * sizeof *sim->image);
     PUT_TALLY(t_last)
     PUT_TALLY(tiny_streak)
     for (size_t i = 0; i < sim->n; ++i)
@@ -197,6 +198,9 @@ static const char *check_structure(const edmd_sim *sim)
             FAULT("event kind out of range");
         if (g->is_big[i] > 1)
             FAULT("big-disc flag out of range");
+        for (int a = 0; a < 2; ++a)
+            if (!(sim->periodic & (1u << a)) && sim->image[2 * i + a] != 0)
+                FAULT("image count on an axis with walls");
     }
     memset(seen, 0, n);
     for (size_t c = 0; c < ncell; ++c) {
@@ -330,7 +334,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     /* what the rest of the payload must hold, checked before anything that size is allocated
      * (a forged header could otherwise ask for gigabytes and fail as out of memory) */
     uint64_t rest = (uint64_t)sim->n * (sizeof *sim->disc + TALLY_BYTES + sizeof *sim->species +
-                            sizeof *sim->id + sizeof *sim->n_wall + EVENT_BYTES + 1 +
+                            sizeof *sim->id + sizeof *sim->n_wall + 2 * sizeof *sim->image + EVENT_BYTES + 1 +
                             sizeof *sim->queue.node) +
                     (uint64_t)ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot +
                     nslot * sizeof *sim->queue.slot;
@@ -359,6 +363,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     get(&c, sim->id, sim->n * sizeof *sim->id);
     GET_TALLY(n_coll)
     get(&c, sim->n_wall, sim->n * sizeof *sim->n_wall);
+    get(&c, sim->image, 2 * sim->n * sizeof *sim->image);
     GET_TALLY(t_last)
     GET_TALLY(tiny_streak)
     for (size_t i = 0; i < sim->n; ++i)

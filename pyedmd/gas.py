@@ -156,6 +156,18 @@ def _species(value, n):
     return np.ascontiguousarray(arr, dtype=np.int32)
 
 
+def _images(value, n):
+    arr = np.asarray(value)
+    if arr.shape != (n, 2):
+        raise ValueError(f"images must have shape (N, 2) = ({n}, 2), got shape {arr.shape}")
+    if arr.dtype.kind == "f":
+        if arr.size and not (np.all(np.isfinite(arr)) and np.all(arr == np.round(arr))):
+            raise ValueError("images must be whole numbers")
+    elif arr.dtype.kind not in "iub":
+        raise ValueError(f"images must be integers, got dtype {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
 def periodic_mask(periodic) -> int:
     """EDMD_PERIODIC_* mask from a bool (both axes) or a pair (x, y) of bools."""
     if isinstance(periodic, (str, bytes)):
@@ -294,6 +306,11 @@ class Gas:
         t_c ago is elastic. 0 switches the model off.
     species : int or array_like of int, shape (N,), or None
         Small integer tags (32-bit), carried along; None: all 0.
+    images : array_like of int, shape (N, 2), or None
+        Periodic image counts of the positions (see :attr:`images`), 0 on an axis with
+        walls; None: all 0. A position given outside the box on a periodic axis is wrapped
+        into it and the wrap is added to its count, so :attr:`unwrapped_positions` starts
+        where the positions were given.
 
     Input arrays are copied (into C); any array-like is accepted. Shapes and types are checked
     here (ValueError naming the argument); the physics (finite values, positive radii and
@@ -318,6 +335,7 @@ class Gas:
         wall_tangential=1.0,
         tc=0.0,
         species=None,
+        images=None,
     ):
         pos = _float_array("positions", positions)
         if pos.ndim != 2 or pos.shape[1] != 2:
@@ -327,6 +345,7 @@ class Gas:
         radius, rad = _per_disc("radii", radii, n)
         mass, mas = _per_disc("masses", masses, n)
         spe = None if species is None else _species(species, n)
+        img = None if images is None else _images(images, n)
         lx, ly = _box(box)
         mask = periodic_mask(periodic)
         params = {}
@@ -369,6 +388,7 @@ class Gas:
         else:
             d.masses = ptr("double[]", mas)
         d.species = ptr("int32_t[]", spe)
+        d.images = ptr("int64_t[]", img)
         d.box[0] = lx
         d.box[1] = ly
         d.periodic = mask
@@ -500,6 +520,21 @@ class Gas:
 
         Periodic coordinates are wrapped into [0, L)."""
         return self._read(lib.edmd_get_positions, (self._n, 2), np.float64, "double[]")
+
+    @property
+    def images(self) -> np.ndarray:
+        """Periodic image counts, shape (N, 2), int64 (``edmd_get_images``): how many box
+        sides each disc has crossed on each periodic axis (+1 per crossing of the upper side),
+        so that ``positions + images * box`` is the unwrapped centre. 0 on an axis with
+        walls. Counted from creation (plus the ``images`` given there). A copy."""
+        return self._read(lib.edmd_get_images, (self._n, 2), np.int64, "int64_t[]")
+
+    @property
+    def unwrapped_positions(self) -> np.ndarray:
+        """Disc centres not wrapped into the box, ``positions + images * box``, shape
+        (N, 2), float64 (length): continuous in time, so displacements over any run length
+        (mean squared displacements) are exact up to round-off. A copy."""
+        return self.positions + self.images * np.asarray(self.box)
 
     @property
     def velocities(self) -> np.ndarray:
@@ -684,6 +719,23 @@ class Gas:
         impulse on i. In 2D the compressibility factor over an interval is
         Z = P A / (N k T) = 1 + delta(virial) / (2 delta(t) K), K the kinetic energy."""
         return float(self._counters().virial)
+
+    @property
+    def temperature(self) -> float:
+        """kT = K / N at the current time (energy; Boltzmann's constant 1, two degrees of
+        freedom per disc). See :mod:`pyedmd.thermo`."""
+        from . import thermo
+
+        return thermo.temperature(self)
+
+    def pressure(self, since=None) -> float:
+        """The pressure over the interval from the mark ``since`` (a :class:`Stats` from
+        :meth:`stats`; None: since creation) to now (energy/length^2): from the collision
+        virial when every axis is periodic, from the wall impulses otherwise. See
+        :func:`pyedmd.thermo.measure`, which also gives kT and Z."""
+        from . import thermo
+
+        return thermo.pressure(self, since)
 
     @property
     def max_overlap(self) -> float:
@@ -980,8 +1032,10 @@ class Gas:
         Positions (x, y, 0); cell [[Lx, 0, 0], [0, Ly, 0], [0, 0, c]] with c = max(Lx, Ly)
         (non-zero so the cell is regular); pbc (px, py, False); chemical symbol ``X`` for every
         disc; masses; velocities (vx, vy, 0) set with ``set_velocities`` (ASE stores momenta);
-        per-atom arrays ``radius`` (float), ``id`` (the disc index), ``species`` (int),
-        ``collisions`` and ``wall_collisions`` (per-disc counts, int64); tags = species;
+        per-atom arrays ``velo`` (the exact velocities, (N, 3)), ``radius`` (float), ``id``
+        (the disc index), ``species`` (int),
+        ``collisions`` and ``wall_collisions`` (per-disc counts, int64), ``image`` (the
+        periodic image counts, (N, 3) int64, z = 0); tags = species;
         ``info``: ``time``, ``n_collisions``, ``n_wall_collisions``, ``kinetic_energy``,
         ``dissipated_energy``.
         """
@@ -1004,11 +1058,15 @@ class Gas:
             tags=species.astype(int),
         )
         atoms.set_velocities(vel)
+        atoms.new_array("velo", vel)
         atoms.new_array("radius", self.radii)
         atoms.new_array("id", np.arange(n, dtype=np.int64))
         atoms.new_array("species", species.astype(np.int64))
         atoms.new_array("collisions", self.collision_counts.astype(np.int64))
         atoms.new_array("wall_collisions", self.wall_collision_counts.astype(np.int64))
+        img = np.zeros((n, 3), dtype=np.int64)
+        img[:, :2] = self.images
+        atoms.new_array("image", img)
         st = self._stats()
         atoms.info["time"] = float(st.time)
         atoms.info["n_collisions"] = int(st.n_collisions)
@@ -1016,3 +1074,66 @@ class Gas:
         atoms.info["kinetic_energy"] = float(st.kinetic_energy)
         atoms.info["dissipated_energy"] = float(st.dissipated_energy)
         return atoms
+
+    @classmethod
+    def from_atoms(cls, atoms, radii=None, masses=None, velocities=None, species=None,
+                   **params) -> "Gas":
+        """A gas from an ``ase.Atoms`` (the inverse of :meth:`to_atoms`; frames of
+        :func:`pyedmd.io.read` qualify), with the time starting at 0.
+
+        Read from ``atoms``: positions (x, y; every z must be the same, a planar
+        configuration); the box from the cell, which must be rectangular with its first two
+        vectors along x and y, the box being [0, Lx] x [0, Ly]; the periodic axes from
+        ``pbc`` (x, y); velocities from ``arrays['velo']`` (exact) or else from the momenta
+        (``get_velocities()``), none: at rest; radii from ``arrays['radius']``; masses from
+        ``arrays['masses']`` (ASE's own column) or else 1; species from
+        ``arrays['species']`` or else the tags; image counts from ``arrays['image']``. The
+        keywords ``radii``, ``masses``, ``velocities`` and ``species`` replace what the
+        atoms hold (``radii`` is required when they have no ``radius`` array); ``params``
+        go to :class:`Gas` (``restitution``, ``wall_restitution``, ``wall_tangential``,
+        ``tc``). A state written by :class:`pyedmd.io.TrajectoryWriter` comes back with
+        bitwise the same positions, velocities, radii, masses, species and image counts.
+        """
+        unknown = set(params) - {"restitution", "wall_restitution", "wall_tangential", "tc"}
+        if unknown:
+            raise TypeError(f"from_atoms() got unexpected keyword arguments {sorted(unknown)}")
+        n = len(atoms)
+        if n == 0:
+            raise ValueError("from_atoms: the atoms are empty (no discs)")
+        xyz = np.asarray(atoms.get_positions(), dtype=np.float64)
+        if np.any(xyz[:, 2] != xyz[0, 2]):
+            k = int(np.flatnonzero(xyz[:, 2] != xyz[0, 2])[0])
+            raise ValueError(f"from_atoms: the atoms are not in one plane z = "
+                             f"{float(xyz[0, 2])!r} (atom {k} has z = {float(xyz[k, 2])!r}); "
+                             "discs live in the x-y plane")
+        cell = np.asarray(atoms.get_cell(), dtype=np.float64)
+        if (cell[0, 1] != 0 or cell[0, 2] != 0 or cell[1, 0] != 0 or cell[1, 2] != 0
+                or not (cell[0, 0] > 0 and cell[1, 1] > 0)):
+            raise ValueError("from_atoms: the cell must be rectangular with a = (Lx, 0, 0), "
+                             f"b = (0, Ly, 0), Lx, Ly > 0; got a = {cell[0].tolist()}, "
+                             f"b = {cell[1].tolist()}")
+        arrays = atoms.arrays
+        if radii is None:
+            if "radius" not in arrays:
+                raise ValueError("from_atoms: the atoms have no 'radius' array; pass radii=")
+            radii = arrays["radius"]
+        if masses is None:
+            masses = arrays["masses"] if "masses" in arrays else 1.0
+        if velocities is None:
+            if "velo" in arrays:
+                velocities = np.asarray(arrays["velo"])[:, :2]
+            elif "momenta" in arrays:
+                velocities = np.asarray(atoms.get_velocities())[:, :2]
+        if species is None:
+            if "species" in arrays:
+                species = arrays["species"]
+            elif "tags" in arrays:
+                species = arrays["tags"]
+        images = None
+        if "image" in arrays:
+            images = np.asarray(arrays["image"])[:, :2]
+        pbc = atoms.get_pbc()
+        return cls(xyz[:, :2], velocities, radii, masses=masses,
+                   box=(float(cell[0, 0]), float(cell[1, 1])),
+                   periodic=(bool(pbc[0]), bool(pbc[1])), species=species, images=images,
+                   **params)

@@ -1,13 +1,21 @@
-"""Trajectories as extended XYZ (extxyz) files that ASE and OVITO read.
+"""Trajectories and thermodynamic logs: extended XYZ (extxyz) and GSD files that ASE, OVITO,
+freud, HOOMD-blue and MDAnalysis read, :func:`read` (a frame as ``ase.Atoms``, which
+:meth:`pyedmd.Gas.from_atoms` turns back into a gas), and :class:`ThermoLog`.
+
+:class:`TrajectoryWriter` picks the format from the file's suffix: ``.gsd`` writes GSD,
+anything else (``.extxyz``, ``.xyz``) extxyz.
+
+extxyz
+------
 
 Each frame is one gas state::
 
     N
     Lattice="Lx 0 0 0 Ly 0 0 0 c" Properties=species:S:1:pos:R:3:velo:R:3:momenta:R:3:
-        masses:R:1:radius:R:1:id:I:1:tags:I:1:collisions:I:1:wall_collisions:I:1
+        masses:R:1:radius:R:1:id:I:1:tags:I:1:collisions:I:1:wall_collisions:I:1:image:I:3
         time=... n_collisions=... n_wall_collisions=... kinetic_energy=...
         dissipated_energy=... pbc="T T F"
-    X x y 0 vx vy 0 px py 0 m r id species collisions wall_collisions
+    X x y 0 vx vy 0 px py 0 m r id species collisions wall_collisions ix iy 0
     ...
 
 (the comment line is one line). Columns and why:
@@ -26,6 +34,8 @@ Each frame is one gas state::
   reserves for the symbols (ASE's writer even drops an array of that name); ASE reads it back
   as ``atoms.get_tags()``, and :func:`read_trajectory` also restores ``arrays['species']``.
 * ``collisions``, ``wall_collisions``: the per-disc counts.
+* ``image``: the periodic image counts (:attr:`pyedmd.Gas.images`; z = 0), so that
+  ``pos + image * cell`` is the unwrapped position (OVITO: Periodic Image).
 
 Numbers are written with Python's shortest round-trip representation (``repr``), so the
 values read back are bitwise the values written. This is why frames are formatted here rather
@@ -33,6 +43,34 @@ than by ``ase.io.write(..., format='extxyz')``: ASE's writer uses a fixed ``%16.
 keeps only 8 decimals (useless for lengths of 1e-7 in SI units, and not a round trip) and
 drops an array named ``species``. Formatting costs about 6 microseconds per disc per frame.
 ASE is needed only to read (:func:`read_trajectory`), not to write.
+
+GSD
+---
+
+HOOMD-blue's binary format (through the ``gsd`` package, ``pip install pyedmd[gsd]``), about
+a fifth of the extxyz size per frame. HOOMD's box is centred on the origin, edmd's is
+[0, Lx] x [0, Ly]: the standard chunks hold ``x - L/2``. Written per frame:
+
+* ``configuration/box`` = (Lx, Ly, 0, 0, 0, 0), ``dimensions`` = 2, ``step`` = the number of
+  events so far (HOOMD's steps must be integers that grow; edmd has no time step);
+* ``particles/position`` (x - Lx/2, y - Ly/2, 0), ``velocity`` (vx, vy, 0), ``image``
+  (ix, iy, 0), in HOOMD's single precision; ``diameter`` (2 r), ``mass``, ``typeid`` with
+  ``types`` the species tags as strings (``'0'``, ``'1'``, ...), written in the first frame
+  only (they never change; GSD readers take a missing chunk from frame 0);
+* in the ``log`` section, what single precision cannot hold exactly: the engine's own
+  coordinates ``particles/edmd/position`` and ``particles/edmd/velocity`` (float64, (N, 2))
+  in every frame, ``particles/edmd/radius``, ``particles/edmd/mass`` (float64) and
+  ``particles/edmd/species`` (int32) in the first; and per frame ``edmd/time``,
+  ``edmd/n_collisions``, ``edmd/n_wall_collisions``, ``edmd/kinetic_energy``,
+  ``edmd/dissipated_energy``, ``edmd/periodic`` (x, y as 0/1). :func:`read` uses these, so a
+  GSD round trip is exact too.
+
+A GSD box is periodic on every axis by definition; an axis with walls is written as the same
+box (its discs never leave [0, L]), and ``edmd/periodic`` says which axes are truly
+periodic. HOOMD, freud and OVITO will treat such an axis as periodic: with walls, a disc
+near one wall then appears as a neighbour of discs near the opposite one.
+
+The per-disc collision counts are not written to GSD (they are in extxyz).
 """
 
 from __future__ import annotations
@@ -41,13 +79,21 @@ import os
 
 import numpy as np
 
-__all__ = ["TrajectoryWriter", "read_trajectory", "format_frame"]
+from .thermo import ThermoLog, read_log
+
+__all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
+           "read_log", "format_of"]
 
 _PROPERTIES = (
     "species:S:1:pos:R:3:velo:R:3:momenta:R:3:masses:R:1:radius:R:1:"
-    "id:I:1:tags:I:1:collisions:I:1:wall_collisions:I:1"
+    "id:I:1:tags:I:1:collisions:I:1:wall_collisions:I:1:image:I:3"
 )
-_ROW = "X %r %r 0 %r %r 0 %r %r 0 %r %r %d %d %d %d\n"
+_ROW = "X %r %r 0 %r %r 0 %r %r 0 %r %r %d %d %d %d %d %d 0\n"
+
+
+def format_of(path) -> str:
+    """``'gsd'`` for a path ending in ``.gsd`` (any case), ``'extxyz'`` otherwise."""
+    return "gsd" if os.fspath(path).lower().endswith(".gsd") else "extxyz"
 
 
 def _tf(flag):
@@ -65,7 +111,7 @@ def format_frame(gas) -> str:
     vel = gas.velocities
     masses = gas.masses
     mom = vel * masses[:, None]
-    cols = np.empty((n, 12), dtype=object)
+    cols = np.empty((n, 14), dtype=object)
     cols[:, 0:2] = pos
     cols[:, 2:4] = vel
     cols[:, 4:6] = mom
@@ -75,6 +121,7 @@ def format_frame(gas) -> str:
     cols[:, 9] = gas.species.astype(np.int64)
     cols[:, 10] = gas.collision_counts.astype(np.int64)
     cols[:, 11] = gas.wall_collision_counts.astype(np.int64)
+    cols[:, 12:14] = gas.images
     head = (
         f"{n}\n"
         f'Lattice="{lx!r} 0.0 0.0 0.0 {ly!r} 0.0 0.0 0.0 {c!r}" '
@@ -89,15 +136,83 @@ def format_frame(gas) -> str:
     return head + body
 
 
+def _gsd_hoomd():
+    try:
+        import gsd.hoomd
+    except ImportError:
+        raise ImportError("writing or reading GSD needs the gsd package: pip install "
+                          "pyedmd[gsd] (or pip install gsd)") from None
+    return gsd.hoomd
+
+
+def _species_types(species):
+    """(types, typeid): the distinct species tags as GSD type names, and each disc's index."""
+    tags, typeid = np.unique(species, return_inverse=True)
+    return [str(int(t)) for t in tags], typeid.astype(np.uint32)
+
+
+def gsd_frame(gas, first=True):
+    """The ``gsd.hoomd.Frame`` of the current state of ``gas`` (see the module's text);
+    ``first``: also the chunks written only in the first frame of a file."""
+    hoomd = _gsd_hoomd()
+    n = len(gas)
+    lx, ly = gas.box
+    px, py = gas.periodic
+    st = gas.stats()
+    pos = gas.positions
+    vel = gas.velocities
+    f = hoomd.Frame()
+    f.configuration.box = [lx, ly, 0.0, 0.0, 0.0, 0.0]
+    f.configuration.dimensions = 2
+    f.configuration.step = int(st.n_events)
+    f.particles.N = n
+    p3 = np.zeros((n, 3))
+    p3[:, 0] = pos[:, 0] - 0.5 * lx
+    p3[:, 1] = pos[:, 1] - 0.5 * ly
+    v3 = np.zeros((n, 3))
+    v3[:, :2] = vel
+    img = gas.images
+    if img.size and (img.min() < np.iinfo(np.int32).min or img.max() > np.iinfo(np.int32).max):
+        raise OverflowError("an image count does not fit GSD's 32-bit particles/image")
+    i3 = np.zeros((n, 3), dtype=np.int32)
+    i3[:, :2] = img
+    f.particles.position = p3
+    f.particles.velocity = v3
+    f.particles.image = i3
+    species = gas.species
+    types, typeid = _species_types(species)
+    f.particles.types = types
+    f.particles.typeid = typeid
+    radii, masses = gas.radii, gas.masses
+    # in the file's single precision already, or gsd compares float64 values with the
+    # float32 ones of frame 0, finds them different and writes them again in every frame
+    f.particles.diameter = (2.0 * radii).astype(np.float32)
+    f.particles.mass = masses.astype(np.float32)
+    f.log["particles/edmd/position"] = pos
+    f.log["particles/edmd/velocity"] = vel
+    if first:
+        f.log["particles/edmd/radius"] = radii
+        f.log["particles/edmd/mass"] = masses
+        f.log["particles/edmd/species"] = species
+    f.log["edmd/time"] = np.array([st.time])
+    f.log["edmd/n_collisions"] = np.array([st.n_collisions], dtype=np.uint64)
+    f.log["edmd/n_wall_collisions"] = np.array([st.n_wall_collisions], dtype=np.uint64)
+    f.log["edmd/kinetic_energy"] = np.array([st.kinetic_energy])
+    f.log["edmd/dissipated_energy"] = np.array([st.dissipated_energy])
+    f.log["edmd/periodic"] = np.array([px, py], dtype=np.uint8)
+    return f
+
+
 class TrajectoryWriter:
-    """Appends extxyz frames to one open file.
+    """Appends frames to one trajectory file, extxyz or GSD by the suffix of ``path``
+    (``.gsd``: GSD; otherwise extxyz; :func:`format_of`).
 
     ``TrajectoryWriter(path, mode='w')``: ``mode`` ``'w'`` starts a new file, ``'a'``
-    appends to an existing one. ``path`` may also be an open text file (it is then not
-    closed by :meth:`close`). A context manager, and callable: ``writer(gas)`` is
+    appends to an existing one. ``path`` may also be an open text file (extxyz; it is then
+    not closed by :meth:`close`). A context manager, and callable: ``writer(gas)`` is
     ``writer.write(gas)``, so it can be passed as ``on_sample``::
 
-        with pyedmd.io.TrajectoryWriter("run.xyz") as traj:
+        with pyedmd.io.TrajectoryWriter("run.gsd") as traj:
             traj(gas)                                   # the initial state
             gas.run(until=10.0, sample_every=0.1, on_sample=traj)
     """
@@ -105,13 +220,24 @@ class TrajectoryWriter:
     def __init__(self, path, mode="w"):
         if mode not in ("w", "a"):
             raise ValueError(f"mode must be 'w' or 'a', got {mode!r}")
+        self._gsd = None
         if hasattr(path, "write"):
             self._file = path
             self._owned = False
             self.path = getattr(path, "name", None)
+            #: ``'extxyz'`` or ``'gsd'``.
+            self.format = "extxyz"
         else:
             self.path = os.fspath(path)
-            self._file = open(self.path, mode, encoding="ascii", newline="\n")
+            self.format = format_of(self.path)
+            if self.format == "gsd":
+                hoomd = _gsd_hoomd()
+                exists = mode == "a" and os.path.exists(self.path)
+                self._gsd = hoomd.open(self.path, "a" if exists else "w")
+                self._file = self._gsd
+                self._first = len(self._gsd) == 0
+            else:
+                self._file = open(self.path, mode, encoding="ascii", newline="\n")
             self._owned = True
         #: Frames written by this writer.
         self.n_frames = 0
@@ -120,7 +246,11 @@ class TrajectoryWriter:
         """Append one frame: the current state of ``gas``."""
         if self._file is None:
             raise ValueError("write to a closed TrajectoryWriter")
-        self._file.write(format_frame(gas))
+        if self._gsd is not None:
+            self._gsd.append(gsd_frame(gas, first=self._first))
+            self._first = False
+        else:
+            self._file.write(format_frame(gas))
         self.n_frames += 1
 
     __call__ = write
@@ -137,6 +267,7 @@ class TrajectoryWriter:
             else:
                 self._file.flush()
             self._file = None
+            self._gsd = None
 
     @property
     def closed(self) -> bool:
@@ -156,18 +287,118 @@ class TrajectoryWriter:
             pass
 
 
-def read_trajectory(path, index=":"):
-    """Iterate over the frames of an extxyz file as ``ase.Atoms`` (through ``ase.io.iread``).
+def _gsd_atoms(frame):
+    """An ``ase.Atoms`` from a GSD frame, with the same fields as
+    :meth:`pyedmd.Gas.to_atoms` gives (exact values from the log section when present)."""
+    from ase import Atoms
 
-    Besides what ASE restores (positions, cell, pbc, masses, momenta, tags, ``info``
-    including ``time``, and the arrays ``velo``, ``radius``, ``id``, ``collisions``,
-    ``wall_collisions``), each frame gets ``arrays['species']`` from the tags, as in
-    :meth:`pyedmd.Gas.to_atoms`. ``index`` selects frames as in ``ase.io.iread``.
+    log = frame.log
+    n = int(frame.particles.N)
+    box = frame.configuration.box
+    lx, ly = float(box[0]), float(box[1])
+    if "particles/edmd/position" in log:
+        pos2 = np.array(log["particles/edmd/position"], dtype=np.float64).reshape(n, 2)
+        vel2 = np.array(log["particles/edmd/velocity"], dtype=np.float64).reshape(n, 2)
+    else:  # a GSD file from elsewhere: HOOMD's centred box, single precision
+        pos2 = np.array(frame.particles.position[:, :2], dtype=np.float64)
+        pos2 += [0.5 * lx, 0.5 * ly]
+        vel2 = np.array(frame.particles.velocity[:, :2], dtype=np.float64)
+    if "particles/edmd/radius" in log:
+        radii = np.array(log["particles/edmd/radius"], dtype=np.float64)
+        masses = np.array(log["particles/edmd/mass"], dtype=np.float64)
+        species = np.array(log["particles/edmd/species"], dtype=np.int64)
+    else:
+        radii = 0.5 * np.array(frame.particles.diameter, dtype=np.float64)
+        masses = np.array(frame.particles.mass, dtype=np.float64)
+        types = list(frame.particles.types)
+        try:
+            tags = np.array([int(t) for t in types], dtype=np.int64)
+        except ValueError:  # named types: their index is the species
+            tags = np.arange(len(types), dtype=np.int64)
+        species = tags[np.asarray(frame.particles.typeid, dtype=np.int64)]
+    if "edmd/periodic" in log:
+        px, py = (bool(v) for v in log["edmd/periodic"])
+    else:
+        px = py = True
+    pos = np.zeros((n, 3))
+    pos[:, :2] = pos2
+    vel = np.zeros((n, 3))
+    vel[:, :2] = vel2
+    atoms = Atoms(numbers=np.zeros(n, dtype=int), positions=pos,
+                  cell=[[lx, 0.0, 0.0], [0.0, ly, 0.0], [0.0, 0.0, max(lx, ly)]],
+                  pbc=(px, py, False), masses=masses, tags=species)
+    atoms.set_velocities(vel)
+    atoms.new_array("velo", vel)
+    atoms.new_array("radius", radii)
+    atoms.new_array("id", np.arange(n, dtype=np.int64))
+    atoms.new_array("species", species)
+    img = np.zeros((n, 3), dtype=np.int64)
+    img[:, :2] = np.asarray(frame.particles.image)[:, :2]
+    atoms.new_array("image", img)
+    for key in ("time", "n_collisions", "n_wall_collisions", "kinetic_energy",
+                "dissipated_energy"):
+        if f"edmd/{key}" in log:
+            value = log[f"edmd/{key}"][0]
+            atoms.info[key] = int(value) if key.startswith("n_") else float(value)
+    return atoms
+
+
+def _gsd_indices(length, index):
+    from ase.io.formats import string2index
+
+    sel = string2index(index) if isinstance(index, str) else index
+    if isinstance(sel, slice):
+        return range(length)[sel]
+    k = int(sel)
+    if not -length <= k < length:
+        raise IndexError(f"frame {index!r} out of range: the file has {length} frames")
+    return [k % length]
+
+
+def read_trajectory(path, index=":"):
+    """Iterate over the frames of an extxyz or GSD file (:func:`format_of`) as ``ase.Atoms``.
+
+    extxyz goes through ``ase.io.iread``: besides what ASE restores (positions, cell, pbc,
+    masses, momenta, tags, ``info`` including ``time``, and the arrays ``velo``, ``radius``,
+    ``id``, ``collisions``, ``wall_collisions``, ``image``), each frame gets
+    ``arrays['species']`` from the tags, as in :meth:`pyedmd.Gas.to_atoms`. GSD frames get
+    the same fields (no per-disc collision counts). ``index`` selects frames as in
+    ``ase.io.iread`` (``':'``, ``'-1'``, ``'2:8:2'`` or an int).
     Use ``list(read_trajectory(path))`` for all frames at once.
     """
+    if format_of(path) == "gsd":
+        hoomd = _gsd_hoomd()
+        with hoomd.open(os.fspath(path), "r") as traj:
+            for k in _gsd_indices(len(traj), index):
+                yield _gsd_atoms(traj[k])
+        return
     from ase.io import iread
 
     for atoms in iread(os.fspath(path), index=index, format="extxyz"):
         if "species" not in atoms.arrays and "tags" in atoms.arrays:
             atoms.new_array("species", atoms.arrays["tags"].astype(np.int64))
         yield atoms
+
+
+def read(path, index=-1):
+    """One frame of an extxyz or GSD trajectory as an ``ase.Atoms`` (default: the last),
+    with the fields :func:`read_trajectory` gives; :meth:`pyedmd.Gas.from_atoms` makes a gas
+    of it. Raises :class:`pyedmd.errors.FileError` for a missing or unreadable file and
+    IndexError for a frame the file does not have."""
+    from .errors import FileError
+
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise FileError(f"{path}: no such file")
+    if isinstance(index, str) and ":" in index:
+        raise ValueError(f"read() reads one frame; index {index!r} is a slice "
+                         "(use read_trajectory)")
+    try:
+        frames = list(read_trajectory(path, index=str(int(index))))
+    except (IndexError, ValueError, KeyError, OSError, RuntimeError) as exc:
+        if isinstance(exc, IndexError):
+            raise
+        raise FileError(f"{path}: cannot read frame {index!r} ({exc})") from None
+    if not frames:
+        raise IndexError(f"{path}: no frame {index!r}")
+    return frames[0]

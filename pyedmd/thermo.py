@@ -1,0 +1,218 @@
+"""Thermodynamics of a hard-disc gas over an interval: temperature, pressure, compressibility
+factor, and :class:`ThermoLog`, which writes them as a CSV time series.
+
+A hard-disc gas has no forces between collisions, so the pressure over an interval is exact
+from the engine's accounts (no sampling of configurations):
+
+* every axis periodic: from the collision virial W = sum r_ij . dp_i (virial theorem in two
+  dimensions, Allen & Tildesley, *Computer Simulation of Liquids*, eq. 2.61),
+  ``P A = N kT + delta(W) / (2 delta(t))``;
+* any axis with walls: the normal impulse the walls received per unit time and wall length,
+  ``P = sum_walls |J_n| / (delta(t) * total wall length)``, over the walled axes only.
+
+``kT`` is the temperature in energy units (Boltzmann's constant 1): ``kT = K / N`` with K the
+kinetic energy (two degrees of freedom per disc; the conserved total momentum is not taken
+out). Over an interval the kinetic energy is the mean of its values at the two ends: exact
+when the collisions are elastic (K is constant), a trapezoid rule for a cooling gas. The
+compressibility factor is ``Z = P A / (N kT)`` with A = Lx Ly, the box area.
+
+A *mark* is a :class:`pyedmd.Stats` (``gas.stats()``) taken at the start of the interval;
+``since=None`` means since the creation of the gas.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Thermo", "measure", "temperature", "pressure", "ThermoLog", "read_log"]
+
+
+@dataclass(frozen=True)
+class Thermo:
+    """The thermodynamics of one interval [t0, t1] (see the module's text for the formulas).
+
+    Attributes: ``t0``, ``t1`` (time); ``kT`` (energy: the mean kinetic energy per disc);
+    ``pressure`` (energy/length^2, i.e. force per length); ``z`` (the compressibility factor,
+    dimensionless); ``source`` (``'virial'`` or ``'walls'``). Pressure and Z are NaN for an
+    empty interval, Z also when kT is 0.
+    """
+
+    t0: float
+    t1: float
+    kT: float
+    pressure: float
+    z: float
+    source: str
+
+
+def _creation(gas):
+    """The accounts at creation, as a mark: time 0, no virial, no wall impulse."""
+    from .gas import Stats
+
+    zero = np.zeros(2)
+    return Stats(time=0.0, kinetic_energy=gas.initial_kinetic_energy,
+                 initial_kinetic_energy=gas.initial_kinetic_energy, dissipated_energy=0.0,
+                 momentum=zero, wall_impulse=np.zeros((4, 2)), virial=0.0, max_overlap=0.0,
+                 n_collisions=0, n_wall_collisions=0, n_tc_elastic=0, n_cell_crossings=0,
+                 n_invalid=0, n_events=0)
+
+
+def temperature(gas) -> float:
+    """kT = K / N at the current time (energy)."""
+    return gas.kinetic_energy / len(gas)
+
+
+def measure(gas, since=None, now=None) -> Thermo:
+    """:class:`Thermo` of ``gas`` over the interval from the mark ``since`` (a
+    :class:`pyedmd.Stats`; None: creation) to ``now`` (a Stats of the same gas; None: its
+    current state)."""
+    from .gas import Stats
+
+    a = _creation(gas) if since is None else since
+    b = gas.stats() if now is None else now
+    if not isinstance(a, Stats) or not isinstance(b, Stats):
+        raise TypeError("since and now must be pyedmd.Stats (gas.stats()) or None")
+    if b.time < a.time:
+        raise ValueError(f"the mark lies after the end of the interval: since.time = "
+                         f"{a.time!r} > {b.time!r}")
+    n = len(gas)
+    lx, ly = gas.box
+    px, py = gas.periodic
+    dt = b.time - a.time
+    kT = 0.5 * (a.kinetic_energy + b.kinetic_energy) / n
+    if dt == 0.0:
+        p = math.nan
+    elif px and py:
+        p = (n * kT + (b.virial - a.virial) / (2.0 * dt)) / (lx * ly)
+    else:
+        dj = b.wall_impulse - a.wall_impulse  # rows: left, right, bottom, top
+        push, length = 0.0, 0.0
+        if not px:
+            push += dj[1, 0] - dj[0, 0]
+            length += 2.0 * ly
+        if not py:
+            push += dj[3, 1] - dj[2, 1]
+            length += 2.0 * lx
+        p = push / (dt * length)
+    z = p * lx * ly / (n * kT) if kT > 0 else math.nan
+    return Thermo(t0=float(a.time), t1=float(b.time), kT=float(kT), pressure=float(p),
+                  z=float(z), source="virial" if (px and py) else "walls")
+
+
+def pressure(gas, since=None) -> float:
+    """The pressure over the interval from the mark ``since`` to now (see :func:`measure`)."""
+    return measure(gas, since).pressure
+
+
+_COLUMNS = (
+    ("time", "time"),
+    ("collisions", "1"),
+    ("wall_collisions", "1"),
+    ("kinetic_energy", "energy"),
+    ("kT", "energy"),
+    ("pressure", "energy/length^2"),
+    ("Z", "1"),
+    ("dissipated_energy", "energy"),
+)
+
+
+class ThermoLog:
+    """A thermodynamic log, one CSV row per call, like LAMMPS' ``thermo`` output.
+
+    ``ThermoLog(path, every=dt)``: ``every`` is the sampling interval the log is meant for;
+    pass the log as ``on_sample`` with ``sample_every=log.every`` (or use :meth:`run`)::
+
+        with pyedmd.io.ThermoLog("thermo.csv", every=0.5) as log:
+            gas.run(until=100.0, sample_every=log.every, on_sample=log)
+
+    The file starts with a header line naming each column with its unit in brackets
+    (``time[time]``, ``pressure[energy/length^2]``, ``Z[1]``, ...; the units are the
+    caller's consistent units). Each row: the time, the disc-disc and wall collisions and the
+    kinetic energy since creation at that time, and kT, the pressure, Z (see
+    :func:`measure`) over the interval since the previous row (the first row: since the
+    log's :meth:`start`, or since the creation of the gas), and the energy dissipated since
+    creation. Numbers are written with ``repr`` (read back exactly). ``mode='a'`` appends
+    to an existing log without a second header.
+    """
+
+    def __init__(self, path, every=None, mode="w"):
+        if mode not in ("w", "a"):
+            raise ValueError(f"mode must be 'w' or 'a', got {mode!r}")
+        if every is not None:
+            every = float(every)
+            if not (math.isfinite(every) and every > 0):
+                raise ValueError(f"every must be a positive finite time, got {every!r}")
+        #: The sampling interval (time) or None.
+        self.every = every
+        self.path = os.fspath(path)
+        append = mode == "a" and os.path.exists(self.path) and os.path.getsize(self.path) > 0
+        self._file = open(self.path, mode, encoding="ascii", newline="\n")
+        if not append:
+            self._file.write(",".join(f"{name}[{unit}]" for name, unit in _COLUMNS) + "\n")
+        self._mark = None
+        #: Rows written by this log.
+        self.n_rows = 0
+
+    def start(self, gas) -> None:
+        """Take the current state of ``gas`` as the start of the first interval."""
+        self._mark = gas.stats()
+
+    def write(self, gas) -> Thermo:
+        """Append the row of the current state of ``gas``; returns its :class:`Thermo`."""
+        if self._file is None:
+            raise ValueError("write to a closed ThermoLog")
+        now = gas.stats()
+        th = measure(gas, self._mark, now)
+        row = (now.time, now.n_collisions, now.n_wall_collisions, now.kinetic_energy,
+               th.kT, th.pressure, th.z, now.dissipated_energy)
+        self._file.write(",".join(repr(float(v)) if isinstance(v, float) else str(v)
+                                  for v in row) + "\n")
+        self._mark = now
+        self.n_rows += 1
+        return th
+
+    __call__ = write
+
+    def run(self, gas, **stop):
+        """``gas.run(**stop, sample_every=self.every, on_sample=self)`` (needs ``every``)."""
+        if self.every is None:
+            raise ValueError("ThermoLog.run needs the log's every= (its sampling interval)")
+        return gas.run(sample_every=self.every, on_sample=self, **stop)
+
+    def flush(self) -> None:
+        if self._file is not None:
+            self._file.flush()
+
+    def close(self) -> None:
+        """Close the file. Idempotent."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def read_log(path):
+    """A :class:`ThermoLog` file as a dict of numpy arrays keyed by column name (without the
+    unit)."""
+    with open(os.fspath(path), encoding="ascii") as f:
+        header = f.readline().strip().split(",")
+        names = [h.split("[", 1)[0] for h in header]
+        rows = [line.strip().split(",") for line in f if line.strip()]
+    data = np.array(rows, dtype=float).reshape(len(rows), len(names))
+    return {name: data[:, k] for k, name in enumerate(names)}

@@ -136,17 +136,24 @@ def cmd_demo(args) -> int:
     vel = pyedmd.maxwell_velocities(n, 1.0, seed=args.seed + 1)
     gas = pyedmd.Gas(pos, vel, radius, box=box, restitution=args.restitution)
     writer = pyedmd.io.TrajectoryWriter(args.out) if args.out else None
+    thermo = pyedmd.io.ThermoLog(args.thermo) if args.thermo else None
+    outputs = [w for w in (writer, thermo) if w is not None]
+
+    def sample(g):
+        for w in outputs:
+            w(g)
+
     try:
         if writer:
             writer(gas)
         result = gas.run(
             mean_collisions=args.collisions_per_disc,
-            sample_every=args.sample_every if writer else None,
-            on_sample=writer,
+            sample_every=args.sample_every if outputs else None,
+            on_sample=sample if outputs else None,
         )
     finally:
-        if writer:
-            writer.close()
+        for w in outputs:
+            w.close()
     s = gas.stats()
     total = s.momentum + s.wall_impulse.sum(axis=0)
     rate = result.n_collisions / max(result.elapsed, 1e-12)
@@ -165,6 +172,8 @@ def cmd_demo(args) -> int:
     ]
     if writer:
         rows.append(("trajectory", f"{args.out} ({writer.n_frames} frames)"))
+    if thermo:
+        rows.append(("thermodynamic log", f"{args.thermo} ({thermo.n_rows} rows)"))
     for label, value in rows:
         print(f"{label:<20}{value}")
     return 0
@@ -457,10 +466,13 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                    help="disc-disc restitution, dimensionless in [0, 1] (default 1)")
     p.add_argument("--collisions-per-disc", type=float, default=20.0,
                    help="stop at this mean number of collisions per disc (default 20)")
-    p.add_argument("--out", metavar="PATH", help="write an extxyz trajectory to PATH")
+    p.add_argument("--out", metavar="PATH", help="write a trajectory to PATH (GSD for a .gsd "
+                   "suffix, extxyz otherwise)")
+    p.add_argument("--thermo", metavar="PATH", help="write a thermodynamic log (CSV: kT, "
+                   "pressure, Z, ...) to PATH, every --sample-every")
     p.add_argument("--sample-every", type=float, default=0.05,
-                   help="trajectory sampling interval, with --out (time in box widths / "
-                        "unit speed; default 0.05)")
+                   help="trajectory and log sampling interval, with --out or --thermo (time "
+                        "in box widths / unit speed; default 0.05)")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(

@@ -50,8 +50,12 @@ mass = 4.0
 # packing_fraction = 0.3          # scale every radius so the discs cover this fraction
 
 [placement]
-method = "random"                 # "random" (non-overlapping, up to ~0.5) or "lattice"
+method = "random"                 # "random" (non-overlapping, up to ~0.5), "lattice" or "file"
 # region = [0.0, 1.0, 0.0, 1.0]   # x0, x1, y0, y1 (length; default: the whole box)
+# method = "file": start from a frame of an extxyz or GSD file (discs, velocities, box and
+# periodicity from it; no [box], [discs], [[species]] or [velocities] then)
+# path = "previous/trajectory.gsd"  # relative to the current directory
+# frame = -1                      # the last
 
 [velocities]
 distribution = "isotropic"        # "isotropic" (all at `speed`), "maxwell" (at `kT`), "rest"
@@ -76,7 +80,8 @@ every = 0.05                      # time between trajectory frames (omit: first 
 
 [output]
 dir = "edmd-run"                  # relative to the current directory
-trajectory = "trajectory.extxyz"  # "" for none
+trajectory = "trajectory.extxyz"  # "" for none; a .gsd suffix writes GSD
+thermo = ""                       # e.g. "thermo.csv": kT, pressure, Z every [sampling] every
 figure = "final.png"              # "" for none
 color_by = "species"              # "species", "speed" or "collisions"
 movie = ""                        # e.g. "movie.mp4" (GIF when ffmpeg is missing)
@@ -90,13 +95,13 @@ _SCHEMA = {
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction"},
-    "placement": {"method", "region", "seed"},
+    "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
     "stop": {"until", "collisions", "mean_collisions", "dissipated", "events"},
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
-               "checkpoint_every"},
+               "checkpoint_every", "thermo"},
 }
 
 
@@ -156,9 +161,37 @@ def _num(cfg, key, where, positive=False, allow_none=True, integer=False):
     return int(v) if integer else float(v)
 
 
+def _normalise_file_start(raw, source):
+    """:func:`normalise` for ``[placement] method = "file"``: the discs, their velocities and
+    the box come from the file, so those sections must be absent; the others are checked by
+    the same code as always (run on a stand-in with one disc in place of the file's)."""
+    pl = dict(raw["placement"])
+    _check_keys(pl, "placement", f"{source} [placement]")
+    for section in ("box", "discs", "species", "velocities"):
+        if section in raw:
+            raise ConfigError(f"{source}: [{section}] conflicts with [placement] method = "
+                              "'file' (the file gives the discs, velocities and box)")
+    for key in ("region", "seed"):
+        if key in pl:
+            raise ConfigError(f"{source} [placement]: {key} does not apply to method = 'file'")
+    path = pl.get("path")
+    if not isinstance(path, str) or not path:
+        raise ConfigError(f"{source} [placement]: method = 'file' needs path = \"...\"")
+    frame = pl.get("frame", -1)
+    if isinstance(frame, bool) or not isinstance(frame, int):
+        raise ConfigError(f"{source} [placement]: frame must be an integer, got {frame!r}")
+    stand_in = dict(raw, placement={}, discs={"n": 1, "radius": 0.1})
+    cfg = normalise(stand_in, source)
+    cfg["placement"] = {"method": "file", "path": path, "frame": frame}
+    cfg["species"] = []
+    return cfg
+
+
 def normalise(raw, source="<config>") -> dict:
     """Check a parsed configuration (a dict as from ``tomllib``) and fill in defaults."""
     _check_keys(raw, "", source)
+    if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
+        return _normalise_file_start(raw, source)
     cfg = {}
     cfg["seed"] = raw.get("seed", 1)
     if isinstance(cfg["seed"], bool) or not isinstance(cfg["seed"], int) or cfg["seed"] < 0:
@@ -234,7 +267,11 @@ def normalise(raw, source="<config>") -> dict:
     pl = cfg["placement"]
     pl["method"] = pl.get("method", "random")
     if pl["method"] not in ("random", "lattice"):
-        raise ConfigError(f"{source} [placement]: method must be 'random' or 'lattice'")
+        raise ConfigError(f"{source} [placement]: method must be 'random', 'lattice' or "
+                          "'file'")
+    for key in ("path", "frame"):
+        if key in pl:
+            raise ConfigError(f"{source} [placement]: {key} needs method = 'file'")
     region = pl.get("region", [0.0, box["size"][0], 0.0, box["size"][1]])
     if not (isinstance(region, list) and len(region) == 4):
         raise ConfigError(f"{source} [placement]: region must be [x0, x1, y0, y1]")
@@ -271,13 +308,17 @@ def normalise(raw, source="<config>") -> dict:
     ou = cfg["output"]
     defaults = {"dir": "edmd-run", "trajectory": "trajectory.extxyz", "figure": "final.png",
                 "color_by": "species", "movie": "", "checkpoint": "checkpoint.edmd",
-                "checkpoint_every": 0}
+                "checkpoint_every": 0, "thermo": ""}
     for key, default in defaults.items():
         ou.setdefault(key, default)
     if ou["color_by"] not in ("species", "speed", "collisions"):
         raise ConfigError(f"{source} [output]: color_by must be 'species', 'speed' or "
                           "'collisions'")
     ou["checkpoint_every"] = _num(ou, "checkpoint_every", f"{source} [output]") or 0.0
+    if not isinstance(ou["thermo"], str):
+        raise ConfigError(f"{source} [output]: thermo must be a file name (or \"\")")
+    if ou["thermo"] and sa["every"] is None:
+        raise ConfigError(f"{source} [output]: thermo needs [sampling] every (its interval)")
     return cfg
 
 
@@ -325,6 +366,12 @@ def build_gas(cfg):
     collision parameters)."""
     import pyedmd
 
+    co = cfg["collisions"]
+    params = dict(restitution=co["restitution"], wall_restitution=co["wall_restitution"],
+                  wall_tangential=co["wall_tangential"], tc=co["tc"])
+    pl = cfg["placement"]
+    if pl["method"] == "file":
+        return pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]), **params)
     radii, species, masses = _radii(cfg)
     n = len(radii)
     box = cfg["box"]
@@ -350,10 +397,8 @@ def build_gas(cfg):
                                         seed=_seed(cfg, "velocities", 2))
     else:
         vel = pyedmd.isotropic_velocities(n, ve["speed"], seed=_seed(cfg, "velocities", 2))
-    co = cfg["collisions"]
     return pyedmd.Gas(pos, vel, radii, masses=masses, box=tuple(box["size"]), periodic=periodic,
-                      restitution=co["restitution"], wall_restitution=co["wall_restitution"],
-                      wall_tangential=co["wall_tangential"], tc=co["tc"], species=species)
+                      species=species, **params)
 
 
 def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
@@ -441,16 +486,34 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     traj = None
     last = {"time": None}
 
+    thermo = None
+
     def write(g):
         # (a Ctrl-C between the two would make the handler below write the frame twice)
         with _sigint.held():
-            traj(g)
+            if traj is not None:
+                traj(g)
+            if thermo is not None and g.time != thermo_time["last"]:
+                thermo(g)
+                thermo_time["last"] = g.time
             last["time"] = g.time
 
+    thermo_time = {"last": gas.time}
+    if ou["thermo"]:
+        lpath = o.path(ou["thermo"])
+        if resumed_from and os.path.exists(lpath):
+            pyedmd.io.truncate_log(lpath, gas.time)
+            thermo = pyedmd.io.ThermoLog(lpath, mode="a")
+        else:
+            thermo = pyedmd.io.ThermoLog(lpath)
+        thermo.start(gas)
     if ou["trajectory"]:
         tpath = o.path(ou["trajectory"])
         if resumed_from and os.path.exists(tpath):
-            truncate_trajectory(tpath, gas.time)
+            if pyedmd.io.format_of(tpath) == "gsd":
+                pyedmd.io.truncate_gsd(tpath, gas.time)
+            else:
+                truncate_trajectory(tpath, gas.time)
             traj = pyedmd.io.TrajectoryWriter(tpath, mode="a")
         else:
             traj = pyedmd.io.TrajectoryWriter(tpath)
@@ -469,24 +532,26 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     if "events" in st:
         kwargs["events"] = max(0, st["events"] - s0.n_events)
     every = cfg["sampling"]["every"]
-    if every is not None and traj is not None:
+    if every is not None and (traj is not None or thermo is not None):
         kwargs.update(sample_every=every, on_sample=write)
     try:
         res = _progress.run(gas, progress=progress, desc="run", checkpoint=ckpt,
                             checkpoint_every=ou["checkpoint_every"] or None, **kwargs)
-        if traj is not None and last["time"] != gas.time:
+        if (traj is not None or thermo is not None) and last["time"] != gas.time:
             write(gas)  # the final state, unless it was just sampled
     except _progress.RunInterrupted:
         # A Ctrl-C that came after the engine reached a sample time but before (or while) its
         # frame was written leaves the gas exactly at that time: write the frame now, or a
         # resumed run (which samples the multiples *after* its start) would leave a gap.
-        if (traj is not None and every and last["time"] != gas.time
+        if ((traj is not None or thermo is not None) and every and last["time"] != gas.time
                 and _is_sample_time(gas.time, every)):
             write(gas)
         raise
     finally:
         if traj is not None:
             traj.close()
+        if thermo is not None:
+            thermo.close()
     if ckpt and os.path.exists(ckpt) and ckpt not in o.files:
         o.files.append(ckpt)
     if ou["figure"]:

@@ -82,7 +82,7 @@ import numpy as np
 from .thermo import ThermoLog, read_log
 
 __all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
-           "read_log", "format_of"]
+           "read_log", "format_of", "truncate_gsd", "truncate_log"]
 
 _PROPERTIES = (
     "species:S:1:pos:R:3:velo:R:3:momenta:R:3:masses:R:1:radius:R:1:"
@@ -285,6 +285,60 @@ class TrajectoryWriter:
             self.close()
         except Exception:
             pass
+
+
+def truncate_gsd(path, t_max, rtol=1e-12) -> int:
+    """Cut a GSD file written by :class:`TrajectoryWriter` after its last frame whose
+    ``edmd/time`` is at most ``t_max`` (so that a resumed run appends without duplicates),
+    copying the kept frames chunk by chunk, unchanged. Returns the number of frames kept."""
+    _gsd_hoomd()
+    import gsd.fl
+
+    path = os.fspath(path)
+    tmp = path + ".part"
+    with gsd.fl.open(path, "r") as src:
+        names = src.find_matching_chunk_names("")
+        keep = 0
+        while keep < src.nframes:
+            t = src.read_chunk(frame=keep, name="log/edmd/time")[0]
+            if t > t_max * (1 + rtol) + 1e-300:
+                break
+            keep += 1
+        if keep == src.nframes:
+            return keep
+        with gsd.fl.open(tmp, "w", application=src.application, schema=src.schema,
+                         schema_version=src.schema_version) as dst:
+            for k in range(keep):
+                for name in names:
+                    if src.chunk_exists(frame=k, name=name):
+                        dst.write_chunk(name, src.read_chunk(frame=k, name=name))
+                dst.end_frame()
+    os.replace(tmp, path)
+    return keep
+
+
+def truncate_log(path, t_max, rtol=1e-12) -> int:
+    """Cut a :class:`ThermoLog` file after its last row whose time is at most ``t_max``
+    (and any half-written row). Returns the number of rows kept."""
+    keep_bytes, kept = 0, 0
+    with open(os.fspath(path), "rb") as f:
+        header = f.readline()
+        if header.endswith(b"\n"):
+            keep_bytes = f.tell()
+        for line in f:
+            if not line.endswith(b"\n"):
+                break
+            try:
+                t = float(line.split(b",", 1)[0])
+            except ValueError:
+                break
+            if t > t_max * (1 + rtol) + 1e-300:
+                break
+            keep_bytes += len(line)
+            kept += 1
+    with open(os.fspath(path), "r+b") as f:
+        f.truncate(keep_bytes)
+    return kept
 
 
 def _gsd_atoms(frame):

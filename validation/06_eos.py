@@ -7,8 +7,9 @@ Over an interval dt with kinetic energy K (= N kT in 2D), the virial theorem giv
     Z = P A / (N k T) = 1 + delta(virial) / (2 dt K),
 
 virial = sum over collisions of r_ij . dp_i (the engine's ``virial``). Start: random placement
-below eta = 0.45, a triangular lattice above (melted first: the global bond order |psi6| is
-reported to show the crystal has gone); equilibration, then production in blocks whose spread
+below eta = 0.45, a triangular lattice above (melted first: the global bond order |psi6|,
+computed by freud through pyedmd.analysis.psi6, is reported to show the crystal has gone);
+equilibration, then production in blocks whose spread
 gives the error bar. References:
 
 * the virial series with the exactly known coefficients B2..B10 (Clisby & McCoy, J. Stat.
@@ -86,8 +87,10 @@ def periodic_member(n, eta, seed, equilibrate, production, nblocks):
         pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
         start = "lattice"
     vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
+    from pyedmd import analysis
+
     gas = pyedmd.Gas(pos, vel, r, periodic=True)
-    psi_start = C.psi6(gas.positions, r, (1.0, 1.0), True)
+    psi_start = analysis.psi6(gas)[1]
     gas.run(mean_collisions=equilibrate)
     per_block = int(round(production * n / 2.0 / nblocks))
     zs = []
@@ -97,7 +100,7 @@ def periodic_member(n, eta, seed, equilibrate, production, nblocks):
         st = gas.stats()
         zs.append(1.0 + (st.virial - prev.virial) / (2.0 * (st.time - prev.time) * st.kinetic_energy))
         prev = st
-    psi_end = C.psi6(gas.positions, r, (1.0, 1.0), True)
+    psi_end = analysis.psi6(gas)[1]
     return {"eta": eta, "n": n, "z_blocks": np.array(zs), "start": start, "psi6_start": psi_start,
             "psi6_end": psi_end, "ov": C.overlap_report(gas.positions, r, (1.0, 1.0), True)[0]}
 

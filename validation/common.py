@@ -570,30 +570,3 @@ def overlap_report(positions, radii, box, periodic):
         hi = (box[axis] - pos[:, axis] - r) / r
         wall = max(wall, -float(min(lo.min(), hi.min())), 0.0)
     return pair_overlap, wall, float(rel.min())
-
-
-def psi6(positions, radii, box, periodic, cutoff_factor=1.4):
-    """|<psi_6>|: the global bond-orientational order (1 for a perfect triangular lattice,
-    about 1/sqrt(N) for a fluid), with neighbours closer than cutoff_factor diameters."""
-    pos = np.asarray(positions, dtype=float)
-    r = np.broadcast_to(np.asarray(radii, dtype=float), (len(pos),))
-    i, j, gap = pair_gaps(pos, r, box, periodic, cutoff=(cutoff_factor - 1.0) * 2.0 * r.max())
-    keep = gap + r[i] + r[j] < cutoff_factor * (r[i] + r[j])
-    i, j = i[keep], j[keep]
-    box = np.asarray(box, dtype=float)
-    d = pos[j] - pos[i]
-    px, py = (periodic, periodic) if np.ndim(periodic) == 0 else tuple(periodic)
-    if px:
-        d[:, 0] -= box[0] * np.round(d[:, 0] / box[0])
-    if py:
-        d[:, 1] -= box[1] * np.round(d[:, 1] / box[1])
-    th = np.arctan2(d[:, 1], d[:, 0])
-    z = np.exp(6j * th)
-    acc = np.zeros(len(pos), complex)
-    cnt = np.zeros(len(pos))
-    np.add.at(acc, i, z)
-    np.add.at(acc, j, z)  # the bond seen from j has angle + pi: same exp(6i theta)
-    np.add.at(cnt, i, 1)
-    np.add.at(cnt, j, 1)
-    local = np.where(cnt > 0, acc / np.maximum(cnt, 1), 0)
-    return float(abs(local.mean()))

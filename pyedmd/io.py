@@ -59,8 +59,9 @@ a fifth of the extxyz size per frame. HOOMD's box is centred on the origin, edmd
   only (they never change; GSD readers take a missing chunk from frame 0);
 * in the ``log`` section, what single precision cannot hold exactly: the engine's own
   coordinates ``particles/edmd/position`` and ``particles/edmd/velocity`` (float64, (N, 2))
-  in every frame, ``particles/edmd/radius``, ``particles/edmd/mass`` (float64) and
-  ``particles/edmd/species`` (int32) in the first; and per frame ``edmd/time``,
+  in every frame, ``particles/edmd/radius``, ``particles/edmd/mass`` (float64),
+  ``particles/edmd/species`` (int32) and ``particles/Particle Identifier`` (the disc index,
+  int64, named so that OVITO shows it as its Particle Identifier) in the first; and per frame ``edmd/time``,
   ``edmd/n_collisions``, ``edmd/n_wall_collisions``, ``edmd/kinetic_energy``,
   ``edmd/dissipated_energy``, ``edmd/periodic`` (x, y as 0/1). :func:`read` uses these, so a
   GSD round trip is exact too.
@@ -191,6 +192,9 @@ def gsd_frame(gas, first=True):
     f.log["particles/edmd/position"] = pos
     f.log["particles/edmd/velocity"] = vel
     if first:
+        # named so that OVITO, which maps per-particle log chunks by name, shows it as its
+        # standard Particle Identifier property (GSD has no identifier chunk of its own)
+        f.log["particles/Particle Identifier"] = np.arange(n, dtype=np.int64)
         f.log["particles/edmd/radius"] = radii
         f.log["particles/edmd/mass"] = masses
         f.log["particles/edmd/species"] = species

@@ -12,8 +12,9 @@ command -v cc >/dev/null 2>&1 || missing+=(gcc)
 command -v make >/dev/null 2>&1 || missing+=(make)
 command -v cmake >/dev/null 2>&1 || missing+=(cmake)
 # for the viewer test: a virtual screen, xwd for its screenshot, the Tk libraries of ASE's GUI
-# clang (its libFuzzer runtime) for tests/fuzz, valgrind for the memcheck run
-for pkg in xvfb x11-apps python3-tk clang valgrind; do
+# clang (its libFuzzer runtime) for tests/fuzz, valgrind for the memcheck run; the Vulkan
+# loader and Mesa's software Vulkan driver (lavapipe, no GPU) for OVITO's renderers
+for pkg in xvfb x11-apps python3-tk clang valgrind libvulkan1 mesa-vulkan-drivers; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
 done
 for extra in "$@"; do

@@ -129,7 +129,7 @@ def psi6(state, cutoff_factor=1.4):
     """Hexatic order (``freud.order.Hexatic``, k = 6, unweighted) with the neighbours closer
     than ``cutoff_factor`` times the largest diameter. Returns ``(local, global)``: the
     complex psi6 of each disc (mean of exp(6 i theta) over its bonds; 0 for a disc without
-    neighbours) of the last frame, and |mean of local| averaged over the frames (1 for a
+    neighbours) of the last frame, and ``abs(mean(local))`` averaged over the frames (1 for a
     perfect triangular lattice, about 1/sqrt(N) in a fluid)."""
     freud = _freud()
     frames = _frames(state)
@@ -149,7 +149,7 @@ def msd(unwrapped, mode="window"):
     """Mean squared displacement (``freud.msd.MSD``) of a series of unwrapped positions,
     shape (T, N, 2) for T equally spaced frames (e.g. ``gas.unwrapped_positions`` sampled
     every dt): returns msd[k], the mean over discs (and, in ``'window'`` mode, over all time
-    origins) of |x(t + k dt) - x(t)|^2, k = 0..T-1 (length^2)."""
+    origins) of ``|x(t + k dt) - x(t)|^2``, k = 0..T-1 (length^2)."""
     freud = _freud()
     u = np.asarray(unwrapped, dtype=np.float64)
     if u.ndim != 3 or u.shape[2] != 2:
@@ -177,10 +177,10 @@ def diffusion_coefficient(times, msd_values, t_min=None):
 
 
 def structure_factor(state, bins=100, k_max=None, k_min=0.0):
-    """Static structure factor S(k) = |sum_j exp(-i k . x_j)|^2 / N over the wave vectors of
-    the periodic box, k = 2 pi (n_x / Lx, n_y / Ly), averaged over the frames and over the
-    vectors in each of ``bins`` shells of |k| in (k_min, k_max] (k = 0 left out). Returns
-    ``(k, S)``: the mean |k| of the vectors in each shell and S there (NaN for an empty
+    """Static structure factor ``S(k) = |sum_j exp(-i k . x_j)|^2 / N`` over the wave vectors
+    of the periodic box, k = 2 pi (n_x / Lx, n_y / Ly), averaged over the frames and over the
+    vectors in each of ``bins`` shells of ``|k|`` in (k_min, k_max] (k = 0 left out). Returns
+    ``(k, S)``: the mean ``|k|`` of the vectors in each shell and S there (NaN for an empty
     shell). ``k_max`` defaults to 4 pi / sigma (sigma the mean diameter). Every axis must be
     periodic (ValueError otherwise: with walls the box has no wave vectors).
 

@@ -312,6 +312,8 @@ class Gas:
         into it and the wrap is added to its count, so :attr:`unwrapped_positions` starts
         where the positions were given.
 
+    Notes
+    -----
     Input arrays are copied (into C); any array-like is accepted. Shapes and types are checked
     here (ValueError naming the argument); the physics (finite values, positive radii and
     masses, discs inside the box and not overlapping, parameters in range) is checked by the
@@ -903,6 +905,8 @@ class Gas:
             callback may read the gas, copy it or change its parameters, but must not run
             it. An exception raised by it propagates, leaving the gas at that sample.
 
+        Notes
+        -----
         The first criterion reached wins; at least one of ``until``, ``collisions``,
         ``mean_collisions``, ``dissipated``, ``events`` is needed
         (:class:`~pyedmd.errors.NoStopError`, a ValueError, otherwise). Criteria that the

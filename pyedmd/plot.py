@@ -14,7 +14,7 @@ Colours (``color_by``):
 
 * ``'species'``: one colour per species tag (matplotlib's ``tab10`` cycle, species sorted;
   the same colours :mod:`pyedmd.viewer` gives ASE's GUI);
-* ``'speed'``: |v| (length/time) on a colour map (default ``viridis``), with a colour bar;
+* ``'speed'``: the speed ``|v|`` (length/time) on a colour map (default ``viridis``), with a colour bar;
 * ``'collisions'``: the per-disc disc-disc collision count (default map ``inferno_r``:
   untouched discs pale, busy ones dark), as in the report's crater figures;
 * an array of N numbers (a colour map), or any matplotlib colour for all discs.

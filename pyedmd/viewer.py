@@ -75,7 +75,7 @@ class DiscClasses:
     exact : bool
         True when every disc is drawn at exactly its own radius.
     max_error : float
-        Largest |drawn radius - true radius| / true radius over the discs (0 when exact).
+        Largest ``|drawn radius - true radius| / true radius`` over the discs (0 when exact).
     """
 
     numbers: np.ndarray

@@ -47,8 +47,9 @@ ASE is needed only to read (:func:`read_trajectory`), not to write.
 GSD
 ---
 
-HOOMD-blue's binary format (through the ``gsd`` package, ``pip install pyedmd[gsd]``), about
-a fifth of the extxyz size per frame. HOOMD's box is centred on the origin, edmd's is
+HOOMD-blue's binary format (through the ``gsd`` package, ``pip install pyedmd[gsd]``). At
+4000 discs a frame after the first takes 273 kB (68 bytes a disc) against 671 kB of extxyz,
+or 144 kB (36 bytes a disc) with ``exact=False``. HOOMD's box is centred on the origin, edmd's is
 [0, Lx] x [0, Ly]: the standard chunks hold ``x - L/2``. Written per frame:
 
 * ``configuration/box`` = (Lx, Ly, 0, 0, 0, 0), ``dimensions`` = 2, ``step`` = the number of
@@ -64,7 +65,8 @@ a fifth of the extxyz size per frame. HOOMD's box is centred on the origin, edmd
   int64, named so that OVITO shows it as its Particle Identifier) in the first; and per frame ``edmd/time``,
   ``edmd/n_collisions``, ``edmd/n_wall_collisions``, ``edmd/kinetic_energy``,
   ``edmd/dissipated_energy``, ``edmd/periodic`` (x, y as 0/1). :func:`read` uses these, so a
-  GSD round trip is exact too.
+  GSD round trip is exact too. ``TrajectoryWriter(path, exact=False)`` leaves out the
+  per-frame float64 position and velocity: frames then read back in single precision.
 
 A GSD box is periodic on every axis by definition; an axis with walls is written as the same
 box (its discs never leave [0, L]), and ``edmd/periodic`` says which axes are truly
@@ -152,9 +154,10 @@ def _species_types(species):
     return [str(int(t)) for t in tags], typeid.astype(np.uint32)
 
 
-def gsd_frame(gas, first=True):
+def gsd_frame(gas, first=True, exact=True):
     """The ``gsd.hoomd.Frame`` of the current state of ``gas`` (see the module's text);
-    ``first``: also the chunks written only in the first frame of a file."""
+    ``first``: also the chunks written only in the first frame of a file; ``exact``: also
+    the float64 position and velocity."""
     hoomd = _gsd_hoomd()
     n = len(gas)
     lx, ly = gas.box
@@ -189,8 +192,9 @@ def gsd_frame(gas, first=True):
     # float32 ones of frame 0, finds them different and writes them again in every frame
     f.particles.diameter = (2.0 * radii).astype(np.float32)
     f.particles.mass = masses.astype(np.float32)
-    f.log["particles/edmd/position"] = pos
-    f.log["particles/edmd/velocity"] = vel
+    if exact:
+        f.log["particles/edmd/position"] = pos
+        f.log["particles/edmd/velocity"] = vel
     if first:
         # named so that OVITO, which maps per-particle log chunks by name, shows it as its
         # standard Particle Identifier property (GSD has no identifier chunk of its own)
@@ -211,9 +215,11 @@ class TrajectoryWriter:
     """Appends frames to one trajectory file, extxyz or GSD by the suffix of ``path``
     (``.gsd``: GSD; otherwise extxyz; :func:`format_of`).
 
-    ``TrajectoryWriter(path, mode='w')``: ``mode`` ``'w'`` starts a new file, ``'a'``
-    appends to an existing one. ``path`` may also be an open text file (extxyz; it is then
-    not closed by :meth:`close`). A context manager, and callable: ``writer(gas)`` is
+    ``TrajectoryWriter(path, mode='w', exact=True)``: ``mode`` ``'w'`` starts a new file,
+    ``'a'`` appends to an existing one. ``path`` may also be an open text file (extxyz; it
+    is then not closed by :meth:`close`). ``exact=False`` (GSD only) leaves out the float64
+    copies of the positions and velocities (the file is then single precision, half the
+    size). A context manager, and callable: ``writer(gas)`` is
     ``writer.write(gas)``, so it can be passed as ``on_sample``::
 
         with pyedmd.io.TrajectoryWriter("run.gsd") as traj:
@@ -221,10 +227,11 @@ class TrajectoryWriter:
             gas.run(until=10.0, sample_every=0.1, on_sample=traj)
     """
 
-    def __init__(self, path, mode="w"):
+    def __init__(self, path, mode="w", exact=True):
         if mode not in ("w", "a"):
             raise ValueError(f"mode must be 'w' or 'a', got {mode!r}")
         self._gsd = None
+        self._exact = bool(exact)
         if hasattr(path, "write"):
             self._file = path
             self._owned = False
@@ -251,7 +258,7 @@ class TrajectoryWriter:
         if self._file is None:
             raise ValueError("write to a closed TrajectoryWriter")
         if self._gsd is not None:
-            self._gsd.append(gsd_frame(gas, first=self._first))
+            self._gsd.append(gsd_frame(gas, first=self._first, exact=self._exact))
             self._first = False
         else:
             self._file.write(format_frame(gas))
@@ -357,7 +364,7 @@ def _gsd_atoms(frame):
     if "particles/edmd/position" in log:
         pos2 = np.array(log["particles/edmd/position"], dtype=np.float64).reshape(n, 2)
         vel2 = np.array(log["particles/edmd/velocity"], dtype=np.float64).reshape(n, 2)
-    else:  # a GSD file from elsewhere: HOOMD's centred box, single precision
+    else:  # exact=False, or a GSD file from elsewhere: HOOMD's centred box, single precision
         pos2 = np.array(frame.particles.position[:, :2], dtype=np.float64)
         pos2 += [0.5 * lx, 0.5 * ly]
         vel2 = np.array(frame.particles.velocity[:, :2], dtype=np.float64)

@@ -91,6 +91,19 @@ def test_gsd_is_hoomd_and_smaller(tmp_path):
         assert not traj.file.chunk_exists(frame=5, name="log/particles/edmd/radius")
         assert not traj.file.chunk_exists(frame=5, name="particles/diameter")
         assert traj.file.chunk_exists(frame=5, name="log/particles/edmd/position")
+    # single precision only: 36 bytes a disc, and positions to float32 round-off
+    light = tmp_path / "light.gsd"
+    with TrajectoryWriter(light, exact=False) as w:
+        w(gas)
+        w.flush()
+        first = os.path.getsize(light)
+        gas.run(until=gas.time + 0.1)
+        w(gas)
+    assert 36 <= (os.path.getsize(light) - first) / gas.n < 40
+    back = read(light)
+    np.testing.assert_allclose(back.get_positions()[:, :2], gas.positions, atol=1e-6)
+    assert not np.array_equal(back.get_positions()[:, :2], gas.positions)
+    np.testing.assert_array_equal(back.arrays["radius"], gas.radii)  # from frame 0, exact
     # a GSD file from elsewhere (standard chunks only) reads in single precision
     plain = tmp_path / "plain.gsd"
     with gsd_hoomd.open(str(plain), "w") as out:

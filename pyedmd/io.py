@@ -82,6 +82,8 @@ import os
 
 import numpy as np
 
+from ._closing import Closing
+
 from .thermo import ThermoLog, read_log
 
 __all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
@@ -211,7 +213,7 @@ def gsd_frame(gas, first=True, exact=True):
     return f
 
 
-class TrajectoryWriter:
+class TrajectoryWriter(Closing):
     """Appends frames to one trajectory file, extxyz or GSD by the suffix of ``path``
     (``.gsd``: GSD; otherwise extxyz; :func:`format_of`).
 
@@ -283,19 +285,6 @@ class TrajectoryWriter:
     @property
     def closed(self) -> bool:
         return self._file is None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
 
 
 def truncate_gsd(path, t_max, rtol=1e-12) -> int:

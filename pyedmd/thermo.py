@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._closing import Closing
+
 __all__ = ["Thermo", "measure", "temperature", "pressure", "ThermoLog", "read_log"]
 
 
@@ -120,7 +122,7 @@ _COLUMNS = (
 )
 
 
-class ThermoLog:
+class ThermoLog(Closing):
     """A thermodynamic log, one CSV row per call, like LAMMPS' ``thermo`` output.
 
     ``ThermoLog(path, every=dt)``: ``every`` is the sampling interval the log is meant for;
@@ -192,19 +194,6 @@ class ThermoLog:
         if self._file is not None:
             self._file.close()
             self._file = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
 
 
 def read_log(path):

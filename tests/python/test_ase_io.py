@@ -129,8 +129,11 @@ def test_tiny_units_survive(tmp_path):
     np.testing.assert_array_equal(atoms.arrays["velo"][:, :2], gas.velocities)
 
 
-def test_append_mode_and_closed_writer(walled_gas, tmp_path):
-    path = tmp_path / "a.xyz"
+@pytest.mark.parametrize("suffix", [".xyz", ".gsd"])
+def test_append_mode_and_closed_writer(walled_gas, tmp_path, suffix):
+    if suffix == ".gsd":
+        pytest.importorskip("gsd")
+    path = tmp_path / f"a{suffix}"
     with TrajectoryWriter(path) as traj:
         traj(walled_gas)
     walled_gas.run(until=0.2)

@@ -122,13 +122,12 @@ def test_gsd_is_hoomd_and_smaller(tmp_path):
     assert g.species.tolist() == [1, 0] and g.periodic == (True, True)
 
 
-def test_writer_appends_gsd_and_frames_select(tmp_path):
+def test_gsd_frames_select_and_take_constants_from_frame_0(tmp_path):
     gas = _mixed(n=50)
     path = tmp_path / "a.gsd"
     with TrajectoryWriter(path) as w:
         w(gas)
-    gas.run(until=3.0)
-    with TrajectoryWriter(path, mode="a") as w:
+        gas.run(until=3.0)
         w(gas)
     frames = list(read_trajectory(path))
     assert [f.info["time"] for f in frames] == [2.0, 3.0]

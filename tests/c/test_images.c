@@ -3,6 +3,7 @@
  * snapshot; the caller's counts are taken at creation and checked; the state hash is not
  * changed by them. */
 #include "check.h"
+#include "gas_fixture.h"
 
 #include <stdlib.h>
 
@@ -65,30 +66,6 @@ static void free_flight(void)
     edmd_free(sim);
 }
 
-static edmd_sim *dense(size_t n, double fraction, uint64_t seed)
-{
-    double *p = malloc(2 * n * sizeof *p), *v = malloc(2 * n * sizeof *v);
-    double L = sqrt((double)n * CHECK_PI / fraction);
-    double region[4] = {0.0, L, 0.0, L};
-    char msg[512];
-    edmd_sim *sim = NULL;
-    unsigned both = EDMD_PERIODIC_X | EDMD_PERIODIC_Y;
-    if (CHECK(edmd_place_random(n, NULL, 1.0, region, both, seed, p, msg, sizeof msg) == EDMD_OK) &&
-        CHECK(edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed, v, msg, sizeof msg) == EDMD_OK)) {
-        edmd_def d = edmd_default_def();
-        d.n = n;
-        d.positions = p;
-        d.velocities = v;
-        d.radius = 1.0;
-        d.box[0] = d.box[1] = L;
-        d.periodic = both;
-        CHECK_MSG(edmd_create(&d, &sim, msg, sizeof msg) == EDMD_OK, "%s", msg);
-    }
-    free(p);
-    free(v);
-    return sim;
-}
-
 /* A colliding gas large enough to be renumbered (N >= 8192) during the run: between samples
  * dt apart the unwrapped centre moves by at most v_max dt (no jump of a box side, which a
  * wrap without its count would make, nor a count that moved to another disc at a
@@ -96,7 +73,7 @@ static edmd_sim *dense(size_t n, double fraction, uint64_t seed)
 static void colliding(void)
 {
     size_t n = 9000;
-    edmd_sim *sim = dense(n, 0.35, 7);
+    edmd_sim *sim = gas(n, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 1.0, 1.0, 7);
     if (!sim)
         return;
     double box[2];

@@ -790,6 +790,26 @@ class Gas:
         check_sim(code, sim)
         return _REASONS.get(int(why[0]), "none")
 
+    def _from_call(self, until, collisions, events, total_collisions=None, total_events=None,
+                   duration=None):
+        """(until, collisions, events) in the engine's terms (an end time; counts from this
+        call) with the since-creation totals and the time span folded in: the earlier of
+        two limits on the same quantity wins."""
+        if duration is not None:
+            span = _opt_float("duration", duration)
+            if not (math.isfinite(span) and span >= 0):
+                raise ValueError(f"duration must be a non-negative finite time, got {duration!r}")
+            end = self.time + span
+            until = end if until is None else min(_opt_float("until", until), end)
+        if total_collisions is not None:
+            left = max(0, _count("total_collisions", total_collisions) - self.n_collisions)
+            collisions = left if collisions is None else min(_count("collisions", collisions),
+                                                             left)
+        if total_events is not None:
+            left = max(0, _count("total_events", total_events) - self.n_events)
+            events = left if events is None else min(_count("events", events), left)
+        return until, collisions, events
+
     @staticmethod
     def _stop(until, collisions, mean_collisions, dissipated, events):
         stop = ffi.new("edmd_stop *")
@@ -820,17 +840,37 @@ class Gas:
         sample_every=None,
         on_sample=None,
         events=None,
+        *,
+        total_collisions=None,
+        total_events=None,
+        duration=None,
     ) -> RunResult:
         """Advance the gas until the first stop criterion is reached; return a
         :class:`RunResult`.
 
+        Each criterion counts either **from this call** or **since creation** (time 0): the
+        names say which, so a criterion never needs the history of earlier calls.
+
+        ======================  ===============================  ===========================
+        criterion               counts                           stop reason
+        ======================  ===============================  ===========================
+        ``until``               since creation (a time)          ``'until'``
+        ``duration``            from this call (a time span)     ``'until'``
+        ``collisions``          from this call                   ``'collisions'``
+        ``total_collisions``    since creation                   ``'collisions'``
+        ``events``              from this call                   ``'events'``
+        ``total_events``        since creation                   ``'events'``
+        ``mean_collisions``     since creation                   ``'mean_collisions'``
+        ``dissipated``          since creation                   ``'dissipated'``
+        ======================  ===============================  ===========================
+
         Parameters
         ----------
         until : float
-            Absolute end time (time). A run stopped there has every disc advanced to exactly
-            that time.
+            Absolute end time (time), since creation. A run stopped there has every disc
+            advanced to exactly that time.
         collisions : int
-            Number of further disc-disc collisions (counted from this call).
+            Number of further disc-disc collisions, counted from this call.
         mean_collisions : float
             Mean number of disc-disc collisions per disc, 2 * collisions / N, counted since
             creation (absolute).
@@ -838,7 +878,15 @@ class Gas:
             Fraction of the initial kinetic energy dissipated since creation (absolute), in
             [0, 1].
         events : int
-            Number of further events of any kind (counted from this call).
+            Number of further events of any kind, counted from this call.
+        total_collisions : int
+            Total number of disc-disc collisions since creation (``collisions`` counted
+            from time 0); a total already reached stops the run at once.
+        total_events : int
+            Total number of events since creation.
+        duration : float
+            A time span from this call: the run ends at ``self.time + duration`` at the
+            latest (the same stop as ``until`` there, with every disc synchronised).
         sample_every : float
             Sampling interval dt (time), > 0; needs ``on_sample``. Not a stop criterion.
         on_sample : callable
@@ -863,10 +911,13 @@ class Gas:
         A KeyboardInterrupt (Ctrl-C) in the main thread stops the library at its next check
         and then propagates; the gas stays valid.
         """
+        until, collisions, events = self._from_call(until, collisions, events, total_collisions,
+                                                    total_events, duration)
         if all(c is None for c in (until, collisions, mean_collisions, dissipated, events)):
             raise errors.NoStopError(
-                "run() needs a stop criterion: until=, collisions=, mean_collisions=, "
-                "dissipated= or events= (sample_every is not one)",
+                "run() needs a stop criterion: until=, duration=, collisions=, "
+                "total_collisions=, mean_collisions=, dissipated=, events= or total_events= "
+                "(sample_every is not one)",
                 lib.EDMD_ENOSTOP,
             )
         until = _opt_float("until", until)

@@ -177,6 +177,9 @@ def run(
     sample_every=None,
     on_sample=None,
     *,
+    total_collisions=None,
+    total_events=None,
+    duration=None,
     progress="auto",
     desc=None,
     checkpoint=None,
@@ -191,11 +194,13 @@ def run(
     Parameters
     ----------
     gas : pyedmd.Gas
-    until, collisions, mean_collisions, dissipated, events, sample_every, on_sample
-        As in :meth:`pyedmd.Gas.run`: ``until`` an absolute time (time); ``collisions`` and
-        ``events`` counts from this call; ``mean_collisions`` (2 x collisions / N since
-        creation) and ``dissipated`` (a fraction of the initial kinetic energy) absolute;
-        ``sample_every`` an interval (time) at whose multiples ``on_sample(gas)`` is called.
+    until, duration, collisions, total_collisions, events, total_events, mean_collisions,
+    dissipated, sample_every, on_sample
+        As in :meth:`pyedmd.Gas.run`. Since creation: ``until`` (a time),
+        ``total_collisions``, ``total_events``, ``mean_collisions`` (2 x collisions / N),
+        ``dissipated`` (a fraction of the initial kinetic energy). From this call:
+        ``duration`` (a time span), ``collisions``, ``events``. ``sample_every`` is an
+        interval (time) at whose multiples ``on_sample(gas)`` is called.
     progress : 'auto', True or False
         Draw a tqdm bar ('auto': only when stdout and stderr are terminals).
     desc : str
@@ -217,6 +222,8 @@ def run(
     RunInterrupted
         On Ctrl-C, after saving the checkpoint.
     """
+    until, collisions, events = gas._from_call(until, collisions, events, total_collisions,
+                                               total_events, duration)
     if all(c is None for c in (until, collisions, mean_collisions, dissipated, events)):
         # let Gas.run raise its NoStopError with the usual message
         gas.run(sample_every=sample_every, on_sample=on_sample)

@@ -7,7 +7,8 @@ physics is in C. The main pieces:
   read the state and the bookkeeping as numpy arrays, :meth:`Gas.copy`, snapshots
   (:meth:`Gas.save` / :meth:`Gas.load`, pickling), :meth:`Gas.to_atoms`;
 * initial conditions: :func:`random_positions`, :func:`lattice_positions`,
-  :func:`packing_radius`, :func:`isotropic_velocities`, :func:`maxwell_velocities`;
+  :func:`packing_radius` (the report's wall-margin formula), :func:`coverage_radius`,
+  :func:`isotropic_velocities`, :func:`maxwell_velocities`;
 * :mod:`pyedmd.io` -- extxyz trajectories (:class:`pyedmd.io.TrajectoryWriter`);
 * :mod:`pyedmd.errors` -- the exception hierarchy under :class:`EdmdError`.
 
@@ -31,6 +32,7 @@ from .initial import (
     isotropic_velocities,
     lattice_positions,
     maxwell_velocities,
+    coverage_radius,
     packing_radius,
     random_positions,
 )
@@ -46,6 +48,7 @@ __all__ = [
     "random_positions",
     "lattice_positions",
     "packing_radius",
+    "coverage_radius",
     "isotropic_velocities",
     "maxwell_velocities",
     "errors",

@@ -6,7 +6,13 @@ system's entropy (``numpy.random.SeedSequence().entropy`` truncated to 64 bits),
 then differ from call to call; pass a seed (an integer in [0, 2**64)) to make a set-up
 reproducible.
 
-Regions are ``(x0, x1, y0, y1)``. All arrays returned are new float64 numpy arrays.
+Regions are ``(x0, x1, y0, y1)``: *edges*, while :class:`pyedmd.Gas` takes the box as side
+lengths ``box=(Lx, Ly)``. Every function with a region therefore also takes ``box=(Lx, Ly)``
+(the same tuple as the gas, or the gas itself), meaning the whole box [0, Lx] x [0, Ly]:
+``random_positions(n, r, box=box)`` then ``Gas(pos, vel, r, box=box)`` cannot disagree.
+Giving both ``region`` and ``box`` is an error, and a region of two numbers (side lengths
+given as edges) is refused with a pointer to ``box=``. All arrays returned are new float64
+numpy arrays.
 """
 
 from __future__ import annotations
@@ -20,9 +26,11 @@ from .errors import check
 from .gas import periodic_mask
 
 __all__ = [
+    "MAX_DISCS",
     "random_positions",
     "lattice_positions",
     "packing_radius",
+    "coverage_radius",
     "isotropic_velocities",
     "maxwell_velocities",
     "walls_mask",
@@ -41,6 +49,13 @@ def _seed(seed) -> int:
     return s
 
 
+#: The largest number of discs the engine takes (``MAX_DISCS`` of libedmd's sim.c): checked
+#: before any array of that size is allocated.
+MAX_DISCS = 2**31 - 2
+
+_UNIT_SQUARE = (0.0, 1.0, 0.0, 1.0)
+
+
 def _n(n) -> int:
     try:
         k = operator.index(n)
@@ -48,17 +63,42 @@ def _n(n) -> int:
         raise ValueError(f"n must be a non-negative integer, got {n!r}") from None
     if k < 0:
         raise ValueError(f"n must be a non-negative integer, got {n!r}")
+    if k > MAX_DISCS:
+        raise ValueError(f"n = {k} is beyond the engine's limit of {MAX_DISCS} discs")
     return k
 
 
-def _region(region):
+def _region(region, box=None):
+    """The C region (edges) from ``region`` or ``box`` (side lengths, or a gas)."""
+    if box is not None:
+        if region is not None:
+            raise ValueError("give region (edges x0, x1, y0, y1) or box (side lengths Lx, Ly), "
+                             "not both")
+        sides = getattr(box, "box", box)
+        try:
+            lx, ly = (float(v) for v in sides)
+        except (TypeError, ValueError):
+            raise ValueError(f"box must be (Lx, Ly) or a Gas, got {box!r}") from None
+        region = (0.0, lx, 0.0, ly)
+    elif region is None:
+        region = _UNIT_SQUARE
     try:
         arr = np.asarray(region, dtype=np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"region must be (x0, x1, y0, y1), got {region!r}") from None
+    if arr.shape == (2,):
+        raise ValueError(f"region takes four edges (x0, x1, y0, y1), got {region!r}; for a box "
+                         "of side lengths (Lx, Ly), as pyedmd.Gas takes it, pass box=(Lx, Ly)")
     if arr.shape != (4,):
         raise ValueError(f"region must be (x0, x1, y0, y1), got shape {arr.shape}")
     return ffi.new("double[4]", [float(v) for v in arr])
+
+
+def _periodic(periodic, box):
+    """``periodic`` as given, else (with ``box`` a gas) the gas's periodic axes."""
+    if periodic is None:
+        return tuple(getattr(box, "periodic", (False, False)))
+    return periodic
 
 
 def _out(n, width):
@@ -96,11 +136,13 @@ def _scalar_or_per_disc(name, value, n):
     raise ValueError(f"{name} must be a scalar or have shape (n,) = ({n},), got shape {arr.shape}")
 
 
-def random_positions(n, radius, region=(0.0, 1.0, 0.0, 1.0), seed=None, periodic=False):
+def random_positions(n, radius, region=None, seed=None, periodic=None, *, box=None):
     """Random non-overlapping centres of ``n`` discs, shape (n, 2) (length).
 
-    ``radius`` is a scalar or one radius per disc (shape (n,)). Each disc lies wholly inside
-    ``region`` on its non-periodic axes; on a periodic axis (``periodic``: a bool or a pair
+    ``radius`` is a scalar or one radius per disc (shape (n,)). ``region`` (edges; default
+    the unit square) or ``box`` (side lengths (Lx, Ly), or a gas: its box and periodic
+    axes) is where the discs go. Each disc lies wholly inside the region on its
+    non-periodic axes; on a periodic axis (``periodic``: a bool or a pair
     (x, y)) the centres fill [x0, x1) and overlaps are checked across the wrap. Larger discs
     are placed first. Raises :class:`~pyedmd.errors.PackingError` when the discs cannot be
     placed (random placement jams near a packing fraction of 0.547; use
@@ -111,7 +153,8 @@ def random_positions(n, radius, region=(0.0, 1.0, 0.0, 1.0), seed=None, periodic
     out, buf = _out(n, 2)
     msg = new_msg()
     code = lib.edmd_place_random(
-        n, radii_ptr, scalar, _region(region), periodic_mask(periodic), _seed(seed), buf, msg,
+        n, radii_ptr, scalar, _region(region, box), periodic_mask(_periodic(periodic, box)),
+        _seed(seed), buf, msg,
         MSG_SIZE,
     )
     del keep
@@ -119,9 +162,10 @@ def random_positions(n, radius, region=(0.0, 1.0, 0.0, 1.0), seed=None, periodic
     return out
 
 
-def lattice_positions(n, radius, region=(0.0, 1.0, 0.0, 1.0), periodic=False):
-    """Centres of ``n`` discs of radius ``radius`` on a triangular lattice in ``region``,
-    shape (n, 2) (length).
+def lattice_positions(n, radius, region=None, periodic=None, *, box=None):
+    """Centres of ``n`` discs of radius ``radius`` on a triangular lattice in ``region``
+    (edges; default the unit square) or ``box`` (side lengths, or a gas), shape (n, 2)
+    (length).
 
     Rows and columns are chosen so the nearest-neighbour distance is as large as possible (up
     to close packing, 0.9069); on periodic axes the spacing divides the side so the lattice
@@ -132,29 +176,46 @@ def lattice_positions(n, radius, region=(0.0, 1.0, 0.0, 1.0), periodic=False):
     out, buf = _out(n, 2)
     msg = new_msg()
     code = lib.edmd_place_lattice(
-        n, float(radius), _region(region), periodic_mask(periodic), buf, msg, MSG_SIZE
+        n, float(radius), _region(region, box), periodic_mask(_periodic(periodic, box)), buf,
+        msg, MSG_SIZE
     )
     check(code, msg)
     return out
 
 
-def packing_radius(n, fraction, region=(0.0, 1.0, 0.0, 1.0), walls=(True, True, True, True)):
-    """The radius (length) at which ``n`` discs fill ``fraction`` of the area available to
-    their centres in ``region``, keeping a margin r from each side in ``walls``.
+def packing_radius(n, fraction, region=None, walls=None, *, box=None):
+    """The radius (length) by the report's *wall-margin* formula: ``n`` discs of it cover
+    ``fraction`` of the region shrunk by r at each side in ``walls`` (the area open to the
+    centres).
 
-    ``walls`` is (left, right, bottom, top) bools or an ``EDMD_WALL_*`` mask. Solves
-    n pi r^2 = fraction (W - r kx)(H - r ky), kx, ky the number of walled sides per axis; with
-    region (0, 1, 0, 0.5), walls left, right and bottom and fraction 1/2 this is the report's
-    eq. (3), r = (sqrt(N pi) - 1) / (2 (N pi - 1)). Returns a float.
+    ``walls`` is (left, right, bottom, top) bools or an ``EDMD_WALL_*`` mask (default: all
+    four; with ``box`` a gas, its walls). Solves n pi r^2 = fraction (W - r kx)(H - r ky),
+    kx, ky the number of walled sides per axis; with region (0, 1, 0, 0.5), walls left,
+    right and bottom and fraction 1/2 this is the report's eq. (3), r = (sqrt(N pi) - 1) /
+    (2 (N pi - 1)). The discs' true coverage n pi r^2 / (W H) is then *below* ``fraction``
+    (0.3 with four walls and n = 1000 gives 0.2886); with ``walls`` all False it is
+    ``fraction`` itself (see :func:`coverage_radius`). ``region`` (edges) or ``box`` (side
+    lengths, or a gas) as in :func:`random_positions`. Returns a float.
     """
     n = _n(n)
+    if walls is None:
+        per = getattr(box, "periodic", (False, False))
+        walls = (not per[0], not per[0], not per[1], not per[1])
     r = ffi.new("double *")
     msg = new_msg()
     code = lib.edmd_packing_radius(
-        n, float(fraction), _region(region), walls_mask(walls), r, msg, MSG_SIZE
+        n, float(fraction), _region(region, box), walls_mask(walls), r, msg, MSG_SIZE
     )
     check(code, msg)
     return float(r[0])
+
+
+def coverage_radius(n, coverage, region=None, *, box=None):
+    """The radius (length) at which ``n`` equal discs cover the fraction ``coverage`` of
+    ``region`` (edges) or ``box`` (side lengths, or a gas): n pi r^2 = coverage W H, the
+    packing fraction as the literature (and ``packing_fraction`` in a configuration) means
+    it. Returns a float."""
+    return packing_radius(n, coverage, region, walls=(False,) * 4, box=box)
 
 
 def isotropic_velocities(n, speed, seed=None):

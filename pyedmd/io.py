@@ -41,9 +41,10 @@ import os
 
 import numpy as np
 
-__all__ = ["TrajectoryWriter", "read_trajectory", "format_frame"]
+__all__ = ["TrajectoryWriter", "read_trajectory", "format_frame", "PROPERTIES"]
 
-_PROPERTIES = (
+#: The ``Properties`` of every frame this module writes (what identifies an edmd trajectory).
+PROPERTIES = (
     "species:S:1:pos:R:3:velo:R:3:momenta:R:3:masses:R:1:radius:R:1:"
     "id:I:1:tags:I:1:collisions:I:1:wall_collisions:I:1"
 )
@@ -78,7 +79,7 @@ def format_frame(gas) -> str:
     head = (
         f"{n}\n"
         f'Lattice="{lx!r} 0.0 0.0 0.0 {ly!r} 0.0 0.0 0.0 {c!r}" '
-        f"Properties={_PROPERTIES} "
+        f"Properties={PROPERTIES} "
         f"time={st.time!r} n_collisions={st.n_collisions} "
         f"n_wall_collisions={st.n_wall_collisions} "
         f"kinetic_energy={st.kinetic_energy!r} dissipated_energy={st.dissipated_energy!r} "
@@ -92,17 +93,24 @@ def format_frame(gas) -> str:
 class TrajectoryWriter:
     """Appends extxyz frames to one open file.
 
-    ``TrajectoryWriter(path, mode='w')``: ``mode`` ``'w'`` starts a new file, ``'a'``
-    appends to an existing one. ``path`` may also be an open text file (it is then not
-    closed by :meth:`close`). A context manager, and callable: ``writer(gas)`` is
-    ``writer.write(gas)``, so it can be passed as ``on_sample``::
+    ``TrajectoryWriter(path, mode='w', gas=None, endpoints=True)``: ``mode`` ``'w'`` starts
+    a new file, ``'a'`` appends to an existing one. ``path`` may also be an open text file
+    (it is then not closed by :meth:`close`). A context manager, and callable:
+    ``writer(gas)`` is ``writer.write(gas)``, so it can be passed as ``on_sample``.
 
-        with pyedmd.io.TrajectoryWriter("run.xyz") as traj:
-            traj(gas)                                   # the initial state
-            gas.run(until=10.0, sample_every=0.1, on_sample=traj)
+    ``endpoints`` (on by default) makes the file hold the run's first and last states, as
+    ``edmd run`` writes them: with ``gas`` given, its current state is written at once (the
+    initial frame; not when appending, whose file already ends with it), and a normal
+    :meth:`close` (the end of a ``with`` block without an exception) writes the current
+    state of the last gas seen as the final frame unless that very state is already the
+    last frame. ``endpoints=False`` writes only the frames asked for::
+
+        with pyedmd.io.TrajectoryWriter("run.xyz", gas=gas) as traj:   # t = 0 written
+            gas.run(until=10.0, sample_every=0.3, on_sample=traj)
+        # frames at 0, 0.3, ..., 9.9 and the final state at 10.0
     """
 
-    def __init__(self, path, mode="w"):
+    def __init__(self, path, mode="w", *, gas=None, endpoints=True):
         if mode not in ("w", "a"):
             raise ValueError(f"mode must be 'w' or 'a', got {mode!r}")
         if hasattr(path, "write"):
@@ -115,6 +123,11 @@ class TrajectoryWriter:
             self._owned = True
         #: Frames written by this writer.
         self.n_frames = 0
+        self.endpoints = bool(endpoints)
+        self._gas = gas
+        self._last = None  # (gas, time, n_events) of the last frame written
+        if gas is not None and self.endpoints and mode == "w":
+            self.write(gas)
 
     def write(self, gas) -> None:
         """Append one frame: the current state of ``gas``."""
@@ -122,6 +135,8 @@ class TrajectoryWriter:
             raise ValueError("write to a closed TrajectoryWriter")
         self._file.write(format_frame(gas))
         self.n_frames += 1
+        self._gas = gas
+        self._last = (id(gas), gas.time, gas.n_events)
 
     __call__ = write
 
@@ -129,9 +144,14 @@ class TrajectoryWriter:
         if self._file is not None:
             self._file.flush()
 
-    def close(self) -> None:
-        """Close the file (if this writer opened it). Idempotent."""
+    def close(self, final=True) -> None:
+        """Close the file (if this writer opened it), first writing the final frame (see
+        ``endpoints``; ``final=False`` skips it). Idempotent."""
         if self._file is not None:
+            g = self._gas
+            if final and self.endpoints and g is not None and \
+                    self._last != (id(g), g.time, g.n_events):
+                self.write(g)
             if self._owned:
                 self._file.close()
             else:
@@ -145,13 +165,14 @@ class TrajectoryWriter:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, exc_type, *exc):
+        # after an exception (Ctrl-C included) the gas is not at a planned end
+        self.close(final=exc_type is None)
         return False
 
     def __del__(self):
         try:
-            self.close()
+            self.close(final=False)
         except Exception:
             pass
 

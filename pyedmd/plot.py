@@ -15,16 +15,18 @@ Colours (``color_by``):
 * ``'species'``: one colour per species tag (matplotlib's ``tab10`` cycle, species sorted;
   the same colours :mod:`pyedmd.viewer` gives ASE's GUI);
 * ``'speed'``: |v| (length/time) on a colour map (default ``viridis``), with a colour bar;
-* ``'collisions'``: the per-disc disc-disc collision count (default map ``inferno_r``:
-  untouched discs pale, busy ones dark), as in the report's crater figures;
+* ``'collisions'``: the per-disc disc-disc collision count on a logarithmic scale from 1
+  (default map ``inferno_r``: busy discs dark), with discs that never collided drawn apart
+  in grey (``NEVER_HIT``), so a crater stands out from the untouched bed;
 * an array of N numbers (a colour map), or any matplotlib colour for all discs.
 
 Periodic axes: a disc that crosses a periodic side is drawn on both sides (its images within
 one radius of the side are added) and everything is clipped to the box, so the drawn area
 is the true covered area.
 
-Animation: :func:`animate` writes a movie of a trajectory, MP4 through ffmpeg when
-matplotlib finds it, else an animated GIF through Pillow.
+Animation: :func:`animate` writes a movie of a trajectory, MP4 through ffmpeg (the binary
+of the imageio-ffmpeg package, or a system ffmpeg) or an animated GIF through Pillow, by the
+file's extension.
 
 Units: lengths are the caller's (the box is [0, Lx] x [0, Ly]); speeds length/time;
 times in the caller's time unit.
@@ -33,7 +35,6 @@ times in the caller's time unit.
 from __future__ import annotations
 
 import os
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,6 +53,8 @@ __all__ = [
 SPECIES_CMAP = "tab10"
 SPEED_CMAP = "viridis"
 COLLISIONS_CMAP = "inferno_r"
+#: Colour of discs that never collided, apart from the (logarithmic) collision scale.
+NEVER_HIT = "0.78"
 
 
 @dataclass
@@ -71,6 +74,8 @@ class Discs:
     box: tuple = (1.0, 1.0)
     periodic: tuple = (False, False)
     time: float = None
+    #: How the radii were chosen when the source had none (None: the source's own radii).
+    radius_note: str = None
 
     def __len__(self):
         return len(self.positions)
@@ -100,12 +105,19 @@ def discs_of(source) -> Discs:
         arrays = source.arrays
         n = len(source)
         pos = np.asarray(source.positions)[:, :2]
+        note = None
         if "radius" in arrays:
             radii = np.asarray(arrays["radius"], dtype=float)
         else:
             from ase.data import covalent_radii
 
+            from ase.data import chemical_symbols
+
             radii = covalent_radii[source.numbers]
+            used = ", ".join(f"{chemical_symbols[z]} {covalent_radii[z]:g}"
+                             for z in sorted(set(int(z) for z in source.numbers)))
+            note = ("no radius column: each disc is drawn at ASE's covalent radius of its "
+                    f"element ({used}, in the file's length unit)")
         if "species" in arrays:
             species = np.asarray(arrays["species"], dtype=np.int64)
         elif "tags" in arrays:
@@ -121,8 +133,12 @@ def discs_of(source) -> Discs:
         coll = np.asarray(arrays["collisions"], dtype=np.int64) if "collisions" in arrays else None
         cell = np.asarray(source.cell)
         box = (float(cell[0, 0]), float(cell[1, 1]))
+        if not (box[0] > 0 and box[1] > 0):
+            raise ValueError("the frame has no box (no Lattice in the extxyz comment line, as "
+                             "in a plain XYZ file); pyedmd draws files with a Lattice=\"Lx 0 0 "
+                             "0 Ly 0 0 0 c\", as pyedmd.io.TrajectoryWriter writes them")
         pbc = tuple(bool(p) for p in source.pbc[:2])
-        return Discs(pos, radii, species, vel, coll, box, pbc, source.info.get("time"))
+        return Discs(pos, radii, species, vel, coll, box, pbc, source.info.get("time"), note)
     raise TypeError(f"cannot draw {type(source).__name__}: pass a Gas, an ase.Atoms or Discs")
 
 
@@ -232,6 +248,26 @@ def _is_scalar_colouring(color_by) -> bool:
     return color_by is not None and np.ndim(color_by) == 1 and len(color_by) > 4
 
 
+def _is_collisions(color_by):
+    return isinstance(color_by, str) and color_by in ("collisions", "collision_count")
+
+
+def collisions_norm(vmax):
+    """The colour scale of collision counts: logarithmic from 1 to ``vmax`` (at least 2);
+    a count of 0 falls outside it and is drawn in ``NEVER_HIT``."""
+    from matplotlib.colors import LogNorm
+
+    return LogNorm(vmin=1.0, vmax=max(2.0, float(vmax or 0.0)))
+
+
+def _collisions_cmap(cmap=None):
+    import matplotlib
+
+    base = matplotlib.colormaps[cmap or COLLISIONS_CMAP] if isinstance(cmap or "", str) \
+        else cmap
+    return base.with_extremes(bad=NEVER_HIT, under=NEVER_HIT)
+
+
 def _colour_args(d: Discs, color_by, cmap=None, vmin=None, vmax=None):
     """(values, colors, cmap, label, legend) for ``draw_discs``."""
     if isinstance(color_by, str) and color_by == "species":
@@ -243,11 +279,12 @@ def _colour_args(d: Discs, color_by, cmap=None, vmin=None, vmax=None):
             raise ValueError("color_by='speed' needs velocities (a Gas, or a frame with velo)")
         return np.hypot(d.velocities[:, 0], d.velocities[:, 1]), None, cmap or SPEED_CMAP, \
             "speed |v| (length/time)", None
-    if isinstance(color_by, str) and color_by in ("collisions", "collision_count"):
+    if _is_collisions(color_by):
         if d.collisions is None:
             raise ValueError("color_by='collisions' needs collision counts")
-        return np.asarray(d.collisions, dtype=float), None, cmap or COLLISIONS_CMAP, \
-            "disc-disc collisions", None
+        counts = np.asarray(d.collisions, dtype=float)
+        return np.where(counts > 0, counts, np.nan), None, _collisions_cmap(cmap), \
+            "disc-disc collisions (log scale; grey: none)", None
     if color_by is None:
         return None, "C0", None, None, None
     arr = np.asarray(color_by)
@@ -258,30 +295,38 @@ def _colour_args(d: Discs, color_by, cmap=None, vmin=None, vmax=None):
 
 def plot_discs(source, ax=None, *, color_by="species", cmap=None, vmin=None, vmax=None,
                colorbar=True, legend=True, show_box=True, title=None, figsize=None,
-               edgecolor="none", linewidth=0.0):
+               edgecolor="none", linewidth=0.0, labels=None):
     """Draw a gas or a trajectory frame; return ``(fig, ax, collection)``.
 
     ``source``: a :class:`pyedmd.Gas`, an ``ase.Atoms`` or :class:`Discs`. ``color_by``:
     ``'species'``, ``'speed'``, ``'collisions'``, an array of N values, or a colour (see the
     module docstring). The axes get an equal aspect, the box's limits (length units) and the
-    box outline; ``title`` defaults to the time.
+    box outline; ``title`` defaults to the time. With two or more species the legend
+    (``labels``: {species tag: name}, default ``'species k'``) sits outside the box, so it
+    never covers a disc.
     """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
     d = discs_of(source)
     lx, ly = d.box
+    n_species = len(np.unique(d.species)) if len(d) else 0
+    has_legend = legend and isinstance(color_by, str) and color_by == "species" and n_species > 1
     if ax is None:
         if figsize is None:
             w = 6.0
-            figsize = (w + (1.2 if colorbar and _is_scalar_colouring(color_by) else 0.0),
-                       max(2.0, w * ly / lx))
+            figsize = (w + (1.2 if colorbar and _is_scalar_colouring(color_by) else 0.0)
+                       + (1.6 if has_legend else 0.0), max(2.0, w * ly / lx))
         fig, ax = plt.subplots(figsize=figsize)
     else:
         fig = ax.figure
     values, colors, cm, label, table = _colour_args(d, color_by, cmap, vmin, vmax)
+    norm = None
+    if _is_collisions(color_by):
+        norm = collisions_norm(vmax if vmax is not None else
+                               (np.nanmax(values) if np.any(np.isfinite(values)) else 1.0))
     coll = draw_discs(ax, d.positions, d.radii, values=values, colors=colors, cmap=cm,
-                      vmin=vmin, vmax=vmax, box=d.box, periodic=d.periodic,
+                      norm=norm, vmin=vmin, vmax=vmax, box=d.box, periodic=d.periodic,
                       edgecolor=edgecolor, linewidth=linewidth)
     ax.set_xlim(0.0, lx)
     ax.set_ylim(0.0, ly)
@@ -301,8 +346,11 @@ def plot_discs(source, ax=None, *, color_by="species", cmap=None, vmin=None, vma
     if table is not None and legend and len(table) > 1:
         from matplotlib.patches import Patch
 
-        ax.legend(handles=[Patch(color=c, label=f"species {t}") for t, c in table.items()],
-                  loc="upper right", fontsize="small", framealpha=0.8)
+        names = labels or {}
+        ax.legend(handles=[Patch(color=c, label=names.get(t, f"species {t}"))
+                           for t, c in table.items()],
+                  loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                  fontsize="small")
     return fig, ax, coll
 
 
@@ -320,25 +368,45 @@ def save_figure(source, path, *, dpi=150, **kwargs) -> str:
 # animation
 
 
-def movie_writer(path, fps=20):
-    """The matplotlib writer for ``path`` and the path it will actually write.
+def ffmpeg_path():
+    """The ffmpeg program movies are encoded with: the one the imageio-ffmpeg package ships
+    (a pyedmd dependency, so no system ffmpeg is needed), else one on the PATH, else None."""
+    import shutil
 
-    ``.mp4`` (or ``.m4v``, ``.mkv``, ``.webm``): FFMpegWriter when ffmpeg is installed,
-    otherwise PillowWriter and the extension changed to ``.gif`` (with a warning). ``.gif``:
-    PillowWriter. Returns ``(writer, path)``."""
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        return shutil.which("ffmpeg")
+
+
+_MP4_LIKE = (".mp4", ".m4v", ".mkv", ".webm", ".mov")
+
+
+def movie_writer(path, fps=20):
+    """The matplotlib writer for ``path`` and the path it writes: ``(writer, path)``.
+
+    ``.mp4`` (or ``.m4v``, ``.mkv``, ``.webm``, ``.mov``): FFMpegWriter running
+    :func:`ffmpeg_path` (set as matplotlib's ``animation.ffmpeg_path`` when matplotlib's own
+    setting finds none); a :class:`ValueError` when there is no ffmpeg at all. ``.gif``:
+    PillowWriter. The path is never changed: the movie is what its name says."""
+    import matplotlib
     from matplotlib import animation
 
     path = os.fspath(path)
-    root, ext = os.path.splitext(path)
-    ext = ext.lower()
-    if ext in (".mp4", ".m4v", ".mkv", ".webm", ".mov"):
-        if animation.writers.is_available("ffmpeg"):
-            return animation.FFMpegWriter(fps=fps, bitrate=-1), path
-        warnings.warn("ffmpeg not found: writing an animated GIF instead of "
-                      f"{os.path.basename(path)}", RuntimeWarning, stacklevel=3)
-        path = root + ".gif"
-    elif ext != ".gif":
-        raise ValueError(f"unknown movie format {ext!r}: use .mp4 or .gif")
+    ext = os.path.splitext(path)[1].lower()
+    if ext in _MP4_LIKE:
+        if not animation.writers.is_available("ffmpeg"):
+            exe = ffmpeg_path()
+            if exe is None:
+                raise ValueError(f"writing {os.path.basename(path)} needs ffmpeg: pip install "
+                                 "imageio-ffmpeg (or a system ffmpeg), or write a .gif")
+            matplotlib.rcParams["animation.ffmpeg_path"] = exe
+        return animation.FFMpegWriter(fps=fps, bitrate=-1), path
+    if ext != ".gif":
+        raise ValueError(f"unknown movie format {ext or os.path.basename(path)!r}: use .mp4 or "
+                         ".gif")
     return animation.PillowWriter(fps=fps), path
 
 
@@ -352,7 +420,9 @@ def animate(frames, path, *, color_by="species", fps=20, dpi=100, figsize=None, 
         All frames must have the same discs (N and radii); frames are read lazily from a
         file.
     path : str
-        ``.mp4`` (ffmpeg; falls back to ``.gif`` when ffmpeg is missing) or ``.gif``.
+        ``.mp4`` (ffmpeg, see :func:`movie_writer`) or ``.gif``. The movie is written under
+        a temporary name beside ``path`` and renamed to ``path`` only when complete, so an
+        interrupted or failed movie never leaves a partial file under the final name.
     color_by : ``'species'``, ``'speed'`` or ``'collisions'``
         For speed and collisions the colour scale is fixed for the whole movie: ``vmin`` /
         ``vmax`` if given, else 0 and the largest value of the first frame (speed) or of the
@@ -365,6 +435,9 @@ def animate(frames, path, *, color_by="species", fps=20, dpi=100, figsize=None, 
     """
     import matplotlib.pyplot as plt
 
+    for name, value in (("fps", fps), ("every", every), ("dpi", dpi)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
     if isinstance(frames, (str, os.PathLike)):
         source_path = os.fspath(frames)
 
@@ -396,8 +469,10 @@ def animate(frames, path, *, color_by="species", fps=20, dpi=100, figsize=None, 
     values, colors, cm, label, table = _colour_args(first, color_by, cmap)
     if values is not None:
         vmin = 0.0 if vmin is None else vmin
-        vmax = float(np.max(values)) if vmax is None else vmax
+        vmax = float(np.nanmax(values)) if vmax is None else vmax
     writer, out_path = movie_writer(path, fps)
+    root, ext = os.path.splitext(out_path)
+    partial = f"{root}.partial-{os.getpid()}{ext}"
     fig, ax, coll = plot_discs(first, color_by=color_by, cmap=cmap, vmin=vmin, vmax=vmax,
                                figsize=figsize, title="")
     text = ax.set_title(title.format(time=first.time or 0.0, frame=0) if title else "")
@@ -437,8 +512,9 @@ def animate(frames, path, *, color_by="species", fps=20, dpi=100, figsize=None, 
             from tqdm.auto import tqdm
 
             bar = tqdm(desc="movie", unit="frame")
+    done = False
     try:
-        with writer.saving(fig, out_path, dpi):
+        with writer.saving(fig, partial, dpi):
             update(first, 0)
             writer.grab_frame()
             for k, f in enumerate(it, start=1):
@@ -446,8 +522,12 @@ def animate(frames, path, *, color_by="species", fps=20, dpi=100, figsize=None, 
                 writer.grab_frame()
                 if bar is not None:
                     bar.update(1)
+        os.replace(partial, out_path)
+        done = True
     finally:
         if bar is not None:
             bar.close()
         plt.close(fig)
+        if not done and os.path.exists(partial):
+            os.remove(partial)
     return out_path

@@ -41,6 +41,9 @@ the ``species``, ``id``, ``radius``, ``velo`` and ``collisions`` columns are kep
 frame's arrays. Large systems: the GUI draws with Tk canvas items, which is fine for 10^4
 discs and slow (seconds per redraw) for 10^5.
 
+The window title shows the file, the frame number and the frame's simulated time
+(:func:`frame_title`), which ASE's own title leaves out.
+
 ASE's GUI needs tkinter and a display (an X server; ``Xvfb`` for headless use).
 """
 
@@ -52,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["DiscClasses", "classify", "prepare_frames", "make_images", "make_gui", "view",
-           "box_on_canvas", "MAX_ELEMENT"]
+           "box_on_canvas", "frame_title", "MAX_ELEMENT"]
 
 #: Largest atomic number used for a class (ASE's colour table covers Z = 1 .. 109).
 MAX_ELEMENT = 109
@@ -194,10 +197,20 @@ def make_gui(path_or_frames, index=":", radius_classes=None, size=None):
     or ``gui.window.win.update()`` to draw it (tests)."""
     from ase.gui.gui import GUI
 
-    frames = _read(path_or_frames, index) if isinstance(path_or_frames, (str, os.PathLike)) \
-        else list(path_or_frames)
+    is_path = isinstance(path_or_frames, (str, os.PathLike))
+    frames = _read(path_or_frames, index) if is_path else list(path_or_frames)
+    times = [f.info.get("time") for f in frames]
     images, classes = make_images(frames, radius_classes)
     gui = GUI(images)
+    name = os.path.basename(os.fspath(path_or_frames)) if is_path else "edmd"
+    ase_set_frame = gui.set_frame
+
+    def set_frame(frame=None, focus=False):
+        # ASE's title names only the file: add the frame's simulated time
+        ase_set_frame(frame, focus)
+        gui.window.title = frame_title(name, gui.frame, len(times), times[gui.frame])
+
+    gui.set_frame = set_frame
     if size is not None:
         w, h = (int(v) for v in size)
         gui.window.canvas.configure(width=w, height=h)
@@ -210,6 +223,13 @@ def make_gui(path_or_frames, index=":", radius_classes=None, size=None):
     gui.set_frame(len(images) - 1, focus=True)
     gui.draw()
     return gui, classes
+
+
+def frame_title(name, k, count, time):
+    """The viewer's window title for frame ``k`` (from 0) of ``count``: the file name, the
+    frame number and its simulated time (the frame's ``time``, in the file's time unit)."""
+    t = "time unknown" if time is None else f"t = {float(time):.6g}"
+    return f"{name} — frame {k + 1} of {count}, {t}"
 
 
 def box_on_canvas(gui):

@@ -1,7 +1,6 @@
 """pyedmd.plot: discs drawn at their true radius, colours, speed for 1e5 discs, movies."""
 
 import time
-import warnings
 
 import numpy as np
 import pytest
@@ -87,7 +86,18 @@ def test_colour_by_species_speed_and_collisions():
     assert np.allclose(coll.get_array(), np.hypot(*gas.velocities.T))
     plt.close(fig)
     fig, ax, coll = plot.plot_discs(gas, color_by="collisions")
-    assert np.array_equal(coll.get_array(), gas.collision_counts.astype(float))
+    counts = gas.collision_counts.astype(float)
+    hit = counts > 0
+    assert 0 < hit.sum() < n  # some discs never collided
+    assert np.array_equal(np.asarray(coll.get_array())[hit], counts[hit])
+    assert isinstance(coll.norm, matplotlib.colors.LogNorm) and coll.norm.vmin == 1.0
+    fig.canvas.draw()
+    faces = coll.get_facecolors()
+    grey = matplotlib.colors.to_rgba(plot.NEVER_HIT)
+    assert np.allclose(faces[~hit], grey)  # never hit: apart from the scale
+    assert not np.any(np.all(np.isclose(faces[hit], grey), axis=1))
+    # a disc hit 10 times is darker than one hit once (inferno_r: dark = many)
+    assert coll.cmap(coll.norm(10.0))[0] < coll.cmap(coll.norm(1.0))[0]
     plt.close(fig)
     fig, ax, coll = plot.plot_discs(gas, color_by=np.arange(n))
     assert np.array_equal(coll.get_array(), np.arange(n))
@@ -146,18 +156,40 @@ def test_animate_gif(tmp_path):
     assert Image.open(out).n_frames == 3
 
 
-def test_animate_mp4_or_gif_without_ffmpeg(tmp_path, monkeypatch):
+def test_animate_mp4_without_a_system_ffmpeg_uses_imageio_ffmpeg(tmp_path, monkeypatch):
+    import matplotlib
     from matplotlib import animation
 
+    pytest.importorskip("imageio_ffmpeg")
     path = _trajectory(tmp_path, frames=4)
-    if animation.writers.is_available("ffmpeg"):
-        out = plot.animate(path, tmp_path / "m.mp4", color_by="collisions")
-        assert out.endswith(".mp4") and (tmp_path / "m.mp4").stat().st_size > 0
     monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        out = plot.animate(path, tmp_path / "n.mp4")
-    assert out.endswith("n.gif") and (tmp_path / "n.gif").exists()
-    assert any("ffmpeg" in str(w.message) for w in caught)
+    monkeypatch.setitem(matplotlib.rcParams, "animation.ffmpeg_path", "ffmpeg")
+    out = plot.animate(path, tmp_path / "n.mp4", color_by="collisions")
+    assert out == str(tmp_path / "n.mp4")
+    data = (tmp_path / "n.mp4").read_bytes()
+    assert data[4:8] == b"ftyp"  # an MP4 container, not a GIF under another name
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["n.mp4", "traj.extxyz"]
+    # no ffmpeg at all: an error naming the remedy, and no file
+    monkeypatch.setattr(plot, "ffmpeg_path", lambda: None)
+    with pytest.raises(ValueError, match="imageio-ffmpeg"):
+        plot.animate(path, tmp_path / "o.mp4")
+    assert not (tmp_path / "o.mp4").exists()
     with pytest.raises(ValueError):
         plot.movie_writer(tmp_path / "x.avi")
+
+
+def test_an_interrupted_movie_leaves_no_file_under_its_name(tmp_path, monkeypatch):
+    path = _trajectory(tmp_path, frames=4)
+    real = plot.discs_of
+    calls = []
+
+    def interrupt_on_third(source):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(source)
+
+    monkeypatch.setattr(plot, "discs_of", interrupt_on_third)
+    with pytest.raises(KeyboardInterrupt):
+        plot.animate(path, tmp_path / "m.gif")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["traj.extxyz"]

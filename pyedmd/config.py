@@ -21,13 +21,16 @@ import os
 
 import numpy as np
 
+from ._ffi import lib
+from .errors import InputError, PackingError
+
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
 
 EXAMPLE = """\
 # edmd run configuration (TOML). Units are yours: lengths, times and masses in any
 # consistent units; energies are mass * length^2 / time^2. Only [stop] is required.
 
-seed = 1                          # base seed of every random choice
+seed = 1                          # base seed of every random choice, an integer in [0, 2**64)
 
 [box]
 size = [1.0, 1.0]                 # Lx, Ly (length); the box is [0, Lx] x [0, Ly]
@@ -36,7 +39,7 @@ periodic = false                  # true, false, or [x, y]; other axes have hard
 # One table per species; species tags are 0, 1, ... in this order.
 [[species]]
 count = 500
-radius = 0.01                     # length (a relative size when packing_fraction is set)
+radius = 0.01                     # length (a relative size when a fraction below is set)
 mass = 1.0                        # mass
 # radius_spread = 0.2             # polydisperse: radii uniform in radius * [1 - s, 1 + s]
 
@@ -47,16 +50,19 @@ mass = 4.0
 
 # Instead of [[species]], one species: [discs] n = 1000, radius = 0.005, mass = 1.0
 [discs]
-# packing_fraction = 0.3          # scale every radius so the discs cover this fraction
+# packing_fraction = 0.3          # coverage N pi r^2 / A of the placement region: every
+                                  # radius is scaled so the discs cover this fraction
+# wall_margin_fraction = 0.3      # instead, the report's eq. 3 (one radius only): N pi r^2 =
+                                  # fraction x (W - k_x r)(H - k_y r), k = walled sides per axis
 
 [placement]
 method = "random"                 # "random" (non-overlapping, up to ~0.5) or "lattice"
-# region = [0.0, 1.0, 0.0, 1.0]   # x0, x1, y0, y1 (length; default: the whole box)
+# region = [0.0, 1.0, 0.0, 1.0]   # x0, x1, y0, y1: edges (length; default: the whole box)
 
 [velocities]
 distribution = "isotropic"        # "isotropic" (all at `speed`), "maxwell" (at `kT`), "rest"
-speed = 1.0                       # length/time
-# kT = 1.0                        # energy (maxwell)
+speed = 1.0                       # length/time, >= 0 (default 1)
+# kT = 1.0                        # energy, >= 0 (maxwell; default 1)
 
 [collisions]
 restitution = 1.0                 # disc-disc normal restitution, [0, 1]
@@ -64,24 +70,29 @@ wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
 wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
 tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
 
-[stop]                            # totals since the start; the first reached wins
+# Every criterion here counts since the start of the simulation (time 0), also after
+# --resume; the first reached wins. (pyedmd.Gas.run takes the same names with the same
+# meanings; only there do `collisions`, `events` and `duration` count from the call.)
+[stop]
 mean_collisions = 20.0            # 2 x disc-disc collisions / N
 # until = 10.0                    # time
-# collisions = 1000000            # disc-disc collisions
-# dissipated = 0.9                # fraction of the initial kinetic energy
-# events = 10000000               # events of any kind
+# total_collisions = 1000000      # disc-disc collisions
+# total_events = 10000000         # events of any kind
+# dissipated = 0.9                # fraction of the initial kinetic energy, [0, 1]
 
 [sampling]
 every = 0.05                      # time between trajectory frames (omit: first and last only)
 
 [output]
 dir = "edmd-run"                  # relative to the current directory
-trajectory = "trajectory.extxyz"  # "" for none
-figure = "final.png"              # "" for none
+# Names below are files inside dir (no absolute paths, no ".."); "" for none.
+trajectory = "trajectory.extxyz"
+figure = "final.png"
 color_by = "species"              # "species", "speed" or "collisions"
-movie = ""                        # e.g. "movie.mp4" (GIF when ffmpeg is missing)
-checkpoint = "checkpoint.edmd"    # saved on Ctrl-C and every checkpoint_every seconds
-checkpoint_every = 0              # wall-clock seconds; 0: only on Ctrl-C
+movie = ""                        # e.g. "movie.mp4" or "movie.gif"
+checkpoint = "checkpoint.edmd"    # saved on Ctrl-C / SIGTERM, every checkpoint_every seconds
+                                  # and, once it exists, at the end of the run
+checkpoint_every = 0              # wall-clock seconds; 0: only on an interruption
 """
 
 _SCHEMA = {
@@ -89,19 +100,33 @@ _SCHEMA = {
          "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
-    "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction"},
+    "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
+              "wall_margin_fraction"},
     "placement": {"method", "region", "seed"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
-    "stop": {"until", "collisions", "mean_collisions", "dissipated", "events"},
+    "stop": {"until", "total_collisions", "mean_collisions", "dissipated", "total_events"},
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
                "checkpoint_every"},
 }
 
+#: [stop] names that count from the call in Python, so mean something else than a total.
+_STOP_FROM_CALL = {"collisions": "total_collisions", "events": "total_events",
+                   "duration": "until"}
 
-class ConfigError(ValueError):
-    """A configuration that cannot be used; the message names the key."""
+#: Densest packing of equal discs, pi / (2 sqrt 3) (the triangular lattice).
+CLOSE_PACKING = math.pi / (2.0 * math.sqrt(3.0))
+
+#: Files of the output folder that the run itself names.
+_RESERVED = ("config.json", "run.json")
+
+
+class ConfigError(InputError):
+    """A configuration that cannot be used; the message names the section and key."""
+
+    def __init__(self, message, code=None):
+        super().__init__(message, lib.EDMD_EINVAL if code is None else code)
 
 
 def _toml():
@@ -120,7 +145,11 @@ def _check_keys(table, section, where):
     allowed = _SCHEMA[section]
     for key in table:
         if key not in allowed:
-            raise ConfigError(f"{where}: unknown key {key!r} (allowed: "
+            hint = ""
+            if section == "stop" and key in _STOP_FROM_CALL:
+                hint = (f"; every [stop] criterion is a total since the start: use "
+                        f"{_STOP_FROM_CALL[key]}")
+            raise ConfigError(f"{where}: unknown key {key!r}{hint} (allowed: "
                               f"{', '.join(sorted(allowed))})")
 
 
@@ -137,32 +166,77 @@ def loads(text, source="<string>") -> dict:
 
 def load(path) -> dict:
     """:func:`loads` of a file."""
-    with open(path, encoding="utf-8") as f:
-        return loads(f.read(), os.fspath(path))
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as exc:
+        raise ConfigError(f"{os.fspath(path)}: cannot read the configuration "
+                          f"({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{os.fspath(path)}: not a text (UTF-8) file") from None
+    return loads(text, os.fspath(path))
 
 
-def _num(cfg, key, where, positive=False, allow_none=True, integer=False):
-    v = cfg.get(key)
-    if v is None:
-        if allow_none:
-            return None
-        raise ConfigError(f"{where}: {key} is required")
+def _show(v):
+    """A value as the user typed it (floats in their shortest round-trip form)."""
+    return repr(v)
+
+
+def _num(cfg, key, where, default=None, *, positive=False, minimum=None, maximum=None,
+         integer=False, required=False):
+    """``cfg[key]`` checked: a real number (never a boolean), finite, in the given bounds;
+    ``default`` when absent (zero is a value, not an absence)."""
+    if key not in cfg or cfg[key] is None:
+        if required:
+            raise ConfigError(f"{where}: {key} is required")
+        return default
+    v = cfg[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ConfigError(f"{where}: {key} must be a number, got {v!r}")
-    if integer and (not float(v).is_integer() or v < 0):
-        raise ConfigError(f"{where}: {key} must be a non-negative integer, got {v!r}")
+        kind = "an integer" if integer else "a number"
+        raise ConfigError(f"{where}: {key} must be {kind}, got {_show(v)}")
+    if not math.isfinite(v):
+        raise ConfigError(f"{where}: {key} must be finite, got {_show(v)}")
+    if integer and not float(v).is_integer():
+        raise ConfigError(f"{where}: {key} must be an integer, got {_show(v)}")
     if positive and not v > 0:
-        raise ConfigError(f"{where}: {key} must be > 0, got {v!r}")
+        raise ConfigError(f"{where}: {key} must be > 0, got {_show(v)}")
+    if minimum is not None and v < minimum:
+        raise ConfigError(f"{where}: {key} must be >= {minimum:g}, got {_show(v)}")
+    if maximum is not None and v > maximum:
+        raise ConfigError(f"{where}: {key} must be <= {maximum:g}, got {_show(v)}")
     return int(v) if integer else float(v)
+
+
+def _seed_value(v, where, key="seed"):
+    """A seed: an integer in [0, 2**64) (TOML floats, booleans and lists are errors)."""
+    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < 2**64:
+        raise ConfigError(f"{where}: {key} must be an integer in [0, 2**64), got {_show(v)}")
+    return v
+
+
+def _output_name(value, key, where):
+    """An [output] file name: a relative path that stays inside the output folder."""
+    from .experiments import name_problem
+
+    if not isinstance(value, str):
+        raise ConfigError(f"{where}: {key} must be a file name (a string), got {_show(value)}")
+    if value == "":
+        return value
+    problem = name_problem(value)
+    if problem:
+        raise ConfigError(f"{where}: {key} = {value!r} {problem}; choose the folder with dir "
+                          "or --out")
+    if value.rstrip("/") in _RESERVED:
+        raise ConfigError(f"{where}: {key} = {value!r} is a name the run writes itself")
+    return value
 
 
 def normalise(raw, source="<config>") -> dict:
     """Check a parsed configuration (a dict as from ``tomllib``) and fill in defaults."""
+    from .initial import MAX_DISCS
+
     _check_keys(raw, "", source)
-    cfg = {}
-    cfg["seed"] = raw.get("seed", 1)
-    if isinstance(cfg["seed"], bool) or not isinstance(cfg["seed"], int) or cfg["seed"] < 0:
-        raise ConfigError(f"{source}: seed must be a non-negative integer")
+    cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
     for section in ("box", "discs", "placement", "velocities", "collisions", "stop",
                     "sampling", "output"):
         table = raw.get(section, {})
@@ -175,18 +249,31 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(size, (int, float)) and not isinstance(size, bool):
         size = [size, size]
     if not (isinstance(size, list) and len(size) == 2 and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in size)):
-        raise ConfigError(f"{source} [box]: size must be [Lx, Ly] with positive numbers")
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+            and x > 0 for x in size)):
+        raise ConfigError(f"{source} [box]: size must be [Lx, Ly] with positive numbers, "
+                          f"got {_show(size)}")
     box["size"] = [float(x) for x in size]
     per = box.get("periodic", False)
     if isinstance(per, bool):
         per = [per, per]
     if not (isinstance(per, list) and len(per) == 2 and all(isinstance(p, bool) for p in per)):
-        raise ConfigError(f"{source} [box]: periodic must be true, false or [x, y]")
+        raise ConfigError(f"{source} [box]: periodic must be true, false or [x, y], got "
+                          f"{_show(per)}")
     box["periodic"] = per
 
     discs = cfg["discs"]
     species = raw.get("species")
+
+    def one(table, where, count_key, name):
+        return {
+            "count": _num(table, count_key, where, integer=True, minimum=0, required=True),
+            "radius": _num(table, "radius", where, positive=True),
+            "mass": _num(table, "mass", where, 1.0, positive=True),
+            "radius_spread": _num(table, "radius_spread", where, 0.0, minimum=0.0),
+            "name": str(table.get("name", name)),
+        }
+
     if species is not None:
         if not (isinstance(species, list) and species and all(isinstance(s, dict)
                                                                 for s in species)):
@@ -199,85 +286,109 @@ def normalise(raw, source="<config>") -> dict:
         for k, s in enumerate(species):
             where = f"{source} [[species]] #{k + 1}"
             _check_keys(s, "species", where)
-            out.append({
-                "count": _num(s, "count", where, allow_none=False, integer=True),
-                "radius": _num(s, "radius", where, positive=True),
-                "mass": _num(s, "mass", where, positive=True) or 1.0,
-                "radius_spread": _num(s, "radius_spread", where) or 0.0,
-                "name": str(s.get("name", f"species {k}")),
-            })
+            out.append(one(s, where, "count", f"species {k}"))
     else:
-        where = f"{source} [discs]"
-        out = [{
-            "count": _num(discs, "n", where, allow_none=False, integer=True),
-            "radius": _num(discs, "radius", where, positive=True),
-            "mass": _num(discs, "mass", where, positive=True) or 1.0,
-            "radius_spread": _num(discs, "radius_spread", where) or 0.0,
-            "name": "species 0",
-        }]
+        out = [one(discs, f"{source} [discs]", "n", "species 0")]
     for s in out:
-        if not 0.0 <= s["radius_spread"] < 1.0:
+        if not s["radius_spread"] < 1.0:
             raise ConfigError(f"{source}: radius_spread must be in [0, 1), got "
-                              f"{s['radius_spread']}")
+                              f"{_show(s['radius_spread'])}")
+    total = sum(s["count"] for s in out)
+    if total == 0:
+        raise ConfigError(f"{source}: no discs (every count is 0)")
+    if total > MAX_DISCS:
+        raise ConfigError(f"{source}: {total} discs is beyond the engine's limit of "
+                          f"{MAX_DISCS}")
     cfg["species"] = out
-    phi = _num(discs, "packing_fraction", f"{source} [discs]", positive=True)
-    if phi is None and any(s["radius"] is None for s in out):
+    where = f"{source} [discs]"
+    phi = _num(discs, "packing_fraction", where, positive=True)
+    margin = _num(discs, "wall_margin_fraction", where, positive=True)
+    if phi is not None and margin is not None:
+        raise ConfigError(f"{where}: give packing_fraction (the coverage) or "
+                          "wall_margin_fraction (the report's eq. 3), not both")
+    for key, value in (("packing_fraction", phi), ("wall_margin_fraction", margin)):
+        if value is not None and not value < CLOSE_PACKING:
+            raise ConfigError(f"{where}: {key} = {_show(value)} is beyond close packing "
+                              f"({CLOSE_PACKING:.4f})")
+    if margin is not None and (len(out) != 1 or out[0]["radius_spread"] > 0):
+        raise ConfigError(f"{where}: wall_margin_fraction (the report's eq. 3) needs one "
+                          "radius for all discs; use packing_fraction (the coverage)")
+    if phi is None and margin is None and any(s["radius"] is None for s in out):
         raise ConfigError(f"{source}: give every species a radius, or [discs] "
                           "packing_fraction")
-    if phi is not None and not phi < 0.9069:
-        raise ConfigError(f"{source} [discs]: packing_fraction {phi} is beyond close packing "
-                          "(0.9069)")
-    cfg["discs"] = {"packing_fraction": phi}
-    if sum(s["count"] for s in out) == 0:
-        raise ConfigError(f"{source}: no discs (every count is 0)")
+    cfg["discs"] = {"packing_fraction": phi, "wall_margin_fraction": margin}
 
     pl = cfg["placement"]
+    where = f"{source} [placement]"
     pl["method"] = pl.get("method", "random")
     if pl["method"] not in ("random", "lattice"):
-        raise ConfigError(f"{source} [placement]: method must be 'random' or 'lattice'")
+        raise ConfigError(f"{where}: method must be 'random' or 'lattice', got "
+                          f"{_show(pl['method'])}")
     region = pl.get("region", [0.0, box["size"][0], 0.0, box["size"][1]])
-    if not (isinstance(region, list) and len(region) == 4):
-        raise ConfigError(f"{source} [placement]: region must be [x0, x1, y0, y1]")
+    if not (isinstance(region, list) and len(region) == 4 and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+            for x in region)):
+        raise ConfigError(f"{where}: region must be four numbers [x0, x1, y0, y1] (edges, "
+                          f"not side lengths), got {_show(region)}")
+    if not (region[0] < region[1] and region[2] < region[3]):
+        raise ConfigError(f"{where}: region [x0, x1, y0, y1] needs x0 < x1 and y0 < y1, got "
+                          f"{_show(region)}")
     pl["region"] = [float(x) for x in region]
+    if "seed" in pl:
+        pl["seed"] = _seed_value(pl["seed"], where)
 
     ve = cfg["velocities"]
+    where = f"{source} [velocities]"
     ve["distribution"] = ve.get("distribution", "isotropic")
     if ve["distribution"] not in ("isotropic", "maxwell", "rest"):
-        raise ConfigError(f"{source} [velocities]: distribution must be 'isotropic', "
-                          "'maxwell' or 'rest'")
-    ve["speed"] = _num(ve, "speed", f"{source} [velocities]") or 1.0
-    ve["kT"] = _num(ve, "kT", f"{source} [velocities]") or 1.0
+        raise ConfigError(f"{where}: distribution must be 'isotropic', 'maxwell' or 'rest', "
+                          f"got {_show(ve['distribution'])}")
+    ve["speed"] = _num(ve, "speed", where, 1.0, minimum=0.0)
+    ve["kT"] = _num(ve, "kT", where, 1.0, minimum=0.0)
+    if "seed" in ve:
+        ve["seed"] = _seed_value(ve["seed"], where)
 
     co = cfg["collisions"]
-    for key, default in (("restitution", 1.0), ("wall_restitution", 1.0),
-                         ("wall_tangential", 1.0), ("tc", 0.0)):
-        v = _num(co, key, f"{source} [collisions]")
-        co[key] = default if v is None else v
+    where = f"{source} [collisions]"
+    for key in ("restitution", "wall_restitution", "wall_tangential"):
+        co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
+    co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
 
     st = cfg["stop"]
+    where = f"{source} [stop]"
     if not st:
-        raise ConfigError(f"{source}: [stop] needs at least one of until, collisions, "
-                          "mean_collisions, dissipated, events")
-    for key in ("until", "mean_collisions", "dissipated"):
+        raise ConfigError(f"{source}: [stop] needs at least one of until, total_collisions, "
+                          "mean_collisions, dissipated, total_events")
+    for key in ("until", "mean_collisions"):
         if key in st:
-            st[key] = _num(st, key, f"{source} [stop]")
-    for key in ("collisions", "events"):
+            st[key] = _num(st, key, where, minimum=0.0)
+    if "dissipated" in st:
+        st["dissipated"] = _num(st, "dissipated", where, minimum=0.0, maximum=1.0)
+    for key in ("total_collisions", "total_events"):
         if key in st:
-            st[key] = _num(st, key, f"{source} [stop]", integer=True)
+            st[key] = _num(st, key, where, integer=True, minimum=0)
 
     sa = cfg["sampling"]
     sa["every"] = _num(sa, "every", f"{source} [sampling]", positive=True)
 
     ou = cfg["output"]
+    where = f"{source} [output]"
     defaults = {"dir": "edmd-run", "trajectory": "trajectory.extxyz", "figure": "final.png",
-                "color_by": "species", "movie": "", "checkpoint": "checkpoint.edmd",
-                "checkpoint_every": 0}
+                "color_by": "species", "movie": "", "checkpoint": "checkpoint.edmd"}
     for key, default in defaults.items():
         ou.setdefault(key, default)
+    if not isinstance(ou["dir"], str) or not ou["dir"]:
+        raise ConfigError(f"{where}: dir must be a folder name, got {_show(ou['dir'])}")
+    for key in ("trajectory", "figure", "movie", "checkpoint"):
+        ou[key] = _output_name(ou[key], key, where)
+    names = [ou[k] for k in ("trajectory", "figure", "movie", "checkpoint") if ou[k]]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{where}: trajectory, figure, movie and checkpoint need different "
+                          f"names, got {_show(names)}")
     if ou["color_by"] not in ("species", "speed", "collisions"):
-        raise ConfigError(f"{source} [output]: color_by must be 'species', 'speed' or "
-                          "'collisions'")
-    ou["checkpoint_every"] = _num(ou, "checkpoint_every", f"{source} [output]") or 0.0
+        raise ConfigError(f"{where}: color_by must be 'species', 'speed' or 'collisions', "
+                          f"got {_show(ou['color_by'])}")
+    ou["checkpoint_every"] = _num(ou, "checkpoint_every", where, 0.0, minimum=0.0)
     return cfg
 
 
@@ -307,17 +418,38 @@ def _radii(cfg):
     species = np.concatenate(species)
     masses = np.concatenate(masses)
     phi = cfg["discs"]["packing_fraction"]
-    if phi is not None:
-        x0, x1, y0, y1 = cfg["placement"]["region"]
+    margin = cfg["discs"]["wall_margin_fraction"]
+    region = tuple(cfg["placement"]["region"])
+    x0, x1, y0, y1 = region
+    if margin is not None:
         per = cfg["box"]["periodic"]
+        walls = (not per[0], not per[0], not per[1], not per[1])
+        radii = np.full(len(radii), packing_radius(len(radii), margin, region=region,
+                                                   walls=walls))
+    elif phi is not None:
         if len(cfg["species"]) == 1 and cfg["species"][0]["radius_spread"] == 0:
-            walls = (not per[0], not per[0], not per[1], not per[1])
-            r = packing_radius(len(radii), phi, region=(x0, x1, y0, y1), walls=walls)
+            # no walls in the formula: N pi r^2 = phi A, the coverage
+            r = packing_radius(len(radii), phi, region=region, walls=(False,) * 4)
             radii = np.full(len(radii), r)
         else:
             scale = math.sqrt(phi * (x1 - x0) * (y1 - y0) / (math.pi * np.sum(radii**2)))
             radii = radii * scale
     return radii, species, masses
+
+
+def coverage(gas) -> float:
+    """The fraction of the box the discs cover, sum(pi r^2) / (Lx Ly) (dimensionless)."""
+    lx, ly = gas.box
+    return float(math.pi * np.sum(gas.radii ** 2) / (lx * ly))
+
+
+def _typed_fraction(cfg):
+    d = cfg["discs"]
+    if d["packing_fraction"] is not None:
+        return f"[discs] packing_fraction = {d['packing_fraction']!r}"
+    if d["wall_margin_fraction"] is not None:
+        return f"[discs] wall_margin_fraction = {d['wall_margin_fraction']!r}"
+    return None
 
 
 def build_gas(cfg):
@@ -331,17 +463,33 @@ def build_gas(cfg):
     pl = cfg["placement"]
     region = tuple(pl["region"])
     periodic = tuple(box["periodic"])
+    x0, x1, y0, y1 = region
+    cover = math.pi * float(np.sum(radii ** 2)) / ((x1 - x0) * (y1 - y0))
+    typed = _typed_fraction(cfg) or f"a coverage of {cover:.4g} (from the radii)"
     if pl["method"] == "lattice":
         if np.ptp(radii) > 1e-12 * radii.max():
             raise ConfigError("[placement] method = 'lattice' needs one radius for all discs")
-        pos = pyedmd.lattice_positions(n, float(radii[0]), region=region, periodic=periodic)
+        try:
+            pos = pyedmd.lattice_positions(n, float(radii[0]), region=region, periodic=periodic)
+        except PackingError:
+            raise ConfigError(f"[placement] method = 'lattice': {n} discs of radius "
+                              f"{float(radii[0]):.6g} do not fit in the region {list(region)} "
+                              f"at {typed}; lower the fraction or the radius") from None
         # species would otherwise fill the lattice row by row
         order = np.random.default_rng(np.random.SeedSequence([cfg["seed"], 4])).permutation(n)
         pos = pos[order]
     else:
-        pos = pyedmd.random_positions(n, radii if np.ptp(radii) > 0 else float(radii[0]),
-                                      region=region, seed=_seed(cfg, "placement", 1),
-                                      periodic=periodic)
+        try:
+            pos = pyedmd.random_positions(n, radii if np.ptp(radii) > 0 else float(radii[0]),
+                                          region=region, seed=_seed(cfg, "placement", 1),
+                                          periodic=periodic)
+        except PackingError:
+            hint = ('; for a denser state use [placement] method = "lattice"'
+                    if np.ptp(radii) <= 1e-12 * radii.max() else
+                    "; lower the fraction (a lattice needs one radius)")
+            raise ConfigError(f"[placement] method = 'random' could not place {n} discs at "
+                              f"{typed} (random placement jams near a coverage of 0.55)"
+                              f"{hint}") from None
     ve = cfg["velocities"]
     if ve["distribution"] == "rest":
         vel = np.zeros((n, 2))
@@ -356,40 +504,249 @@ def build_gas(cfg):
                       wall_tangential=co["wall_tangential"], tc=co["tc"], species=species)
 
 
+# ---------------------------------------------------------------------------------------------
+# trajectories of a run: what --resume may cut and append to
+
+
+def _frames_of(path):
+    """The frames of an extxyz file, read without parsing the discs: a list of dicts with
+    ``start`` and ``end`` (byte offsets), ``n``, ``time`` (None if the comment has none),
+    ``edmd`` (whether the comment line is :class:`pyedmd.io.TrajectoryWriter`'s) and
+    ``complete``. Stops at the first frame that is incomplete or not a frame."""
+    import re
+
+    from .io import PROPERTIES
+
+    pattern = re.compile(rb"\btime=([^ ]+)")
+    props = b"Properties=" + PROPERTIES.encode("ascii") + b" "
+    frames = []
+    with open(path, "rb") as f:
+        while True:
+            start = f.tell()
+            line = f.readline()
+            if not line:
+                break
+            frame = {"start": start, "end": None, "n": None, "time": None, "edmd": False,
+                     "complete": False}
+            frames.append(frame)
+            try:
+                frame["n"] = int(line.strip())
+            except ValueError:
+                break
+            comment = f.readline()
+            frame["edmd"] = props in comment and comment.endswith(b"\n")
+            m = pattern.search(comment)
+            if m:
+                try:
+                    frame["time"] = float(m.group(1))
+                except ValueError:
+                    pass
+            for _ in range(frame["n"]):
+                row = f.readline()
+                if not row.endswith(b"\n"):
+                    break
+            else:
+                frame["complete"] = bool(comment.endswith(b"\n"))
+            if not frame["complete"]:
+                break
+            frame["end"] = f.tell()
+    return frames
+
+
 def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
     """Cut an extxyz file written by :class:`pyedmd.io.TrajectoryWriter` after the last
     complete frame whose ``time`` is at most ``t_max`` (so a resumed run appends without
     duplicates or a half-written frame). Returns the number of frames kept."""
-    import re
-
     keep_bytes = 0
     kept = 0
-    pattern = re.compile(rb"\btime=([^ ]+)")
-    with open(path, "rb") as f:
-        while True:
-            line = f.readline()
-            if not line:
-                break
-            try:
-                n = int(line.strip())
-            except ValueError:
-                break
-            comment = f.readline()
-            m = pattern.search(comment)
-            t = float(m.group(1)) if m else math.inf
-            complete = True
-            for _ in range(n):
-                row = f.readline()
-                if not row.endswith(b"\n"):
-                    complete = False
-                    break
-            if not complete or t > t_max * (1 + rtol) + 1e-300:
-                break
-            keep_bytes = f.tell()
-            kept += 1
+    for frame in _frames_of(path):
+        t = frame["time"] if frame["time"] is not None else math.inf
+        if not frame["complete"] or t > t_max * (1 + rtol) + 1e-300:
+            break
+        keep_bytes = frame["end"]
+        kept += 1
     with open(path, "r+b") as f:
         f.truncate(keep_bytes)
     return kept
+
+
+def _sample_times(t_end, every):
+    """The sample times of ``Gas.run(sample_every=every)`` from time 0 up to ``t_end``."""
+    from .gas import _SampleClock
+
+    clock = _SampleClock(0.0, every, None)
+    times = []
+    while clock.time(clock.k) <= t_end:
+        times.append(clock.time(clock.k))
+        clock.k += 1
+    return times
+
+
+def check_resumable_trajectory(path, gas, every, name="trajectory"):
+    """Check that ``path`` is an edmd trajectory of the run ``gas`` was checkpointed from,
+    whole up to the checkpoint's time: frames of ``len(gas)`` discs from time 0, then at
+    every multiple of ``every`` (a final frame at the checkpoint's time may follow). Raises
+    :class:`ConfigError` with the reason otherwise; nothing is changed on disk."""
+    t_ck = gas.time
+    frames = _frames_of(path)
+    if not frames or not frames[0]["edmd"] or frames[0]["n"] != len(gas):
+        what = ("empty" if not frames else
+                f"not an edmd trajectory of {len(gas)} discs (its first frame has "
+                f"{frames[0]['n']} discs)" if frames[0]["edmd"] else
+                "not an extxyz trajectory written by edmd")
+        raise ConfigError(f"--resume: [output] {name} {path} is {what}; it is left as it is. "
+                          "Resume into the folder of the interrupted run")
+    kept = []
+    for k, frame in enumerate(frames):
+        t = frame["time"]
+        if frame["complete"] and t is not None and t > t_ck:
+            break  # written after the checkpoint: cut away on resume
+        if not frame["complete"] or not frame["edmd"] or frame["n"] != len(gas) or t is None:
+            raise ConfigError(
+                f"--resume: [output] {name} {path} is damaged at frame {k + 1} (byte "
+                f"{frame['start']}), before the checkpoint's time {t_ck!r}: the frames cannot "
+                "continue without a gap. Start the run afresh (--force), or move the "
+                "trajectory away")
+        kept.append(t)
+    expected = [0.0] + (_sample_times(t_ck, every) if every else [])
+    if kept and kept[-1] == t_ck and kept[-1] not in expected:
+        expected.append(t_ck)  # the final frame of a run that completed
+    if kept != expected:
+        missing = sorted(set(expected) - set(kept))
+        where = f"the frame at t = {missing[0]!r} is missing" if missing else \
+            "its frame times are not the sampling times of this configuration"
+        raise ConfigError(f"--resume: [output] {name} {path} does not hold every frame up to "
+                          f"the checkpoint's time {t_ck!r} ({where}): the frames cannot "
+                          "continue without a gap. Start the run afresh (--force), or move "
+                          "the trajectory away")
+    return len(kept)
+
+
+# ---------------------------------------------------------------------------------------------
+# resume: the configuration must be the one of the checkpointed run
+
+
+def _flat(cfg):
+    """{'[section] key': value} of the settings that make the run what it is (everything but
+    the stop criteria and the outputs that do not shape the files appended to)."""
+    out = {"seed": cfg["seed"]}
+    for section in ("box", "discs", "placement", "velocities", "collisions", "sampling"):
+        for key, value in cfg.get(section, {}).items():
+            out[f"[{section}] {key}"] = value
+    for k, sp in enumerate(cfg.get("species", [])):
+        for key, value in sp.items():
+            out[f"[[species]] #{k + 1} {key}"] = value
+    for key in ("trajectory", "checkpoint"):
+        out[f"[output] {key}"] = cfg.get("output", {}).get(key)
+    return out
+
+
+def _same(a, b):
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+def config_differences(before, now):
+    """The settings in which configuration ``now`` differs from ``before`` (normalised
+    dicts, e.g. ``config.json`` of a run): a list of ``(name, before, now)``, stop criteria
+    and presentation-only outputs excluded."""
+    a, b = _flat(before), _flat(now)
+    keys = list(b) + [k for k in a if k not in b]
+    return [(k, a.get(k), b.get(k)) for k in keys if not _same(a.get(k), b.get(k))]
+
+
+def gas_differences(gas, cfg):
+    """What a checkpointed gas says against a configuration: ``(name, checkpoint, config)``
+    for the number of discs, the box and the collision parameters."""
+    n = sum(s["count"] for s in cfg["species"])
+    co = cfg["collisions"]
+    rows = [("number of discs", len(gas), n),
+            ("[box] size", list(gas.box), cfg["box"]["size"]),
+            ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
+    for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
+        rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    return [r for r in rows if not _same(r[1], r[2])]
+
+
+def _refuse_resume(what, rows):
+    listed = "; ".join(f"{name}: {before!r} in {what}, {now!r} now" for name, before, now in rows)
+    raise ConfigError(f"--resume: the configuration differs from {what}: {listed}. Resume "
+                      "with the configuration of the interrupted run, or start a new run in "
+                      "another --out")
+
+
+# ---------------------------------------------------------------------------------------------
+# running
+
+
+#: A run that would write more trajectory frames or bytes than this needs ``force``.
+MAX_FRAMES = 100_000
+MAX_TRAJECTORY_BYTES = 20 * 10**9
+#: Bytes of one disc's line in a frame (12 round-trip floats and 4 integers), about.
+_BYTES_PER_DISC = 250
+
+
+def frame_bytes(n) -> int:
+    """About how many bytes one extxyz frame of ``n`` discs takes."""
+    return 600 + _BYTES_PER_DISC * int(n)
+
+
+class FrameLimit:
+    """The trajectory-size limit of a run: :meth:`check_ahead` refuses an estimated number
+    of frames beyond :data:`MAX_FRAMES`, :data:`MAX_TRAJECTORY_BYTES` or the free space of
+    ``directory``; calling it once per frame written raises when a run whose length could
+    not be estimated goes beyond. ``where`` names the setting (an option or a key) in the
+    message; ``force`` lifts the limit."""
+
+    def __init__(self, gas, where, force=False, directory="."):
+        import shutil
+
+        self.where, self.force = where, force
+        self.per_frame = frame_bytes(len(gas))
+        self.frames = 0
+        try:
+            self.free = shutil.disk_usage(directory).free
+        except OSError:
+            self.free = math.inf
+
+    def _refuse(self, frames, ahead):
+        size = frames * self.per_frame
+        if self.force or (frames <= MAX_FRAMES and size <= min(MAX_TRAJECTORY_BYTES,
+                                                                 self.free)):
+            return
+        why = (f"more than the {self.free / 1e9:.3g} GB free on the disk" if size > self.free
+               else f"beyond the limit of {MAX_FRAMES} frames / "
+                    f"{MAX_TRAJECTORY_BYTES / 1e9:g} GB")
+        what = (f"would write about {frames:.0f} trajectory frames ({size / 1e9:.3g} GB)"
+                if ahead else f"has written {frames} trajectory frames ({size / 1e9:.3g} GB)")
+        raise ConfigError(f"{self.where} {what}, {why}; sample less often, or pass --force")
+
+    def check_ahead(self, frames):
+        """Refuse a run expected to write ``frames`` more frames."""
+        if math.isfinite(frames):
+            self._refuse(max(0, math.ceil(frames)) + 2, True)
+
+    def __call__(self, gas=None):
+        self.frames += 1
+        if self.frames > MAX_FRAMES or self.frames * self.per_frame > MAX_TRAJECTORY_BYTES:
+            self._refuse(self.frames, False)
+
+
+def _expected_end(gas, st):
+    """The time a run to the criteria ``st`` is expected to end at: ``until``, or when
+    ``mean_collisions`` is reached at the collision rate of a short probe run on a copy;
+    infinity when neither says (the frame limit is then checked as frames are written)."""
+    ends = [st["until"]] if "until" in st else []
+    if "mean_collisions" in st and len(gas) > 1:
+        from .experiments import _collision_rate
+
+        per_disc = st["mean_collisions"] - 2.0 * gas.n_collisions / len(gas)
+        if per_disc > 0:
+            rate = _collision_rate(gas, per_disc=min(1.0, per_disc))
+            if rate > 0:
+                ends.append(gas.time + per_disc / rate)
+    return min(ends) if ends else math.inf
 
 
 def _is_sample_time(t, dt) -> bool:
@@ -399,76 +756,103 @@ def _is_sample_time(t, dt) -> bool:
 
 
 def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=False,
-               checkpoint_every=None, echo=print) -> dict:
+               checkpoint_every=None, echo=print, force=False) -> dict:
     """Run a normalised configuration; return the summary dict (also written as
     ``run.json`` into the output folder, with the configuration as ``config.json``).
 
-    ``out`` and ``seed`` override the configuration's; ``resume`` is the path of a checkpoint
-    (``True``: the configuration's checkpoint in the output folder) to continue from: the
-    trajectory is cut back to the checkpoint's time and appended to. Ctrl-C saves the
-    checkpoint and raises :class:`pyedmd.progress.RunInterrupted`.
+    ``out`` and ``seed`` override the configuration's. The output folder must be empty or
+    new unless ``force`` (then this run's files replace those of the same names) or
+    ``resume``. ``resume`` is the path of a checkpoint (``True``: the configuration's
+    checkpoint in the output folder) to continue from: the configuration must be the one of
+    the interrupted run (``config.json`` beside it, and the checkpoint's own discs and
+    collision parameters), except for the stop criteria, whose change is recorded in
+    ``run.json``; the trajectory must be that run's, whole up to the checkpoint's time, and
+    is cut back to it and appended to. ``force`` also lifts the limit on the trajectory's
+    size (:class:`FrameLimit`). Ctrl-C (and SIGTERM, under the command line) saves
+    the checkpoint and raises :class:`pyedmd.progress.RunInterrupted`; a checkpoint that
+    exists when the run completes is brought up to its final state.
     """
     import json
 
     import pyedmd
 
     from . import _sigint, progress as _progress
-    from .experiments import Output, _jsonable
+    from .experiments import Output
 
     cfg = copy.deepcopy(cfg)
     if seed is not None:
-        cfg["seed"] = int(seed)
+        cfg["seed"] = _seed_value(seed, "--seed")
     ou = cfg["output"]
     if out is not None:
         ou["dir"] = os.fspath(out)
     if checkpoint_every is not None:
         ou["checkpoint_every"] = float(checkpoint_every)
-    o = Output(ou["dir"])
-    ckpt = o.path(ou["checkpoint"]) if ou["checkpoint"] else None
-    if ckpt:
-        o.files.remove(ckpt)  # listed only once written
+    o = Output(ou["dir"], force=force or bool(resume))
+    ckpt = o.name(ou["checkpoint"]) if ou["checkpoint"] else None
+    stop_before = None
     if resume:
-        path = ckpt if resume is True else os.fspath(resume)
+        path = ckpt if resume is True else os.path.abspath(os.fspath(resume))
         if not path or not os.path.exists(path):
             raise ConfigError(f"--resume: no checkpoint at {path!r}")
         gas = pyedmd.Gas.load(path)
+        rows = gas_differences(gas, cfg)
+        if rows:
+            _refuse_resume(f"the checkpoint {path}", rows)
+        record = os.path.join(o.dir, "config.json")
+        if os.path.exists(record):
+            try:
+                with open(record, encoding="utf-8") as f:
+                    before = json.load(f)
+                rows = config_differences(before, cfg)
+            except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+                raise ConfigError(f"--resume: {record} (the record of the interrupted run) "
+                                  f"cannot be read: {exc}") from None
+            if rows:
+                _refuse_resume(record, rows)
+            stop_before = before.get("stop")
+            cfg["stop_history"] = list(before.get("stop_history", []))
+            if stop_before != cfg["stop"]:
+                cfg["stop_history"].append(stop_before)
         resumed_from = path
     else:
+        if ckpt and os.path.exists(ckpt):  # a stale checkpoint must not outlive its run
+            with open(ckpt, "rb") as f:
+                if f.read(8) != b"EDMDSNAP":
+                    raise ConfigError(f"[output] checkpoint {ckpt} exists and is not an edmd "
+                                      "checkpoint; it is left as it is: choose another name")
+            os.remove(ckpt)
         gas = build_gas(cfg)
         resumed_from = None
-    with open(o.path("config.json"), "w", encoding="utf-8") as f:
-        json.dump(_jsonable(cfg), f, indent=1)
     traj = None
     last = {"time": None}
+    every = cfg["sampling"]["every"]
+    st = cfg["stop"]
+    tpath = o.name(ou["trajectory"]) if ou["trajectory"] else None
+    limit = FrameLimit(gas, f"[sampling] every = {every!r}", force, o.dir)
+    if tpath and every is not None:
+        limit.check_ahead((_expected_end(gas, st) - gas.time) / every)
+    appending = bool(resumed_from and tpath and os.path.exists(tpath))
+    if appending:
+        check_resumable_trajectory(tpath, gas, every)
+    o.write_json("config.json", cfg)
 
     def write(g):
         # (a Ctrl-C between the two would make the handler below write the frame twice)
+        limit(g)
         with _sigint.held():
             traj(g)
             last["time"] = g.time
 
-    if ou["trajectory"]:
-        tpath = o.path(ou["trajectory"])
-        if resumed_from and os.path.exists(tpath):
+    if tpath:
+        if appending:
             truncate_trajectory(tpath, gas.time)
-            traj = pyedmd.io.TrajectoryWriter(tpath, mode="a")
+            traj = pyedmd.io.TrajectoryWriter(tpath, mode="a", endpoints=False)
         else:
-            traj = pyedmd.io.TrajectoryWriter(tpath)
+            traj = pyedmd.io.TrajectoryWriter(tpath, endpoints=False)
             write(gas)
-    st = cfg["stop"]
-    s0 = gas.stats()
-    kwargs = {}
-    if "until" in st:
-        kwargs["until"] = st["until"]
-    if "mean_collisions" in st:
-        kwargs["mean_collisions"] = st["mean_collisions"]
-    if "dissipated" in st:
-        kwargs["dissipated"] = st["dissipated"]
-    if "collisions" in st:
-        kwargs["collisions"] = max(0, st["collisions"] - s0.n_collisions)
-    if "events" in st:
-        kwargs["events"] = max(0, st["events"] - s0.n_events)
-    every = cfg["sampling"]["every"]
+        o.add(tpath)
+    kwargs = {key: st[key] for key in ("until", "mean_collisions", "dissipated",
+                                        "total_collisions", "total_events") if key in st}
     if every is not None and traj is not None:
         kwargs.update(sample_every=every, on_sample=write)
     try:
@@ -487,22 +871,23 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     finally:
         if traj is not None:
             traj.close()
-    if ckpt and os.path.exists(ckpt) and ckpt not in o.files:
-        o.files.append(ckpt)
+    if ckpt and os.path.exists(ckpt):
+        # the checkpoint listed beside the finished run holds its final state
+        _progress.save_checkpoint(gas, ckpt)
+        o.add(ckpt)
     if ou["figure"]:
         from . import plot
 
-        plot.save_figure(gas, o.path(ou["figure"]), color_by=ou["color_by"])
+        o.add(plot.save_figure(gas, o.name(ou["figure"]), color_by=ou["color_by"]))
     if ou["movie"] and traj is not None:
         from . import plot
 
-        path = plot.animate(traj.path, o.path(ou["movie"]), color_by=ou["color_by"],
-                            progress=progress)
-        if path not in o.files:
-            o.files.append(path)
+        o.add(plot.animate(traj.path, o.name(ou["movie"]), color_by=ou["color_by"],
+                           progress=progress))
     s = gas.stats()
     summary = {
         "n": len(gas), "seed": cfg["seed"], "reason": res.reason, "time": s.time,
+        "coverage": coverage(gas),
         "n_collisions": s.n_collisions, "n_wall_collisions": s.n_wall_collisions,
         "n_events": s.n_events, "mean_collisions": 2.0 * s.n_collisions / len(gas),
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
@@ -510,13 +895,23 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "energy_balance": (s.kinetic_energy + s.dissipated_energy) /
         s.initial_kinetic_energy - 1.0 if s.initial_kinetic_energy > 0 else 0.0,
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
-        "max_overlap": s.max_overlap, "elapsed": res.elapsed,
+        "max_overlap": s.max_overlap,
+        # rates of this process only: a resumed run's totals include earlier processes
+        "elapsed": res.elapsed, "events_this_process": res.n_events,
+        "collisions_this_process": res.n_collisions,
         "events_per_second": res.events_per_second,
-        "frames": traj.n_frames if traj is not None else 0,
+        "frames": count_frames(tpath) if tpath else 0,
         "resumed_from": resumed_from,
+        "stop": dict(st),
     }
-    summary["files"] = list(o.files) + [o.path("run.json")]
-    with open(o.path("run.json"), "w", encoding="utf-8") as f:
-        json.dump(_jsonable(summary), f, indent=1)
+    if stop_before is not None and stop_before != st:
+        summary["stop_changed_on_resume"] = {"before": stop_before, "now": dict(st)}
+    o.add(os.path.join(o.dir, "run.json"))
+    summary["files"] = list(o.files)
+    o.write_json("run.json", summary)
     return summary
 
+
+def count_frames(path) -> int:
+    """The number of complete frames of a trajectory file."""
+    return sum(1 for f in _frames_of(path) if f["complete"])

@@ -33,6 +33,8 @@ import os
 import numpy as np
 
 from . import progress as _progress
+from ._ffi import lib
+from .errors import InputError, PackingError
 
 __all__ = [
     "maxwell",
@@ -46,6 +48,9 @@ __all__ = [
     "mb_bin_probabilities",
     "err_norms",
     "Output",
+    "OutputError",
+    "PlacementError",
+    "name_problem",
 ]
 
 
@@ -93,39 +98,81 @@ def _ks_pvalue(samples, kT, m=1.0):
 # output folder
 
 
-class Output:
-    """An output folder: figures, trajectories and a JSON summary, with the list of files
-    written (``files``)."""
+class OutputError(InputError):
+    """An output folder or file name that would overwrite or escape: the message names it."""
 
-    def __init__(self, out):
+    def __init__(self, message, code=None):
+        super().__init__(message, lib.EDMD_EINVAL if code is None else code)
+
+
+def name_problem(name):
+    """Why ``name`` cannot name a file inside an output folder (an absolute path, a ``..``
+    component, a drive), or None when it can."""
+    text = os.fspath(name)
+    parts = text.replace("\\", "/").split("/")
+    if not text or text.endswith(("/", "\\")):
+        return "is not a file name"
+    if os.path.isabs(text) or text.startswith(("/", "\\", "~")) or \
+            (len(text) > 1 and text[1] == ":"):
+        return "must be a file name inside the output folder, not an absolute path"
+    if ".." in parts:
+        return "must be a file name inside the output folder (no '..')"
+    return None
+
+
+class Output:
+    """An output folder: figures, trajectories and a JSON summary, with the list of the
+    files written (``files``: a file is listed once it exists).
+
+    A folder that exists and is not empty is refused (:class:`OutputError`) unless
+    ``force`` is true: a second run never silently replaces the files of the first. Every
+    name is a file inside the folder (:func:`name_problem`)."""
+
+    def __init__(self, out, force=False):
         self.dir = os.path.abspath(os.fspath(out))
+        if os.path.exists(self.dir) and not os.path.isdir(self.dir):
+            raise OutputError(f"output folder {self.dir} is a file, not a folder")
+        if not force and os.path.isdir(self.dir) and os.listdir(self.dir):
+            raise OutputError(f"output folder {self.dir} is not empty; choose another --out, "
+                              "or pass --force to replace this command's files in it")
         os.makedirs(self.dir, exist_ok=True)
         self.files = []
 
+    def name(self, name):
+        """The path of file ``name`` in the folder (not yet listed)."""
+        problem = name_problem(name)
+        if problem:
+            raise OutputError(f"output name {os.fspath(name)!r} {problem}")
+        return os.path.join(self.dir, os.fspath(name))
+
+    def add(self, path):
+        """List ``path`` as written (once); returns it."""
+        if path not in self.files:
+            self.files.append(path)
+        return path
+
     def path(self, name):
-        p = os.path.join(self.dir, name)
-        if p not in self.files:
-            self.files.append(p)
-        return p
+        """:meth:`name` and :meth:`add` at once, for a file about to be written."""
+        return self.add(self.name(name))
 
     def savefig(self, fig, name, dpi=120):
         import matplotlib.pyplot as plt
 
-        p = self.path(name)
+        p = self.name(name)
         fig.savefig(p, dpi=dpi, bbox_inches="tight")
         plt.close(fig)
-        return p
+        return self.add(p)
 
     def write_json(self, name, data):
-        p = self.path(name)
+        p = self.name(name)
         with open(p, "w", encoding="utf-8") as f:
             json.dump(_jsonable(data), f, indent=1)
-        return p
+        return self.add(p)
 
-    def trajectory(self, name):
+    def trajectory(self, name, **kwargs):
         from .io import TrajectoryWriter
 
-        return TrajectoryWriter(self.path(name))
+        return TrajectoryWriter(self.path(name), **kwargs)
 
 
 def _jsonable(x):
@@ -171,12 +218,55 @@ def _mpl():
 # experiment 1: Maxwell-Boltzmann
 
 
-def _speed_gas(n, fraction, seed, masses=1.0, species=None, v0=1.0, restitution=1.0, tc=0.0):
+class PlacementError(PackingError):
+    """Random placement could not reach the fraction asked for; ``n`` and ``fraction`` say
+    what was asked (a lattice, ``lattice=True``, reaches close packing)."""
+
+    def __init__(self, message, code=None, n=None, fraction=None):
+        super().__init__(message, lib.EDMD_EPACKING if code is None else code)
+        self.n, self.fraction = n, fraction
+
+    def __reduce__(self):
+        return (type(self), (self.message, self.code, self.n, self.fraction))
+
+
+def _place(n, r, region, seed, lattice, fraction):
+    """Centres of ``n`` discs of radius ``r`` in ``region``: at random (``seed``) or on a
+    triangular lattice."""
     import pyedmd
 
+    if lattice:
+        return pyedmd.lattice_positions(n, r, region=region)
+    try:
+        return pyedmd.random_positions(n, r, region=region, seed=seed)
+    except PackingError:
+        raise PlacementError(f"random placement could not place {n} discs at fraction "
+                             f"{fraction!r} (it jams near a coverage of 0.55); pass "
+                             "lattice=True", n=n, fraction=fraction) from None
+
+
+def _positive(name, value):
+    """``value`` as a float, or a ValueError naming ``name`` unless it is finite and > 0."""
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return v
+
+
+def _coverage(gas, area=None):
+    """sum(pi r^2) / area (default: the box's), dimensionless."""
+    lx, ly = gas.box
+    return float(math.pi * np.sum(gas.radii ** 2) / (area or lx * ly))
+
+
+def _speed_gas(n, fraction, seed, masses=1.0, species=None, v0=1.0, restitution=1.0, tc=0.0,
+               lattice=False):
+    import pyedmd
+
+    _positive("v0", v0)
     s_pos, s_vel = _seeds(seed, 2)
     r = pyedmd.packing_radius(n, fraction)
-    pos = pyedmd.random_positions(n, r, seed=s_pos)
+    pos = _place(n, r, (0.0, 1.0, 0.0, 1.0), s_pos, lattice, fraction)
     vel = pyedmd.isotropic_velocities(n, v0, seed=s_vel)
     return pyedmd.Gas(pos, vel, r, masses=masses, species=species, restitution=restitution,
                       wall_restitution=restitution, wall_tangential=restitution, tc=tc)
@@ -207,12 +297,22 @@ def equilibrium_speeds(n=4000, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
             "seed": seed}
 
 
+def delta_bins(v0, per_v0=20, upto=3.0):
+    """Histogram edges from 0 to ``upto`` v0, ``per_v0`` bins per v0, with v0 at the centre of
+    a bin: speeds that are v0 up to round-off all fall into that bin (an edge at v0 would
+    split them between two)."""
+    return v0 * (np.arange(int(upto * per_v0) + 2) - 0.5) / per_v0
+
+
 def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
-            sample_every=None, bins=40, progress="auto", checkpoint=None):
+            sample_every=None, bins=40, progress="auto", checkpoint=None, lattice=False,
+            force=False):
     """Experiment 1 (report sec. 3, Fig. 1): relaxation to the Maxwell-Boltzmann distribution.
 
-    ``n`` discs of mass 1 at speed ``v0`` (length/time) in random directions, in a unit box
-    with walls at packing fraction ``fraction``, run to ``end`` collisions per disc. Frames
+    ``n`` discs of mass 1 at speed ``v0`` (length/time) in random directions (``lattice``:
+    on a triangular lattice instead of at random), in a unit box with walls at the report's
+    wall-margin fraction ``fraction`` (eq. 3, :func:`pyedmd.packing_radius`; the JSON has
+    the resulting ``coverage``), run to ``end`` collisions per disc. Frames
     and speed samples are taken every ``sample_every`` (time; default: 5 collisions per disc,
     so successive samples are nearly independent); speeds sampled after ``equilibrate``
     collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
@@ -224,16 +324,20 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     """
     plt = _mpl()
     from . import plot
+    from .config import FrameLimit
 
-    o = Output(out)
-    gas = _speed_gas(n, fraction, seed, v0=v0)
+    o = Output(out, force=force)
+    gas = _speed_gas(n, fraction, seed, v0=v0, lattice=lattice)
     kT = 0.5 * v0 * v0
     v_init = np.hypot(*gas.velocities.T)
     omega = _collision_rate(gas)
-    dt = float(sample_every) if sample_every else 5.0 / omega
+    dt = _positive("sample_every", sample_every) if sample_every is not None else 5.0 / omega
     samples = []
+    limit = FrameLimit(gas, "--sample-every", force, o.dir)
+    limit.check_ahead((end - 2.0 * gas.n_collisions / n) / max(omega, 1e-300) / dt)
 
     def on_sample(g):
+        limit(g)
         traj(g)
         if 2.0 * g.n_collisions / n >= equilibrate:
             samples.append(np.hypot(*g.velocities.T))
@@ -251,7 +355,8 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     p_ks = _ks_pvalue(speeds, kT)
 
     fig, (a0, a1) = plt.subplots(1, 2, figsize=(10, 4))
-    a0.hist(v_init, bins=np.linspace(0, 3 * v0, 61), color="0.4")
+    a0.hist(v_init, bins=delta_bins(v0), color="0.4")
+    a0.set_xlim(0, 3 * v0)
     a0.set_title("initial speeds: all v0")
     a0.set_xlabel("speed (length/time)")
     a0.set_ylabel("discs")
@@ -269,7 +374,8 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     plot_fig, _, _ = plot.plot_discs(gas, color_by="speed")
     o.savefig(plot_fig, "maxwell_final.png")
     summary = {
-        "experiment": "maxwell", "n": n, "seed": seed, "packing_fraction": fraction, "v0": v0,
+        "experiment": "maxwell", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "coverage": _coverage(gas), "placement": "lattice" if lattice else "random", "v0": v0,
         "kT": kT, "mean_collisions": 2.0 * gas.n_collisions / n, "time": gas.time,
         "samples": int(speeds.size), "sample_every": dt, "err1": e1, "err2": e2,
         "err2_ideal": math.sqrt(1.0 / (2.0 * speeds.size)), "ks_pvalue": p_ks,
@@ -287,11 +393,19 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
 # experiment 2: two-mass mixture
 
 
-def _mixture_gas(n, fraction, seed, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0):
+def _mixture_gas(n, fraction, seed, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0,
+                 lattice=False):
+    _positive("heavy", heavy)
     species = np.arange(n) % 2  # 0 light, 1 heavy (positions are random anyway)
+    if lattice:  # a lattice is ordered: mix the species over it
+        species = np.random.default_rng(_seeds(seed, 3)[2]).permutation(species)
     masses = np.where(species == 1, heavy, 1.0)
     return _speed_gas(n, fraction, seed, masses=masses, species=species, v0=v0,
-                      restitution=restitution, tc=tc)
+                      restitution=restitution, tc=tc, lattice=lattice)
+
+
+def _mass_labels(heavy):
+    return {0: "mass 1", 1: f"mass {heavy:g}"}
 
 
 def _mean_err(blocks):
@@ -302,11 +416,13 @@ def _mean_err(blocks):
 
 
 def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0,
-            spacing=5.0, samples=8, sample_every=None, progress="auto", checkpoint=None):
+            spacing=5.0, samples=8, sample_every=None, progress="auto", checkpoint=None,
+            lattice=False, force=False):
     """Experiment 2 (report sec. 4, Table 1): a two-mass mixture reaches equipartition.
 
     Half the discs have mass 1, half ``heavy`` (default 4), all start at speed ``v0``
-    (length/time), in a unit box with walls at packing fraction ``fraction``. After
+    (length/time), in a unit box with walls at the report's wall-margin fraction
+    ``fraction`` (as in :func:`maxwell`; ``lattice`` as there). After
     ``equilibrate`` collisions per disc the speeds are sampled ``samples`` times,
     ``spacing`` collisions per disc apart (or every ``sample_every``, time). At equilibrium
     both species share kT = E / N = (1 + heavy) v0^2 / 4 (energy), so each species' mean
@@ -320,8 +436,8 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     plt = _mpl()
     from . import plot
 
-    o = Output(out)
-    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy)
+    o = Output(out, force=force)
+    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
     species = gas.species
     kT = gas.initial_kinetic_energy / n
     with o.trajectory("mixture.extxyz") as traj:
@@ -330,7 +446,8 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
                       desc="mixture: equilibrate", checkpoint=checkpoint)
         traj(gas)
         omega = _collision_rate(gas)
-        dt = float(sample_every) if sample_every else spacing / omega
+        dt = _positive("sample_every", sample_every) if sample_every is not None else \
+            _positive("spacing", spacing) / omega
         rows = []
 
         def on_sample(g):
@@ -370,10 +487,12 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     ax.set_title("two-mass mixture: equipartition")
     ax.legend(fontsize="small")
     o.savefig(fig, "mixture_speeds.png")
-    pfig, _, _ = plot.plot_discs(gas, color_by="species")
+    pfig, _, _ = plot.plot_discs(gas, color_by="species", labels=_mass_labels(heavy))
     o.savefig(pfig, "mixture_final.png")
     summary = {
-        "experiment": "mixture", "n": n, "seed": seed, "packing_fraction": fraction,
+        "experiment": "mixture", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "coverage": _coverage(gas), "placement": "lattice" if lattice else "random",
+        "errors": "standard error of the mean over the sample times",
         "v0": v0, "heavy": heavy, "kT": kT, "table": table,
         "speed_ratio": table[0]["mean_speed"] / table[1]["mean_speed"],
         "energy_ratio": table[1]["mean_kinetic_energy"] / table[0]["mean_kinetic_energy"],
@@ -391,7 +510,8 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
 
 def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
                 restitutions=(1.0, 0.9, 0.8), collision_times=20.0, per_collision_time=20,
-                frame_every=1.0, tc_rel=1e-4, progress="auto", checkpoint=None):
+                frame_every=1.0, tc_rel=1e-4, progress="auto", checkpoint=None, lattice=False,
+                force=False):
     """Experiment 3 (report sec. 5, Fig. 3): energy dissipation in the two-mass mixture.
 
     The mixture of :func:`mixture` (``n`` discs, all at speed ``v0``) at each restitution in
@@ -407,8 +527,16 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
     summary.
     """
     plt = _mpl()
-    o = Output(out)
-    probe = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy)
+    if not (isinstance(per_collision_time, (int, np.integer)) and per_collision_time > 0):
+        raise ValueError(f"per_collision_time must be a positive integer, got "
+                         f"{per_collision_time!r}")
+    _positive("collision_times", collision_times)
+    _positive("frame_every", frame_every)
+    for xi in restitutions:
+        if not 0.0 <= float(xi) <= 1.0:
+            raise ValueError(f"every restitution must be in [0, 1], got {xi!r}")
+    o = Output(out, force=force)
+    probe = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
     omega = _collision_rate(probe, per_disc=2.0)
     tau = 1.0 / omega
     dt = tau / per_collision_time
@@ -417,7 +545,7 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
     series = {}
     for xi in restitutions:
         gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, restitution=xi,
-                           tc=tc_rel * tau if xi < 1.0 else 0.0)
+                           tc=tc_rel * tau if xi < 1.0 else 0.0, lattice=lattice)
         light = gas.species == 0
         m = gas.masses
         rows = []
@@ -458,7 +586,8 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
     axes[0][0].legend(fontsize="small")
     o.savefig(fig, "dissipation_energy.png")
     summary = {
-        "experiment": "dissipation", "n": n, "seed": seed, "packing_fraction": fraction,
+        "experiment": "dissipation", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "coverage": _coverage(probe), "placement": "lattice" if lattice else "random",
         "v0": v0, "heavy": heavy, "mean_free_time": tau, "sample_every": dt,
         "restitutions": list(restitutions),
         "runs": {f"{xi:g}": s for xi, s in series.items()},
@@ -473,18 +602,20 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
 
 
 def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.5,
-               tc_rel=1e-5, fraction=0.5):
+               tc_rel=1e-5, fraction=0.5, lattice=False):
     """The crater set-up: a bed of ``n`` discs at rest in [0, 1] x [0, 0.5] of a closed unit
-    box at packing fraction ``fraction`` (radius r from the report's eq. 3), placed at random
-    (seed), and a projectile (the last disc, species 1) of radius ``size_ratio`` r and mass
-    ``mass`` (bed discs: mass 1) at (0.5, 0.75) with velocity (0, -v0) (length/time). Every
+    box at the report's wall-margin fraction ``fraction`` (radius r from its eq. 3), placed
+    at random (seed) or, with ``lattice``, on a triangular lattice, and a projectile (the
+    last disc, species 1) of radius ``size_ratio`` r and mass ``mass`` (bed discs: mass 1) at (0.5, 0.75) with velocity (0, -v0) (length/time). Every
     collision has restitution ``restitution`` (disc-disc; walls normal and tangential);
     TC-model time t_c = tc_rel r / v0. Returns ``(gas, bed_positions, r)``."""
     import pyedmd
 
+    _positive("v0", v0)
+    _positive("mass", mass)
     r = pyedmd.packing_radius(n, fraction, region=(0.0, 1.0, 0.0, 0.5),
                               walls=(True, True, True, False))
-    bed = pyedmd.random_positions(n, r, region=(0.0, 1.0, 0.0, 0.5 + r), seed=seed)
+    bed = _place(n, r, (0.0, 1.0, 0.0, 0.5 + r), seed, lattice, fraction)
     pos = np.vstack([bed, [[0.5, 0.75]]])
     vel = np.zeros((n + 1, 2))
     vel[-1] = (0.0, -v0)
@@ -523,7 +654,7 @@ def crater_impact(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0,
 
 def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
            masses=None, beds=4, movie=None, executor=None, workers=None, progress="auto",
-           checkpoint=None):
+           checkpoint=None, lattice=False, force=False):
     """Experiment 4 (report sec. 6, Figs. 4-6): crater formation.
 
     One impact of a projectile of mass ``mass`` (radius 5 r, bed discs mass 1) at speed
@@ -541,17 +672,32 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     """
     plt = _mpl()
     from . import plot
+    from .config import FrameLimit
 
-    o = Output(out)
-    gas, bed, r = crater_gas(n, mass, v0, seed)
-    fig, _, _ = plot.plot_discs(gas, color_by="species", legend=False,
+    if not 0.0 <= float(stop) <= 1.0:
+        raise ValueError(f"stop must be a fraction in [0, 1], got {stop!r}")
+    _positive("sample_every", sample_every)
+    o = Output(out, force=force)
+    if movie:
+        movie_path = o.name(movie)
+    gas, bed, r = crater_gas(n, mass, v0, seed, lattice=lattice)
+    labels = {0: "bed", 1: "projectile"}
+    fig, _, _ = plot.plot_discs(gas, color_by="species", labels=labels,
                                 title=f"before impact: {n} bed discs, projectile mass {mass:g}")
     o.savefig(fig, "crater_initial.png")
-    with o.trajectory("crater.extxyz") as traj:
-        traj(gas)
-        res = _progress.run(gas, dissipated=stop, sample_every=sample_every, on_sample=traj,
-                            progress=progress, desc="crater", checkpoint=checkpoint)
-        traj(gas)
+    limit = FrameLimit(gas, "--sample-every", force, o.dir)
+    # nothing dissipates before the projectile reaches the bed: the run lasts at least that
+    bed_top = float(np.max(bed[:, 1])) + r
+    limit.check_ahead((0.75 - float(gas.radii[-1]) - bed_top) / v0 / sample_every)
+
+    def on_sample(g):
+        limit(g)
+        traj(g)
+
+    with o.trajectory("crater.extxyz", gas=gas) as traj:
+        res = _progress.run(gas, dissipated=stop, sample_every=sample_every,
+                            on_sample=on_sample, progress=progress, desc="crater",
+                            checkpoint=checkpoint)
     size = int(np.count_nonzero(gas.collision_counts[:n]))
     fig, _, _ = plot.plot_discs(
         gas, color_by="collisions",
@@ -560,15 +706,15 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     o.savefig(fig, "crater_bed.png")
     summary = {
         "experiment": "crater", "n": n, "seed": seed, "mass": mass, "v0": v0, "stop": stop,
-        "radius": r, "size": size, "time": gas.time, "reason": res.reason,
-        "n_collisions": gas.n_collisions, "frames": traj.n_frames,
+        "radius": r, "wall_margin_fraction": 0.5,
+        "bed_coverage": float(n * math.pi * r * r / 0.5), "coverage": _coverage(gas),
+        "placement": "lattice" if lattice else "random", "size": size, "time": gas.time,
+        "reason": res.reason, "n_collisions": gas.n_collisions, "frames": traj.n_frames,
         "sample_every": sample_every,
     }
     if movie:
-        summary["movie"] = plot.animate(o.path("crater.extxyz"), o.path(movie),
-                                        color_by="collisions", progress=progress)
-        if summary["movie"] not in o.files:
-            o.files.append(summary["movie"])
+        summary["movie"] = o.add(plot.animate(o.name("crater.extxyz"), movie_path,
+                                              color_by="collisions", progress=progress))
     if masses:
         from . import scan
 
@@ -581,12 +727,14 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
         fig, ax = plt.subplots(figsize=(6, 4))
         ax.errorbar([s["mass"] for s in stats], [s["mean"] for s in stats],
                     yerr=[0 if math.isnan(s["std"]) else s["std"] for s in stats],
-                    fmt="o-", capsize=3)
+                    fmt="o-", capsize=3, label="mean ± sample standard deviation over beds")
         ax.set_xlabel("projectile mass (bed disc masses)")
         ax.set_ylabel("crater size (bed discs hit)")
         ax.set_title(f"{n} bed discs, {beds} beds per mass, v0 = {v0:g}")
+        ax.legend(fontsize="small", loc="best")
         o.savefig(fig, "crater_size_vs_mass.png")
         summary["scan"] = stats
+        summary["scan_spread"] = "std: sample standard deviation over the beds (ddof 1)"
         summary["scan_rows"] = [{k: v for k, v in row.items()} for row in table.rows]
     summary["files"] = list(o.files) + [o.path("crater.json")]
     o.write_json("crater.json", summary)

@@ -11,13 +11,16 @@ Commands::
     run           a custom simulation from a TOML file (``run --example`` prints one)
     view          open an extxyz trajectory in ASE's GUI, discs at their true radius
     plot          draw one frame of a trajectory into an image file
-    movie         write a movie (MP4 via ffmpeg, else GIF) of a trajectory
+    movie         write a movie (MP4 through imageio-ffmpeg or ffmpeg, or GIF) of a trajectory
 
 Every experiment takes ``--n``, ``--seed``, ``--out DIR`` and writes its figures (PNG), an
-extxyz trajectory and a JSON summary into DIR. Long runs show a progress bar when the output
-is a terminal; Ctrl-C stops cleanly, keeps every file written so far and saves a checkpoint
-(``Gas.load`` restores it; ``run --resume`` continues a custom run). Exit status: 0 on
-success, 1 on an error, 130 after Ctrl-C.
+extxyz trajectory and a JSON summary into DIR, which must be new or empty unless
+``--force``. Long runs show a progress bar when the output is a terminal. Ctrl-C or SIGTERM
+(a batch scheduler's time limit) stops cleanly and keeps every file written so far; ``run``
+then saves a checkpoint that ``run CONFIG --resume`` continues from, while an interrupted
+experiment writes none of its results and is simply run again (the same seed gives the same
+run). Exit status: 0 on success, 1 on an error, 2 on a usage error, 130 after Ctrl-C, 143
+after SIGTERM.
 
 Units: the experiments use the report's units (unit box, light-disc mass 1, initial speed
 v0; times in box widths / v0); ``run`` uses the configuration's own consistent units.
@@ -26,7 +29,10 @@ v0; times in box widths / v0); ``run`` uses the configuration's own consistent u
 from __future__ import annotations
 
 import argparse
+import inspect
+import math
 import os
+import signal
 import sys
 
 __all__ = ["main", "build_parser"]
@@ -121,9 +127,10 @@ def cmd_info(args) -> int:
         print(f"{mod:<8} {v[mod]}")
     for key, value in build_options().items():
         print(f"build    {key} = {value}")
-    import shutil
+    from .plot import ffmpeg_path
 
-    print(f"ffmpeg   {shutil.which('ffmpeg') or 'not found (movies are written as GIF)'}")
+    missing = "not found (MP4 needs pip install imageio-ffmpeg; GIF works)"
+    print(f"ffmpeg   {ffmpeg_path() or missing}")
     return 0
 
 
@@ -131,27 +138,32 @@ def cmd_demo(args) -> int:
     import pyedmd
 
     n, box = args.n, (1.0, 1.0)
-    radius = pyedmd.packing_radius(n, args.fraction, region=(0, box[0], 0, box[1]))
-    pos = pyedmd.random_positions(n, radius, region=(0, box[0], 0, box[1]), seed=args.seed)
+    if args.out and os.path.exists(args.out) and not args.force:
+        raise _Failure(f"--out {args.out} exists; choose another name, or pass --force to "
+                          "replace it")
+    radius = pyedmd.packing_radius(n, args.fraction, box=box)
+    pos = pyedmd.random_positions(n, radius, box=box, seed=args.seed)
     vel = pyedmd.maxwell_velocities(n, 1.0, seed=args.seed + 1)
     gas = pyedmd.Gas(pos, vel, radius, box=box, restitution=args.restitution)
-    writer = pyedmd.io.TrajectoryWriter(args.out) if args.out else None
+    writer = pyedmd.io.TrajectoryWriter(args.out, gas=gas) if args.out else None
     try:
-        if writer:
-            writer(gas)
         result = gas.run(
             mean_collisions=args.collisions_per_disc,
             sample_every=args.sample_every if writer else None,
             on_sample=writer,
         )
-    finally:
+    except BaseException:
         if writer:
-            writer.close()
+            writer.close(final=False)
+        raise
+    if writer:
+        writer.close()
     s = gas.stats()
     total = s.momentum + s.wall_impulse.sum(axis=0)
     rate = result.n_collisions / max(result.elapsed, 1e-12)
     rows = [
-        ("discs", f"{n} (radius {radius:.6g}, packing fraction {args.fraction})"),
+        ("discs", f"{n} (radius {radius:.6g}, coverage {_coverage(gas):.4g}; wall-margin "
+                  f"fraction {args.fraction!r})"),
         ("stopped by", f"{result.reason} at time {result.time:.6g}"),
         ("collisions", f"{s.n_collisions} disc-disc, {s.n_wall_collisions} wall"),
         ("events", f"{s.n_events} ({s.n_invalid} invalid, {s.n_cell_crossings} cell crossings)"),
@@ -174,6 +186,21 @@ def cmd_demo(args) -> int:
 # experiments
 
 
+class _UsageError(ValueError):
+    """A command line that cannot be run as typed; printed as one line, exit status 2."""
+
+
+class _Failure(ValueError):
+    """A command that cannot do its work (a missing file, no display, a file it would
+    overwrite); printed as one line, exit status 1."""
+
+
+def _coverage(gas):
+    from .config import coverage
+
+    return coverage(gas)
+
+
 def _progress_arg(args):
     if args.progress is None:
         return "auto"
@@ -181,8 +208,7 @@ def _progress_arg(args):
 
 
 def _checkpoint_path(args):
-    return os.path.abspath(args.checkpoint) if args.checkpoint else \
-        os.path.join(os.path.abspath(args.out), "checkpoint.edmd")
+    return os.path.abspath(args.checkpoint) if args.checkpoint else None
 
 
 def _print_files(summary):
@@ -193,48 +219,95 @@ def _print_files(summary):
             print(f"  {f}")
 
 
+def _source_trees():
+    """Folders that may be the edmd source tree: the one holding this package, then the
+    current directory and its parents."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    yield here
+    d = os.path.abspath(os.getcwd())
+    while True:
+        yield d
+        parent = os.path.dirname(d)
+        if parent == d:
+            return
+        d = parent
+
+
 def _validation_script(key):
-    here = os.path.dirname(os.path.abspath(__file__))
-    script = os.path.join(os.path.dirname(here), "validation", f"{key}.py")
-    return script if os.path.isfile(script) else None
+    """``validation/<key>.py`` of the edmd source tree (see :func:`_source_trees`), or None."""
+    for root in _source_trees():
+        script = os.path.join(root, "validation", f"{key}.py")
+        if os.path.isfile(script) and os.path.isfile(os.path.join(root, "validation",
+                                                                  "common.py")):
+            return script
+    return None
 
 
-def _run_validation(key, args) -> int:
-    """Run the source tree's validation script ``validation/<key>.py --quick`` into
-    ``OUT/validation``; its exit status (0: every check passed)."""
-    import subprocess
+def _check_validation(key):
+    """The validation script of ``key`` and the reason it cannot run (None when it can):
+    checked before the simulation, so a run is never wasted on a --validate that fails."""
+    import importlib.util
 
     script = _validation_script(key)
     if script is None:
-        print(f"--validate: validation/{key}.py is not here (it ships with the source tree, "
-              "not the installed package)", file=sys.stderr)
-        return 1
+        return None, (f"--validate runs validation/{key}.py of the edmd source tree, which is "
+                      "neither beside this pyedmd nor in the current directory or above: run "
+                      "the command from the source tree, or drop --validate")
+    if importlib.util.find_spec("scipy") is None:
+        return script, "--validate needs scipy (pip install scipy, or pyedmd[validation])"
+    return script, None
+
+
+def _run_validation(script, args) -> int:
+    """Run the source tree's validation script ``--quick`` into ``OUT/validation``; its exit
+    status (0: every check passed)."""
+    import subprocess
+
     out = os.path.join(os.path.abspath(args.out), "validation")
     cmd = [sys.executable, script, "--quick", "--out", out, "--seed", str(args.seed)]
     print("validate: " + " ".join(cmd), flush=True)
     return subprocess.call(cmd, cwd=os.path.dirname(script))
 
 
-def _finish_experiment(key, summary, args, lines):
+def _experiment(key, func, args, **kwargs):
+    """Run experiment ``func`` with the common options; the summary and the validation
+    script (checked before the run when --validate is given)."""
+    from . import experiments
+
+    script = None
+    if args.validate:
+        script, problem = _check_validation(key)
+        if problem:
+            raise _Failure(problem)
+    try:
+        s = func(args.out, n=args.n, seed=args.seed, progress=_progress_arg(args),
+                 checkpoint=_checkpoint_path(args), force=args.force, **kwargs)
+    except experiments.PlacementError as exc:
+        raise _Failure(f"random placement could not place {exc.n} discs at --fraction "
+                          f"{exc.fraction!r} (random placement jams near a coverage of 0.55); "
+                          "pass --lattice for a triangular lattice") from None
+    return s, script
+
+
+def _finish_experiment(script, summary, args, lines):
     for line in lines:
         print(line)
     _print_files(summary)
-    if args.validate:
-        return _run_validation(key, args)
+    if script is not None:
+        return _run_validation(script, args)
     return 0
 
 
 def cmd_maxwell(args) -> int:
     from . import experiments
 
-    s = experiments.maxwell(args.out, n=args.n, seed=args.seed, fraction=args.fraction,
+    s, script = _experiment("01_maxwell", experiments.maxwell, args, fraction=args.fraction,
                             v0=args.v0, equilibrate=args.equilibrate, end=args.collisions,
-                            sample_every=args.sample_every, progress=_progress_arg(args),
-                            checkpoint=_checkpoint_path(args))
+                            sample_every=args.sample_every, lattice=args.lattice)
     ks = "n/a (needs scipy)" if s["ks_pvalue"] is None else f"{s['ks_pvalue']:.3g}"
-    return _finish_experiment("01_maxwell", s, args, [
-        f"maxwell: {s['n']} discs, {s['mean_collisions']:.3g} collisions per disc, "
-        f"t = {s['time']:.4g}",
+    return _finish_experiment(script, s, args, [
+        f"maxwell: {s['n']} discs (coverage {s['coverage']:.4g}), {s['mean_collisions']:.3g} "
+        f"collisions per disc, t = {s['time']:.4g}",
         f"speed samples      {s['samples']} (every {s['sample_every']:.4g} time units)",
         f"err1, err2         {s['err1']:.4g}, {s['err2']:.4g} "
         f"(err2 of ideal samples ~ {s['err2_ideal']:.2g})",
@@ -247,11 +320,13 @@ def cmd_maxwell(args) -> int:
 def cmd_mixture(args) -> int:
     from . import experiments
 
-    s = experiments.mixture(args.out, n=args.n, seed=args.seed, fraction=args.fraction,
+    s, script = _experiment("02_mixture", experiments.mixture, args, fraction=args.fraction,
                             v0=args.v0, heavy=args.heavy, equilibrate=args.equilibrate,
                             samples=args.samples, sample_every=args.sample_every,
-                            progress=_progress_arg(args), checkpoint=_checkpoint_path(args))
-    lines = [f"mixture: {s['n']} discs (half mass 1, half {s['heavy']:g}), kT = {s['kT']:.4g}",
+                            lattice=args.lattice)
+    lines = [f"mixture: {s['n']} discs (half mass 1, half {s['heavy']:g}; coverage "
+             f"{s['coverage']:.4g}), kT = {s['kT']:.4g}",
+             "(± one standard error of the mean over the sample times)",
              f"{'species':<9}{'mass':>6}{'<v>':>22}{'expected':>10}{'<E>':>22}{'expected':>10}"]
     for row in s["table"]:
         lines.append(
@@ -263,44 +338,46 @@ def cmd_mixture(args) -> int:
     lines.append(f"<v> light / heavy  {s['speed_ratio']:.4f} (expected "
                  f"{s['heavy'] ** 0.5:.4f}); <E> heavy / light {s['energy_ratio']:.4f} "
                  "(expected 1)")
-    return _finish_experiment("02_mixture", s, args, lines)
+    return _finish_experiment(script, s, args, lines)
 
 
 def cmd_dissipation(args) -> int:
     from . import experiments
 
-    s = experiments.dissipation(args.out, n=args.n, seed=args.seed, fraction=args.fraction,
-                                v0=args.v0, heavy=args.heavy,
-                                restitutions=tuple(args.restitution),
-                                collision_times=args.collision_times,
-                                per_collision_time=args.per_collision_time,
-                                tc_rel=args.tc_rel, progress=_progress_arg(args),
-                                checkpoint=_checkpoint_path(args))
-    lines = [f"dissipation: {s['n']} discs, mean free time {s['mean_free_time']:.4g}"]
+    s, script = _experiment("03_dissipation", experiments.dissipation, args,
+                            fraction=args.fraction, v0=args.v0, heavy=args.heavy,
+                            restitutions=tuple(args.restitution),
+                            collision_times=args.collision_times,
+                            per_collision_time=args.per_collision_time, tc_rel=args.tc_rel,
+                            lattice=args.lattice)
+    lines = [f"dissipation: {s['n']} discs (coverage {s['coverage']:.4g}), mean free time "
+             f"{s['mean_free_time']:.4g}"]
     for xi, r in s["runs"].items():
         lines.append(
             f"ξ = {xi:<5} final <E> light {r['light'][-1]:.4g}, heavy {r['heavy'][-1]:.4g}, "
             f"heavy/light {r['final_ratio_heavy_light']:.3f}, energy balance "
             f"{r['energy_balance']:.1e}, TC share {r['tc_share']:.1e}")
-    return _finish_experiment("03_dissipation", s, args, lines)
+    return _finish_experiment(script, s, args, lines)
 
 
 def cmd_crater(args) -> int:
     from . import experiments
 
-    masses = args.masses
-    s = experiments.crater(args.out, n=args.n, seed=args.seed, mass=args.mass, v0=args.v0,
-                           stop=args.stop, sample_every=args.sample_every, masses=masses,
-                           beds=args.beds, movie=args.movie, workers=args.workers,
-                           progress=_progress_arg(args), checkpoint=_checkpoint_path(args))
-    lines = [f"crater: {s['n']} bed discs (radius {s['radius']:.4g}), projectile mass "
-             f"{s['mass']:g} at v0 = {s['v0']:g}",
+    s, script = _experiment("04_crater", experiments.crater, args, mass=args.mass, v0=args.v0,
+                            stop=args.stop, sample_every=args.sample_every,
+                            masses=args.masses, beds=args.beds, movie=args.movie,
+                            workers=args.workers, lattice=args.lattice)
+    lines = [f"crater: {s['n']} bed discs (radius {s['radius']:.4g}, bed coverage "
+             f"{s['bed_coverage']:.4g}), projectile mass {s['mass']:g} at v0 = {s['v0']:g}",
              f"stopped by {s['reason']} at t = {s['time']:.4g}; crater size {s['size']} "
              f"bed discs; {s['n_collisions']} collisions"]
+    if s.get("scan"):
+        lines.append("crater size against projectile mass (mean ± sample standard deviation "
+                     "over the beds):")
     for row in s.get("scan", []):
         lines.append(f"  mass {row['mass']:>6g}: size {row['mean']:8.1f} ± {row['std']:.1f} "
                      f"({row['count']} beds)")
-    return _finish_experiment("04_crater", s, args, lines)
+    return _finish_experiment(script, s, args, lines)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -314,25 +391,28 @@ def cmd_run(args) -> int:
         sys.stdout.write(config.EXAMPLE)
         return 0
     if not args.config:
-        print(f"{_prog()} run: give a CONFIG.toml (or --example for a template)",
-              file=sys.stderr)
-        return 2
+        raise _UsageError("give a CONFIG.toml (or --example for a template)")
     cfg = config.load(args.config)
     if args.n is not None:
         if len(cfg["species"]) != 1:
-            raise config.ConfigError("--n applies to a one-species configuration only")
+            raise _UsageError("--n applies to a one-species configuration only")
+        if args.n == 0:
+            raise _UsageError("--n 0: a run needs at least one disc")
         cfg["species"][0]["count"] = args.n
     resume = args.resume
     if resume == "":
         resume = True
     s = config.run_config(cfg, out=args.out, seed=args.seed, progress=_progress_arg(args),
-                          resume=resume, checkpoint_every=args.checkpoint_every)
+                          resume=resume, checkpoint_every=args.checkpoint_every,
+                          force=args.force)
+    rate = (f"{s['events_this_process']} in this process, {s['events_per_second']:.3g} per "
+            "second" if s["resumed_from"] else f"{s['events_per_second']:.3g} per second")
     rows = [
-        ("discs", f"{s['n']}"),
+        ("discs", f"{s['n']} (coverage {s['coverage']:.4g})"),
         ("stopped by", f"{s['reason']} at time {s['time']:.6g}"),
         ("collisions", f"{s['n_collisions']} disc-disc, {s['n_wall_collisions']} wall "
                        f"({s['mean_collisions']:.4g} per disc)"),
-        ("events", f"{s['n_events']} ({s['events_per_second']:.3g} per second)"),
+        ("events", f"{s['n_events']} ({rate})"),
         ("kinetic energy", f"{s['kinetic_energy']:.12g} (initial "
                            f"{s['initial_kinetic_energy']:.12g})"),
         ("energy balance", f"{s['energy_balance']:.3e}"),
@@ -340,6 +420,9 @@ def cmd_run(args) -> int:
     ]
     if s["resumed_from"]:
         rows.append(("resumed from", s["resumed_from"]))
+    if s.get("stop_changed_on_resume"):
+        c = s["stop_changed_on_resume"]
+        rows.append(("stop changed", f"{c['before']} -> {c['now']}"))
     for label, value in rows:
         print(f"{label:<20}{value}")
     _print_files(s)
@@ -351,22 +434,31 @@ def _size(text):
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT in pixels, got {text!r}")
+    if w <= 0 or h <= 0:
+        raise argparse.ArgumentTypeError(f"size must be positive pixels, got {text!r}")
     return w, h
+
+
+def _have_display():
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) or \
+        sys.platform in ("win32", "darwin")
 
 
 def cmd_view(args) -> int:
     from . import viewer
 
+    if not os.path.exists(args.file):
+        raise _Failure(f"{args.file}: no such file")
     try:
         import tkinter  # noqa: F401
     except ImportError:
-        print("view: ASE's GUI needs tkinter, which this Python lacks (Debian: apt-get "
-              "install python3-tk; a pyenv Python must be built against tk-dev)",
-              file=sys.stderr)
-        return 1
-    if not os.path.exists(args.file):
-        print(f"view: {args.file}: no such file", file=sys.stderr)
-        return 1
+        raise _Failure("ASE's GUI needs tkinter, which this Python lacks (Debian: apt-get "
+                          "install python3-tk; a pyenv Python must be built against tk-dev); "
+                          "'edmd plot' or 'edmd movie' draw the file without it") from None
+    if not _have_display():
+        raise _Failure("no display (DISPLAY is not set), which ASE's GUI needs; draw the "
+                          f"file with '{_prog()} plot {args.file}' or '{_prog()} movie "
+                          f"{args.file} OUT.mp4' instead (or use Xvfb / ssh -X)")
     return viewer.view(args.file, index=args.index, radius_classes=args.radius_classes,
                        size=args.size)
 
@@ -380,13 +472,31 @@ def _frame(path, index):
     return frames[-1]
 
 
+def _readable_trajectory(path):
+    if not os.path.isfile(path):
+        raise _Failure(f"{path}: no such file")
+
+
+def _output_file(path, force):
+    if os.path.exists(path) and not force:
+        raise _Failure(f"{path} exists; choose another name, or pass --force to replace it")
+
+
 def cmd_plot(args) -> int:
     from . import experiments, plot
 
+    _readable_trajectory(args.file)
     experiments._mpl()
     out = args.output or os.path.splitext(args.file)[0] + ".png"
-    plot.save_figure(_frame(args.file, args.frame), out, color_by=args.color_by,
-                     dpi=args.dpi)
+    _output_file(out, args.force)
+    try:
+        frame = _frame(args.file, args.frame)
+    except (KeyError, IndexError, StopIteration) as exc:
+        raise _Failure(f"{args.file}: cannot read frame {args.frame} ({exc})") from None
+    d = plot.discs_of(frame)
+    if d.radius_note:
+        print(f"{args.file}: {d.radius_note}", file=sys.stderr)
+    plot.save_figure(d, out, color_by=args.color_by, dpi=args.dpi)
     print(out)
     return 0
 
@@ -394,7 +504,9 @@ def cmd_plot(args) -> int:
 def cmd_movie(args) -> int:
     from . import experiments, plot
 
+    _readable_trajectory(args.file)
     experiments._mpl()
+    _output_file(args.output, args.force)
     out = plot.animate(args.file, args.output, color_by=args.color_by, fps=args.fps,
                        every=args.every, dpi=args.dpi, progress=_progress_arg(args))
     print(out)
@@ -405,22 +517,76 @@ def cmd_movie(args) -> int:
 # the parser
 
 
-def _common(p, n_default, out_default, seed_default=1, n_help="number of discs"):
-    p.add_argument("--n", type=int, default=n_default,
-                   help=f"{n_help} (default {n_default})")
-    p.add_argument("--seed", type=int, default=seed_default,
-                   help=f"base seed of every random choice (default {seed_default}); the same "
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a usage error printed as one line (and where to find the help)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _checked(kind, test, what):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            name = "an integer" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"must be {name}, got {text!r}") from None
+        if kind is float and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+        if not test(value):
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text}")
+        return value
+
+    parse.__name__ = what  # argparse names the type in some messages
+    return parse
+
+
+_pos_int = _checked(int, lambda v: v > 0, "a positive integer")
+_nonneg_int = _checked(int, lambda v: v >= 0, "a non-negative integer")
+_pos_float = _checked(float, lambda v: v > 0, "> 0")
+_nonneg_float = _checked(float, lambda v: v >= 0, ">= 0")
+_unit_float = _checked(float, lambda v: 0 <= v <= 1, "in [0, 1]")
+_seed_int = _checked(int, lambda v: 0 <= v < 2**64, "an integer in [0, 2**64)")
+
+
+def _default(func, name):
+    """The default of parameter ``name`` of ``func``: the CLI's defaults are the Python
+    functions' own."""
+    return inspect.signature(func).parameters[name].default
+
+
+def _common(p, func, out_default, n_help="number of discs"):
+    n = _default(func, "n")
+    seed = _default(func, "seed")
+    p.add_argument("--n", type=_pos_int, default=n, help=f"{n_help} (default {n})")
+    p.add_argument("--seed", type=_seed_int, default=seed,
+                   help=f"base seed of every random choice (default {seed}); the same "
                         "seed gives the same run, bit for bit")
     p.add_argument("--out", metavar="DIR", default=out_default,
-                   help=f"output folder for figures, trajectory and summary (default "
-                        f"{out_default}/)")
+                   help=f"output folder for figures, trajectory and summary, new or empty "
+                        f"(default {out_default}/)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty --out, replacing this command's files there, "
+                        "and lift the limit on the trajectory's size (default: refuse)")
+    p.add_argument("--lattice", action="store_true",
+                   help="place the discs on a triangular lattice instead of at random "
+                        "(default: random; needed near and beyond a coverage of 0.55)")
     _progress_opts(p)
     p.add_argument("--checkpoint", metavar="PATH",
-                   help="where Ctrl-C saves a snapshot of the running gas (default "
-                        "DIR/checkpoint.edmd; pyedmd.Gas.load restores it)")
+                   help="on Ctrl-C, save the running gas here for pyedmd.Gas.load (default: "
+                        "none); an experiment cannot be resumed, only run again")
     p.add_argument("--validate", action="store_true",
                    help="afterwards also run the source tree's validation script in quick "
-                        "mode (checks against theory; writes DIR/validation/)")
+                        "mode (checks against theory; writes DIR/validation/; default off)")
+
+
+def _fraction_opt(p, func):
+    f = _default(func, "fraction")
+    p.add_argument("--fraction", type=_pos_float, default=f,
+                   help="the report's wall-margin fraction (eq. 3): N pi r^2 / ((1 - 2r)^2), "
+                        "the disc area over the area open to the centres, dimensionless "
+                        f"(default {f}); the coverage N pi r^2 is slightly lower and is "
+                        "written to the JSON as coverage")
 
 
 def _progress_opts(p):
@@ -431,34 +597,52 @@ def _progress_opts(p):
                    help="never show the progress bar")
 
 
+_COLOR_BY = ("color by species (one colour each), speed |v| (length/time, colour bar) or "
+             "collisions (disc-disc count, log colour bar); default species")
+
+
 def build_parser(prog=None) -> argparse.ArgumentParser:
+    import pyedmd
+    from . import experiments as ex
+
     prog = prog or _prog()
     fmt = argparse.RawDescriptionHelpFormatter
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=prog, formatter_class=fmt,
         description="pyedmd: event-driven molecular dynamics of hard discs in 2D (over libedmd).",
         epilog="Run '%(prog)s COMMAND --help' for a command's options and units. "
-               "Ctrl-C stops a run cleanly and saves a checkpoint (exit status 130).")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+               "Ctrl-C or SIGTERM stops a run cleanly (exit status 130 / 143).")
+    parser.add_argument("--version", action="version",
+                        version=f"%(prog)s {pyedmd.__version__} (libedmd "
+                                f"{pyedmd.libedmd_version})")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("info", help="print the versions of pyedmd, libedmd, numpy, ase, "
-                       "the library path and its build options")
+                       "the library path and its build options",
+                       description="Print the versions of pyedmd, libedmd and the Python "
+                       "packages it uses, the library and header loaded, how the library was "
+                       "built (build type, sanitizers, compiler, GSL) and the movie encoder "
+                       "found. Takes no options.")
     p.set_defaults(func=cmd_info)
 
     p = sub.add_parser("demo", help="run a small gas in a closed box and print its bookkeeping",
                        description="A gas in the closed unit box (lengths in box widths), "
                        "Maxwell-Boltzmann velocities at kT = 1 (mass 1), run to a mean number "
                        "of collisions per disc; prints the bookkeeping.")
-    p.add_argument("--n", type=int, default=400, help="number of discs (default 400)")
-    p.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
-    p.add_argument("--fraction", type=float, default=0.3,
-                   help="packing fraction, dimensionless (default 0.3)")
-    p.add_argument("--restitution", type=float, default=1.0,
+    p.add_argument("--n", type=_pos_int, default=400, help="number of discs (default 400)")
+    p.add_argument("--seed", type=_seed_int, default=1, help="random seed (default 1)")
+    p.add_argument("--fraction", type=_pos_float, default=0.3,
+                   help="the report's wall-margin fraction (eq. 3), dimensionless "
+                        "(default 0.3); the coverage printed is slightly lower")
+    p.add_argument("--restitution", type=_unit_float, default=1.0,
                    help="disc-disc restitution, dimensionless in [0, 1] (default 1)")
-    p.add_argument("--collisions-per-disc", type=float, default=20.0,
-                   help="stop at this mean number of collisions per disc (default 20)")
-    p.add_argument("--out", metavar="PATH", help="write an extxyz trajectory to PATH")
-    p.add_argument("--sample-every", type=float, default=0.05,
+    p.add_argument("--collisions-per-disc", type=_nonneg_float, default=20.0,
+                   help="stop at this mean number of collisions per disc since the start "
+                        "(default 20)")
+    p.add_argument("--out", metavar="PATH", help="write an extxyz trajectory to PATH "
+                   "(default: none)")
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
+    p.add_argument("--sample-every", type=_pos_float, default=0.05,
                    help="trajectory sampling interval, with --out (time in box widths / "
                         "unit speed; default 0.05)")
     p.set_defaults(func=cmd_demo)
@@ -471,16 +655,19 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
         "eq. 2, a KS test). Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
         "maxwell.json.", epilog=EPILOG_UNITS)
-    _common(p, 4000, "edmd-maxwell")
-    p.add_argument("--fraction", type=float, default=0.1,
-                   help="packing fraction, dimensionless (default 0.1)")
-    p.add_argument("--v0", type=float, default=1.0,
-                   help="initial speed (box widths per time unit; default 1)")
-    p.add_argument("--collisions", type=float, default=50.0,
-                   help="stop at this mean number of collisions per disc (default 50)")
-    p.add_argument("--equilibrate", type=float, default=10.0,
-                   help="collisions per disc before speeds are sampled (default 10)")
-    p.add_argument("--sample-every", type=float, default=None,
+    _common(p, ex.maxwell, "edmd-maxwell")
+    _fraction_opt(p, ex.maxwell)
+    d = _default(ex.maxwell, "v0")
+    p.add_argument("--v0", type=_pos_float, default=d,
+                   help=f"initial speed (box widths per time unit; default {d:g})")
+    d = _default(ex.maxwell, "end")
+    p.add_argument("--collisions", type=_nonneg_float, default=d,
+                   help=f"stop at this mean number of collisions per disc since the start "
+                        f"(default {d:g})")
+    d = _default(ex.maxwell, "equilibrate")
+    p.add_argument("--equilibrate", type=_nonneg_float, default=d,
+                   help=f"collisions per disc before speeds are sampled (default {d:g})")
+    p.add_argument("--sample-every", type=_pos_float, default=None,
                    help="interval between speed samples and trajectory frames (time; "
                         "default: 5 mean free times)")
     p.set_defaults(func=cmd_maxwell)
@@ -492,17 +679,22 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "and mean kinetic energy per species with standard errors against kT = E/N. Writes "
         "mixture_speeds.png, mixture_final.png, mixture.extxyz, mixture.json.",
         epilog=EPILOG_UNITS)
-    _common(p, 4000, "edmd-mixture")
-    p.add_argument("--fraction", type=float, default=0.1,
-                   help="packing fraction, dimensionless (default 0.1)")
-    p.add_argument("--v0", type=float, default=1.0, help="initial speed (default 1)")
-    p.add_argument("--heavy", type=float, default=4.0,
-                   help="mass of the heavy discs, in light-disc masses (default 4)")
-    p.add_argument("--equilibrate", type=float, default=20.0,
-                   help="collisions per disc before sampling (default 20)")
-    p.add_argument("--samples", type=int, default=8,
-                   help="number of sample times, 5 collisions per disc apart (default 8)")
-    p.add_argument("--sample-every", type=float, default=None,
+    _common(p, ex.mixture, "edmd-mixture")
+    _fraction_opt(p, ex.mixture)
+    d = _default(ex.mixture, "v0")
+    p.add_argument("--v0", type=_pos_float, default=d,
+                   help=f"initial speed (box widths per time unit; default {d:g})")
+    d = _default(ex.mixture, "heavy")
+    p.add_argument("--heavy", type=_pos_float, default=d,
+                   help=f"mass of the heavy discs, in light-disc masses (default {d:g})")
+    d = _default(ex.mixture, "equilibrate")
+    p.add_argument("--equilibrate", type=_nonneg_float, default=d,
+                   help=f"collisions per disc before sampling (default {d:g})")
+    d = _default(ex.mixture, "samples")
+    p.add_argument("--samples", type=_pos_int, default=d,
+                   help=f"number of sample times, {_default(ex.mixture, 'spacing'):g} "
+                        f"collisions per disc apart (default {d})")
+    p.add_argument("--sample-every", type=_pos_float, default=None,
                    help="interval between samples (time; default: 5 mean free times)")
     p.set_defaults(func=cmd_mixture)
 
@@ -513,72 +705,97 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "discs against time, in units of the mean free time tau of the elastic gas. Writes "
         "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.",
         epilog=EPILOG_UNITS)
-    _common(p, 2000, "edmd-dissipation")
-    p.add_argument("--fraction", type=float, default=0.1,
-                   help="packing fraction, dimensionless (default 0.1)")
-    p.add_argument("--v0", type=float, default=1.0, help="initial speed (default 1)")
-    p.add_argument("--heavy", type=float, default=4.0,
-                   help="mass of the heavy discs (default 4)")
-    p.add_argument("--restitution", type=float, nargs="+", default=[1.0, 0.9, 0.8],
-                   metavar="XI", help="restitutions in [0, 1] (default 1 0.9 0.8)")
-    p.add_argument("--collision-times", type=float, default=20.0,
-                   help="run length in mean free times tau (default 20)")
-    p.add_argument("--per-collision-time", type=int, default=20,
-                   help="energy samples per tau (default 20)")
-    p.add_argument("--tc-rel", type=float, default=1e-4,
-                   help="TC-model time t_c in units of tau (default 1e-4)")
+    _common(p, ex.dissipation, "edmd-dissipation")
+    _fraction_opt(p, ex.dissipation)
+    d = _default(ex.dissipation, "v0")
+    p.add_argument("--v0", type=_pos_float, default=d,
+                   help=f"initial speed (box widths per time unit; default {d:g})")
+    d = _default(ex.dissipation, "heavy")
+    p.add_argument("--heavy", type=_pos_float, default=d,
+                   help=f"mass of the heavy discs, in light-disc masses (default {d:g})")
+    d = _default(ex.dissipation, "restitutions")
+    p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
+                   metavar="XI", help="restitutions, dimensionless in [0, 1] (default "
+                   f"{' '.join(f'{x:g}' for x in d)})")
+    d = _default(ex.dissipation, "collision_times")
+    p.add_argument("--collision-times", type=_pos_float, default=d,
+                   help=f"run length in mean free times tau (default {d:g})")
+    d = _default(ex.dissipation, "per_collision_time")
+    p.add_argument("--per-collision-time", type=_pos_int, default=d,
+                   help=f"energy samples per tau (default {d})")
+    d = _default(ex.dissipation, "tc_rel")
+    p.add_argument("--tc-rel", type=_nonneg_float, default=d,
+                   help=f"TC-model time t_c in units of tau (default {d:g})")
     p.set_defaults(func=cmd_dissipation)
 
     p = sub.add_parser(
         "crater", formatter_class=fmt, help="experiment 4: crater formation by an impact",
         description="Experiment 4 (report sec. 6, Figs. 4-6): a bed of N discs (mass 1) at "
-        "rest in [0,1] x [0,0.5] at packing fraction 0.5, a projectile of 5x the bed radius "
-        "and mass --mass from (0.5, 0.75) at velocity (0, -v0), restitution 0.5 everywhere, "
-        "stopped when --stop of the energy is dissipated. Crater size = bed discs hit. "
-        "Writes crater_initial.png, crater_bed.png (coloured by collision count), "
-        "crater.extxyz, crater.json; --movie adds a video, --masses a mass scan "
-        "(crater_scan.csv, crater_size_vs_mass.png).", epilog=EPILOG_UNITS)
-    _common(p, 2000, "edmd-crater", n_help="number of bed discs")
-    p.add_argument("--mass", type=float, default=25.0,
-                   help="projectile mass in bed-disc masses (default 25)")
-    p.add_argument("--v0", type=float, default=5.0,
-                   help="projectile speed (box widths per time unit; default 5)")
-    p.add_argument("--stop", type=float, default=0.9,
-                   help="stop when this fraction of the initial energy is dissipated "
-                        "(default 0.9)")
-    p.add_argument("--sample-every", type=float, default=0.01,
-                   help="interval between trajectory frames (time; default 0.01)")
+        "rest in [0,1] x [0,0.5] at the report's wall-margin fraction 0.5 (eq. 3), a "
+        "projectile of 5x the bed radius and mass --mass from (0.5, 0.75) at velocity "
+        "(0, -v0), restitution 0.5 everywhere, stopped when --stop of the energy is "
+        "dissipated. Crater size = bed discs hit. Writes crater_initial.png, crater_bed.png "
+        "(coloured by collision count on a log scale, never-hit discs grey), crater.extxyz, "
+        "crater.json; --movie adds a video, --masses a mass scan (crater_scan.csv, "
+        "crater_size_vs_mass.png).", epilog=EPILOG_UNITS)
+    _common(p, ex.crater, "edmd-crater", n_help="number of bed discs")
+    d = _default(ex.crater, "mass")
+    p.add_argument("--mass", type=_pos_float, default=d,
+                   help=f"projectile mass in bed-disc masses (default {d:g})")
+    d = _default(ex.crater, "v0")
+    p.add_argument("--v0", type=_pos_float, default=d,
+                   help=f"projectile speed (box widths per time unit; default {d:g})")
+    d = _default(ex.crater, "stop")
+    p.add_argument("--stop", type=_unit_float, default=d,
+                   help="stop when this fraction of the initial energy is dissipated, in "
+                        f"[0, 1] (default {d:g})")
+    d = _default(ex.crater, "sample_every")
+    p.add_argument("--sample-every", type=_pos_float, default=d,
+                   help=f"interval between trajectory frames (time; default {d:g})")
     p.add_argument("--movie", metavar="FILE", nargs="?", const="crater.mp4", default=None,
-                   help="also write the impact as a movie in DIR (default name crater.mp4; "
-                        "a GIF when ffmpeg is missing)")
-    p.add_argument("--masses", type=float, nargs="+", metavar="M",
-                   help="also scan the crater size over these projectile masses")
-    p.add_argument("--beds", type=int, default=4,
-                   help="beds (seeds) per mass in the scan (default 4)")
-    p.add_argument("--workers", type=int, default=None,
+                   help="also write the impact as a movie in DIR (default: none; without a "
+                        "name crater.mp4), MP4 or GIF by its extension")
+    p.add_argument("--masses", type=_pos_float, nargs="+", metavar="M",
+                   help="also scan the crater size over these projectile masses (default: "
+                        "no scan)")
+    d = _default(ex.crater, "beds")
+    p.add_argument("--beds", type=_pos_int, default=d,
+                   help=f"beds (seeds) per mass in the scan (default {d})")
+    p.add_argument("--workers", type=_pos_int, default=None,
                    help="processes for the scan (default: all cores; 1: serial)")
     p.set_defaults(func=cmd_crater)
 
     p = sub.add_parser(
         "run", formatter_class=fmt, help="a custom simulation from a TOML configuration",
         description="Run the simulation a TOML file describes: box, periodic axes, species "
-        "(count, radius, mass, polydispersity), placement (random or lattice), velocities "
-        "(isotropic or Maxwell-Boltzmann), restitutions, t_c, stop criteria (totals since "
-        "the start), sampling interval and outputs (trajectory, figure, movie, checkpoint). "
+        "(count, radius, mass, polydispersity), coverage, placement (random or lattice), "
+        "velocities (isotropic or Maxwell-Boltzmann), restitutions, t_c, stop criteria, "
+        "sampling interval and outputs (trajectory, figure, movie, checkpoint). Every stop "
+        "criterion (until, total_collisions, total_events, mean_collisions, dissipated) "
+        "counts since the start of the simulation, also after --resume. "
         "'%(prog)s --example' prints an annotated template.",
         epilog="Units are the configuration's own: lengths, times and masses in any "
-               "consistent units; kT in mass x length^2 / time^2. Ctrl-C saves "
-               "DIR/checkpoint.edmd; '--resume' continues from it.")
+               "consistent units; kT in mass x length^2 / time^2. Ctrl-C or SIGTERM saves "
+               "DIR/checkpoint.edmd; '--resume' continues from it when the configuration is "
+               "the interrupted run's (only [stop] may change).")
     p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the configuration")
     p.add_argument("--example", action="store_true", help="print an example configuration")
-    p.add_argument("--out", metavar="DIR", help="output folder (overrides [output] dir)")
-    p.add_argument("--seed", type=int, help="base seed (overrides the configuration's)")
-    p.add_argument("--n", type=int, help="number of discs (one-species configurations)")
+    p.add_argument("--out", metavar="DIR", help="output folder, new or empty (default: the "
+                   "configuration's [output] dir)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty --out (replacing this run's files and a stale "
+                        "checkpoint there), and lift the limit on the trajectory's size "
+                        "(default: refuse)")
+    p.add_argument("--seed", type=_seed_int, help="base seed (default: the configuration's)")
+    p.add_argument("--n", type=_nonneg_int,
+                   help="number of discs (one-species configurations; default: the "
+                        "configuration's)")
     p.add_argument("--resume", nargs="?", const="", default=None, metavar="CHECKPOINT",
                    help="continue from a checkpoint (default: DIR/checkpoint.edmd), "
                         "appending to the trajectory")
-    p.add_argument("--checkpoint-every", type=float, metavar="SECONDS",
-                   help="also save the checkpoint every SECONDS of wall-clock time")
+    p.add_argument("--checkpoint-every", type=_nonneg_float, metavar="SECONDS",
+                   help="also save the checkpoint every SECONDS of wall-clock time "
+                        "(default: the configuration's, else only on an interruption)")
     _progress_opts(p)
     p.set_defaults(func=cmd_run)
 
@@ -588,40 +805,62 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "ASE draws one radius per element, so every (species, radius) class of discs is "
         "drawn as its own element with the class's radius: exact for one radius per species; "
         "a continuously polydisperse species is drawn in --radius-classes classes at their "
-        "mean radii (see pyedmd.viewer).", epilog="Lengths are the file's (box units).")
+        "mean radii (see pyedmd.viewer). The window title shows each frame's simulated time.",
+        epilog="Lengths are the file's (box units).")
     p.add_argument("file", metavar="FILE.extxyz")
     p.add_argument("--index", default=":",
                    help="frames to load, as in ase.io.read (default ':' all; '-1' the last)")
-    p.add_argument("--radius-classes", type=int, default=None, metavar="K",
+    p.add_argument("--radius-classes", type=_pos_int, default=None, metavar="K",
                    help="radius classes per polydisperse species (default: up to 8)")
     p.add_argument("--size", type=_size, default=None, metavar="WxH",
                    help="drawing area in pixels (default ASE's 450x450)")
     p.set_defaults(func=cmd_view)
 
     p = sub.add_parser("plot", help="draw one frame of a trajectory (discs at true radius)",
-                       description="Draw one frame of an extxyz trajectory into an image "
-                       "(PNG, PDF, SVG by extension), every disc at its true radius.",
+                       description="Draw one frame of an extxyz trajectory (with a Lattice, "
+                       "as edmd writes) into an image (PNG, PDF, SVG by extension), every "
+                       "disc at its true radius.",
                        epilog="Lengths in the file's units; speed in length/time.")
     p.add_argument("file", metavar="FILE.extxyz")
     p.add_argument("--frame", default="-1", help="frame index (default -1: the last)")
-    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"])
+    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"],
+                   help=_COLOR_BY)
     p.add_argument("-o", "--output", metavar="IMAGE", help="default: FILE.png")
-    p.add_argument("--dpi", type=int, default=150)
+    p.add_argument("--force", action="store_true", help="replace an existing IMAGE")
+    p.add_argument("--dpi", type=_pos_int, default=150,
+                   help="resolution in dots per inch of the 6-inch-wide figure (default 150)")
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("movie", help="write a movie of a trajectory (MP4 or GIF)",
-                       description="Write a movie of an extxyz trajectory: MP4 through ffmpeg "
-                       "when installed, otherwise an animated GIF (Pillow).",
+                       description="Write a movie of an extxyz trajectory: MP4 through "
+                       "ffmpeg (the one of the imageio-ffmpeg package, or the system's), or "
+                       "an animated GIF (Pillow), by the extension of MOVIE. The movie is "
+                       "written under a temporary name and renamed when complete.",
                        epilog="One movie frame per trajectory frame (--every to thin).")
     p.add_argument("file", metavar="FILE.extxyz")
     p.add_argument("output", metavar="MOVIE", help="output file, .mp4 or .gif")
-    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"])
-    p.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
-    p.add_argument("--every", type=int, default=1, help="keep every k-th frame (default 1)")
-    p.add_argument("--dpi", type=int, default=100)
+    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"],
+                   help=_COLOR_BY)
+    p.add_argument("--fps", type=_pos_int, default=20,
+                   help="movie frames per second (default 20)")
+    p.add_argument("--every", type=_pos_int, default=1,
+                   help="keep every k-th trajectory frame (default 1: all)")
+    p.add_argument("--dpi", type=_pos_int, default=100,
+                   help="resolution in dots per inch of the 6-inch-wide frame (default 100)")
+    p.add_argument("--force", action="store_true", help="replace an existing MOVIE")
     _progress_opts(p)
     p.set_defaults(func=cmd_movie)
     return parser
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would be (so every run stops and checkpoints alike)."""
+
+
+def _on_sigterm(signum, frame):
+    _on_sigterm.came = True
+    # through SIGINT's handler: a section that holds Ctrl-C back holds SIGTERM back too
+    signal.raise_signal(signal.SIGINT)
 
 
 def main(argv=None) -> int:
@@ -630,8 +869,10 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.print_help()
-        return 0
+        parser.print_usage(sys.stderr)
+        print(f"{parser.prog}: error: give a COMMAND (see '{parser.prog} --help')",
+              file=sys.stderr)
+        return 2
     from .errors import EdmdError
     from .progress import RunInterrupted
 
@@ -640,25 +881,58 @@ def main(argv=None) -> int:
         import matplotlib
 
         matplotlib.use("Agg")  # figures are written to files, never shown
+    previous = None
+    if threading_main():
+        _on_sigterm.came = False
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    prefix = f"{parser.prog} {args.command}"
     try:
         return int(args.func(args) or 0)
     except RunInterrupted as exc:
-        print(f"\n{parser.prog} {args.command}: interrupted at t = {exc.gas.time:.6g} "
-              f"({exc.gas.n_collisions} collisions); the files written so far are kept",
-              file=sys.stderr)
-        if exc.checkpoint:
-            hint = f"; continue with '{parser.prog} run CONFIG --resume'" \
-                if args.command == "run" else ""
-            print(f"checkpoint saved: {exc.checkpoint} (pyedmd.Gas.load restores it){hint}",
-                  file=sys.stderr)
-        elif exc.checkpoint_error:
-            print(f"checkpoint not saved: {exc.checkpoint_error}", file=sys.stderr)
-        return 130
+        how = "terminated (SIGTERM)" if getattr(_on_sigterm, "came", False) else "interrupted"
+        print(f"\n{prefix}: {how} at t = {exc.gas.time:.6g} ({exc.gas.n_collisions} "
+              "collisions); the files written so far are kept", file=sys.stderr)
+        if args.command == "run":
+            if exc.checkpoint:
+                print(f"checkpoint saved: {exc.checkpoint}; continue with '{parser.prog} run "
+                      "CONFIG --resume'", file=sys.stderr)
+            elif exc.checkpoint_error:
+                print(f"checkpoint not saved: {exc.checkpoint_error}", file=sys.stderr)
+        else:
+            if exc.checkpoint:
+                print(f"the gas is saved in {exc.checkpoint} (pyedmd.Gas.load restores it)",
+                      file=sys.stderr)
+            print("the experiment's results were not written, and it cannot be resumed: run "
+                  "it again (add --force for the same --out; the same --seed gives the same "
+                  "run)", file=sys.stderr)
+        return 143 if getattr(_on_sigterm, "came", False) else 130
     except KeyboardInterrupt:
-        print(f"\n{parser.prog} {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except (EdmdError, ValueError, OSError) as exc:
+        how = "terminated (SIGTERM)" if getattr(_on_sigterm, "came", False) else "interrupted"
+        print(f"\n{prefix}: {how}", file=sys.stderr)
+        return 143 if getattr(_on_sigterm, "came", False) else 130
+    except _UsageError as exc:
+        print(f"{prefix}: error: {exc}", file=sys.stderr)
+        return 2
+    except (EdmdError, ValueError, OSError, MemoryError) as exc:
         if os.environ.get("EDMD_TRACEBACK"):
             raise
-        print(f"{parser.prog} {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prefix}: error: {_one_line(exc)}", file=sys.stderr)
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def threading_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _one_line(exc):
+    """The message of ``exc`` on one line; an OSError with its file name."""
+    if isinstance(exc, OSError) and exc.filename and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())

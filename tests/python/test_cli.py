@@ -82,8 +82,16 @@ def test_info_prints_versions_and_build_options():
     assert "sanitizers" in out
 
 
-def test_no_command_prints_help():
-    assert cli.main([]) == 0
+def test_no_command_prints_the_usage_and_fails(capsys):
+    assert cli.main([]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage:") and "COMMAND" in err
+
+
+def test_version_option_prints_both_versions():
+    p = _run(["--version"])
+    assert p.returncode == 0
+    assert pyedmd.__version__ in p.stdout and f"libedmd {pyedmd.libedmd_version}" in p.stdout
 
 
 # ---------------------------------------------------------------------------------------------
@@ -187,7 +195,7 @@ wall_restitution = 0.7
 wall_tangential = 0.6
 tc = 0.001
 [stop]
-events = 100
+total_events = 100
 """)
     gas = config.build_gas(cfg)
     assert len(gas) == 40 and gas.box == (2.0, 2.0) and gas.periodic == (True, True)
@@ -432,7 +440,7 @@ def test_ctrl_c_stops_cleanly_keeps_files_and_resumes(tmp_path):
     out = tmp_path / "out"
     traj = out / "trajectory.extxyz"
     proc = subprocess.Popen([sys.executable, "-m", "pyedmd", "run", str(cfg), "--out",
-                             str(out)], env=_env(), stdout=subprocess.PIPE,
+                             str(out), "--force"], env=_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.time() + 30

@@ -14,17 +14,23 @@ import signal
 import threading
 
 
+#: The signals held back: Ctrl-C, and SIGTERM, which the command line treats alike.
+HELD = (signal.SIGINT, signal.SIGTERM)
+
+
 @contextlib.contextmanager
 def held():
-    """Defer SIGINT for the duration (main thread only; elsewhere a no-op)."""
+    """Defer SIGINT and SIGTERM for the duration (main thread only; elsewhere a no-op);
+    each that came is raised again, to its own handler, at the end."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     came = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: came.append(signum))
+    previous = {s: signal.signal(s, lambda signum, frame: came.append(signum)) for s in HELD}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
-        if came:
-            signal.raise_signal(signal.SIGINT)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        for s in dict.fromkeys(came):
+            signal.raise_signal(s)

@@ -858,9 +858,9 @@ class _Terminated(KeyboardInterrupt):
 
 
 def _on_sigterm(signum, frame):
+    # raised directly, not through SIGINT, which a shell ignores in background jobs
     _on_sigterm.came = True
-    # through SIGINT's handler: a section that holds Ctrl-C back holds SIGTERM back too
-    signal.raise_signal(signal.SIGINT)
+    raise _Terminated("SIGTERM")
 
 
 def main(argv=None) -> int:

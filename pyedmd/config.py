@@ -289,6 +289,7 @@ def normalise(raw, source="<config>") -> dict:
             out.append(one(s, where, "count", f"species {k}"))
     else:
         out = [one(discs, f"{source} [discs]", "n", "species 0")]
+    cfg["species_table"] = "species" if species is not None else "discs"
     for s in out:
         if not s["radius_spread"] < 1.0:
             raise ConfigError(f"{source}: radius_spread must be in [0, 1), got "
@@ -633,9 +634,14 @@ def _flat(cfg):
     for section in ("box", "discs", "placement", "velocities", "collisions", "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
+    from_discs = cfg.get("species_table") == "discs"
     for k, sp in enumerate(cfg.get("species", [])):
         for key, value in sp.items():
-            out[f"[[species]] #{k + 1} {key}"] = value
+            if from_discs:  # the user's own names
+                if key != "name":
+                    out[f"[discs] {'n' if key == 'count' else key}"] = value
+            else:
+                out[f"[[species]] #{k + 1} {key}"] = value
     for key in ("trajectory", "checkpoint"):
         out[f"[output] {key}"] = cfg.get("output", {}).get(key)
     return out
@@ -670,7 +676,7 @@ def gas_differences(gas, cfg):
 
 
 def _refuse_resume(what, rows):
-    listed = "; ".join(f"{name}: {before!r} in {what}, {now!r} now" for name, before, now in rows)
+    listed = "; ".join(f"{name} {before!r} there, {now!r} now" for name, before, now in rows)
     raise ConfigError(f"--resume: the configuration differs from {what}: {listed}. Resume "
                       "with the configuration of the interrupted run, or start a new run in "
                       "another --out")
@@ -795,9 +801,6 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         if not path or not os.path.exists(path):
             raise ConfigError(f"--resume: no checkpoint at {path!r}")
         gas = pyedmd.Gas.load(path)
-        rows = gas_differences(gas, cfg)
-        if rows:
-            _refuse_resume(f"the checkpoint {path}", rows)
         record = os.path.join(o.dir, "config.json")
         if os.path.exists(record):
             try:
@@ -813,6 +816,9 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
             cfg["stop_history"] = list(before.get("stop_history", []))
             if stop_before != cfg["stop"]:
                 cfg["stop_history"].append(stop_before)
+        rows = gas_differences(gas, cfg)
+        if rows:
+            _refuse_resume(f"the checkpoint {path}", rows)
         resumed_from = path
     else:
         if ckpt and os.path.exists(ckpt):  # a stale checkpoint must not outlive its run

@@ -544,7 +544,9 @@ def _frames_of(path):
                     pass
             for _ in range(frame["n"]):
                 row = f.readline()
-                if not row.endswith(b"\n"):
+                # (a row of ours starts with its symbol X: a frame cut short is not
+                # completed by the lines of the next one)
+                if not row.endswith(b"\n") or (frame["edmd"] and not row.startswith(b"X ")):
                     break
             else:
                 frame["complete"] = bool(comment.endswith(b"\n"))

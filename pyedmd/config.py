@@ -8,9 +8,20 @@ checkpoints. ``python -m pyedmd run --example`` prints the annotated example bel
 Units are the caller's, as everywhere in edmd: lengths, times and masses in any consistent
 units; energies (kT) are mass * length^2 / time^2.
 
-Stop criteria in a configuration are *totals since the start of the simulation* (unlike
-:meth:`pyedmd.Gas.run`, where ``collisions`` and ``events`` count from the call), so a run
-resumed from a checkpoint (``--resume``) stops where the uninterrupted run would have.
+Stop criteria in a configuration are *totals since the start of the simulation* (``until``,
+``total_collisions``, ``total_events``, ``mean_collisions``, ``dissipated``: the names
+:meth:`pyedmd.Gas.run` gives those totals too), so a run resumed from a checkpoint
+(``--resume``) stops where the uninterrupted run would have. ``collisions`` and ``events``,
+which count from the call in Python, are refused here with the name of the total.
+
+``[discs] packing_fraction`` is the coverage N pi r^2 / A of the placement region; the
+report's wall-margin formula (its eq. 3, :func:`pyedmd.packing_radius`) is
+``wall_margin_fraction``. ``run.json`` records the coverage of the box reached.
+
+A resumed run must be the interrupted one: :func:`run_config` compares the configuration
+with the ``config.json`` beside the checkpoint and with the checkpoint itself, and checks
+that the trajectory is that run's, whole up to the checkpoint
+(:func:`check_resumable_trajectory`), before anything on disk is changed.
 '''
 
 from __future__ import annotations

@@ -606,9 +606,10 @@ def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.
     """The crater set-up: a bed of ``n`` discs at rest in [0, 1] x [0, 0.5] of a closed unit
     box at the report's wall-margin fraction ``fraction`` (radius r from its eq. 3), placed
     at random (seed) or, with ``lattice``, on a triangular lattice, and a projectile (the
-    last disc, species 1) of radius ``size_ratio`` r and mass ``mass`` (bed discs: mass 1) at (0.5, 0.75) with velocity (0, -v0) (length/time). Every
-    collision has restitution ``restitution`` (disc-disc; walls normal and tangential);
-    TC-model time t_c = tc_rel r / v0. Returns ``(gas, bed_positions, r)``."""
+    last disc, species 1) of radius ``size_ratio`` r and mass ``mass`` (bed discs: mass 1)
+    at (0.5, 0.75) with velocity (0, -v0) (length/time). Every collision has restitution
+    ``restitution`` (disc-disc; walls normal and tangential); TC-model time
+    t_c = tc_rel r / v0. Returns ``(gas, bed_positions, r)``."""
     import pyedmd
 
     _positive("v0", v0)

@@ -555,6 +555,17 @@ def _default(func, name):
     return inspect.signature(func).parameters[name].default
 
 
+_V0 = "initial speed (box widths per time unit)"
+_HEAVY = "mass of the heavy discs, in light-disc masses"
+
+
+def _arg(p, flag, func, param, kind, what):
+    """Option ``flag`` whose default is parameter ``param`` of ``func``; ``what`` says what it
+    is and its unit, the help adds the default."""
+    d = _default(func, param)
+    p.add_argument(flag, type=kind, default=d, help=f"{what} (default {d:g})")
+
+
 def _common(p, func, out_default, n_help="number of discs"):
     n = _default(func, "n")
     seed = _default(func, "seed")
@@ -657,16 +668,11 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "maxwell.json.", epilog=EPILOG_UNITS)
     _common(p, ex.maxwell, "edmd-maxwell")
     _fraction_opt(p, ex.maxwell)
-    d = _default(ex.maxwell, "v0")
-    p.add_argument("--v0", type=_pos_float, default=d,
-                   help=f"initial speed (box widths per time unit; default {d:g})")
-    d = _default(ex.maxwell, "end")
-    p.add_argument("--collisions", type=_nonneg_float, default=d,
-                   help=f"stop at this mean number of collisions per disc since the start "
-                        f"(default {d:g})")
-    d = _default(ex.maxwell, "equilibrate")
-    p.add_argument("--equilibrate", type=_nonneg_float, default=d,
-                   help=f"collisions per disc before speeds are sampled (default {d:g})")
+    _arg(p, "--v0", ex.maxwell, "v0", _pos_float, _V0)
+    _arg(p, "--collisions", ex.maxwell, "end", _nonneg_float,
+         "stop at this mean number of collisions per disc since the start")
+    _arg(p, "--equilibrate", ex.maxwell, "equilibrate", _nonneg_float,
+         "collisions per disc before speeds are sampled")
     p.add_argument("--sample-every", type=_pos_float, default=None,
                    help="interval between speed samples and trajectory frames (time; "
                         "default: 5 mean free times)")
@@ -681,19 +687,12 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         epilog=EPILOG_UNITS)
     _common(p, ex.mixture, "edmd-mixture")
     _fraction_opt(p, ex.mixture)
-    d = _default(ex.mixture, "v0")
-    p.add_argument("--v0", type=_pos_float, default=d,
-                   help=f"initial speed (box widths per time unit; default {d:g})")
-    d = _default(ex.mixture, "heavy")
-    p.add_argument("--heavy", type=_pos_float, default=d,
-                   help=f"mass of the heavy discs, in light-disc masses (default {d:g})")
-    d = _default(ex.mixture, "equilibrate")
-    p.add_argument("--equilibrate", type=_nonneg_float, default=d,
-                   help=f"collisions per disc before sampling (default {d:g})")
-    d = _default(ex.mixture, "samples")
-    p.add_argument("--samples", type=_pos_int, default=d,
-                   help=f"number of sample times, {_default(ex.mixture, 'spacing'):g} "
-                        f"collisions per disc apart (default {d})")
+    _arg(p, "--v0", ex.mixture, "v0", _pos_float, _V0)
+    _arg(p, "--heavy", ex.mixture, "heavy", _pos_float, _HEAVY)
+    _arg(p, "--equilibrate", ex.mixture, "equilibrate", _nonneg_float,
+         "collisions per disc before sampling")
+    _arg(p, "--samples", ex.mixture, "samples", _pos_int, "number of sample times, "
+         f"{_default(ex.mixture, 'spacing'):g} collisions per disc apart")
     p.add_argument("--sample-every", type=_pos_float, default=None,
                    help="interval between samples (time; default: 5 mean free times)")
     p.set_defaults(func=cmd_mixture)
@@ -707,25 +706,18 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         epilog=EPILOG_UNITS)
     _common(p, ex.dissipation, "edmd-dissipation")
     _fraction_opt(p, ex.dissipation)
-    d = _default(ex.dissipation, "v0")
-    p.add_argument("--v0", type=_pos_float, default=d,
-                   help=f"initial speed (box widths per time unit; default {d:g})")
-    d = _default(ex.dissipation, "heavy")
-    p.add_argument("--heavy", type=_pos_float, default=d,
-                   help=f"mass of the heavy discs, in light-disc masses (default {d:g})")
+    _arg(p, "--v0", ex.dissipation, "v0", _pos_float, _V0)
+    _arg(p, "--heavy", ex.dissipation, "heavy", _pos_float, _HEAVY)
     d = _default(ex.dissipation, "restitutions")
     p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
                    metavar="XI", help="restitutions, dimensionless in [0, 1] (default "
                    f"{' '.join(f'{x:g}' for x in d)})")
-    d = _default(ex.dissipation, "collision_times")
-    p.add_argument("--collision-times", type=_pos_float, default=d,
-                   help=f"run length in mean free times tau (default {d:g})")
-    d = _default(ex.dissipation, "per_collision_time")
-    p.add_argument("--per-collision-time", type=_pos_int, default=d,
-                   help=f"energy samples per tau (default {d})")
-    d = _default(ex.dissipation, "tc_rel")
-    p.add_argument("--tc-rel", type=_nonneg_float, default=d,
-                   help=f"TC-model time t_c in units of tau (default {d:g})")
+    _arg(p, "--collision-times", ex.dissipation, "collision_times", _pos_float,
+         "run length in mean free times tau")
+    _arg(p, "--per-collision-time", ex.dissipation, "per_collision_time", _pos_int,
+         "energy samples per tau")
+    _arg(p, "--tc-rel", ex.dissipation, "tc_rel", _nonneg_float,
+         "TC-model time t_c in units of tau")
     p.set_defaults(func=cmd_dissipation)
 
     p = sub.add_parser(
@@ -739,28 +731,20 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "crater.json; --movie adds a video, --masses a mass scan (crater_scan.csv, "
         "crater_size_vs_mass.png).", epilog=EPILOG_UNITS)
     _common(p, ex.crater, "edmd-crater", n_help="number of bed discs")
-    d = _default(ex.crater, "mass")
-    p.add_argument("--mass", type=_pos_float, default=d,
-                   help=f"projectile mass in bed-disc masses (default {d:g})")
-    d = _default(ex.crater, "v0")
-    p.add_argument("--v0", type=_pos_float, default=d,
-                   help=f"projectile speed (box widths per time unit; default {d:g})")
-    d = _default(ex.crater, "stop")
-    p.add_argument("--stop", type=_unit_float, default=d,
-                   help="stop when this fraction of the initial energy is dissipated, in "
-                        f"[0, 1] (default {d:g})")
-    d = _default(ex.crater, "sample_every")
-    p.add_argument("--sample-every", type=_pos_float, default=d,
-                   help=f"interval between trajectory frames (time; default {d:g})")
+    _arg(p, "--mass", ex.crater, "mass", _pos_float, "projectile mass in bed-disc masses")
+    _arg(p, "--v0", ex.crater, "v0", _pos_float,
+         "projectile speed (box widths per time unit)")
+    _arg(p, "--stop", ex.crater, "stop", _unit_float,
+         "stop when this fraction of the initial energy is dissipated, in [0, 1]")
+    _arg(p, "--sample-every", ex.crater, "sample_every", _pos_float,
+         "interval between trajectory frames (time)")
     p.add_argument("--movie", metavar="FILE", nargs="?", const="crater.mp4", default=None,
                    help="also write the impact as a movie in DIR (default: none; without a "
                         "name crater.mp4), MP4 or GIF by its extension")
     p.add_argument("--masses", type=_pos_float, nargs="+", metavar="M",
                    help="also scan the crater size over these projectile masses (default: "
                         "no scan)")
-    d = _default(ex.crater, "beds")
-    p.add_argument("--beds", type=_pos_int, default=d,
-                   help=f"beds (seeds) per mass in the scan (default {d})")
+    _arg(p, "--beds", ex.crater, "beds", _pos_int, "beds (seeds) per mass in the scan")
     p.add_argument("--workers", type=_pos_int, default=None,
                    help="processes for the scan (default: all cores; 1: serial)")
     p.set_defaults(func=cmd_crater)

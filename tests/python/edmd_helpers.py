@@ -1,5 +1,11 @@
 """Helpers shared by the pyedmd tests (import them; fixtures are in conftest.py)."""
 
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import numpy as np
 
 import pyedmd
@@ -24,3 +30,33 @@ def make_gas(
     vel = speed * rng.normal(size=(n, 2))
     gas = pyedmd.Gas(pos, vel, radius, masses=masses, box=box, periodic=periodic, **kw)
     return gas, pos, vel
+
+
+def cli_env():
+    """The environment for ``python -m pyedmd`` in a subprocess: this pyedmd first on the
+    path, figures without a display."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(Path(pyedmd.__file__).resolve().parents[1])]
+        + [p for p in [env.get("PYTHONPATH")] if p])
+    env["MPLBACKEND"] = "Agg"
+    return env
+
+
+def signal_when_written(args, path, size, signum, seconds=60):
+    """Start ``python -m pyedmd ARGS``, send it ``signum`` once ``path`` holds ``size`` bytes
+    (or after ``seconds``); returns ``(returncode, stderr)``."""
+    proc = subprocess.Popen([sys.executable, "-m", "pyedmd"] + [str(a) for a in args],
+                            env=cli_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        deadline = time.time() + seconds
+        while time.time() < deadline and proc.poll() is None and (
+                not path.exists() or path.stat().st_size < size):
+            time.sleep(0.05)
+        proc.send_signal(signum)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return proc.returncode, err

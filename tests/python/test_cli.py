@@ -7,13 +7,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import pyedmd
+from edmd_helpers import signal_when_written
 from pyedmd import cli, config, progress
 
 REPO = Path(__file__).resolve().parents[2]
@@ -439,19 +439,9 @@ def test_ctrl_c_stops_cleanly_keeps_files_and_resumes(tmp_path):
     cfg.write_text(LONG.format(until=1e6))
     out = tmp_path / "out"
     traj = out / "trajectory.extxyz"
-    proc = subprocess.Popen([sys.executable, "-m", "pyedmd", "run", str(cfg), "--out",
-                             str(out), "--force"], env=_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 30
-        while time.time() < deadline and (not traj.exists() or traj.stat().st_size < 1_200_000):
-            time.sleep(0.05)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 130, err
+    code, err = signal_when_written(["run", cfg, "--out", out, "--force"], traj, 1_200_000,
+                                    signal.SIGINT, seconds=30)
+    assert code == 130, err
     assert "interrupted" in err and "checkpoint saved" in err and "Traceback" not in err
     ck = out / "checkpoint.edmd"
     gas = pyedmd.Gas.load(ck)

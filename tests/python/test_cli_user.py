@@ -15,24 +15,16 @@ import numpy as np
 import pytest
 
 import pyedmd
+from edmd_helpers import cli_env, signal_when_written
 from pyedmd import cli, config, experiments, io, plot, progress
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _env():
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(
-        [str(Path(pyedmd.__file__).resolve().parents[1])]
-        + [p for p in [env.get("PYTHONPATH")] if p])
-    env["MPLBACKEND"] = "Agg"
-    return env
-
-
 def _run(args, timeout=120, cwd=None, env=None):
     return subprocess.run([sys.executable, "-m", "pyedmd"] + [str(a) for a in args],
-                          capture_output=True, text=True, env=env or _env(), timeout=timeout,
-                          cwd=cwd)
+                          capture_output=True, text=True, env=env or cli_env(),
+                          timeout=timeout, cwd=cwd)
 
 
 def _times(path):
@@ -216,33 +208,13 @@ def test_resume_over_a_trajectory_damaged_in_the_middle_fails_with_the_reason(tm
         config.run_config(_cfg(until=1.0), out=out, progress=False, resume=True)
 
 
-def _start(args):
-    return subprocess.Popen([sys.executable, "-m", "pyedmd"] + [str(a) for a in args],
-                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-
-
-def _wait_for(path, size, proc, seconds=60):
-    deadline = time.time() + seconds
-    while time.time() < deadline and (not path.exists() or path.stat().st_size < size):
-        if proc.poll() is not None:
-            break
-        time.sleep(0.05)
-
-
 def test_sigterm_is_treated_like_ctrl_c(tmp_path):
     cfg = tmp_path / "long.toml"
     cfg.write_text(BASE.format(n=800, xi=1.0, until=1e5))
     out = tmp_path / "o"
-    proc = _start(["run", cfg, "--out", out, "--force"])
-    try:
-        _wait_for(out / "trajectory.extxyz", 600_000, proc)
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 143, err
+    code, err = signal_when_written(["run", cfg, "--out", out, "--force"],
+                                    out / "trajectory.extxyz", 600_000, signal.SIGTERM)
+    assert code == 143, err
     assert "SIGTERM" in err and "checkpoint saved" in err and "Traceback" not in err
     gas = pyedmd.Gas.load(out / "checkpoint.edmd")
     assert gas.time > 0 and _times(out / "trajectory.extxyz")[-1] <= gas.time
@@ -250,16 +222,10 @@ def test_sigterm_is_treated_like_ctrl_c(tmp_path):
 
 def test_an_interrupted_experiment_writes_no_results_and_does_not_offer_resume(tmp_path):
     out = tmp_path / "o"
-    proc = _start(["maxwell", "--n", "3000", "--collisions", "1e6", "--sample-every", "0.05",
-                   "--out", out, "--force"])
-    try:
-        _wait_for(out / "maxwell.extxyz", 3_000_000, proc)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 130, err
+    code, err = signal_when_written(["maxwell", "--n", "3000", "--collisions", "1e6",
+                                     "--sample-every", "0.05", "--out", out, "--force"],
+                                    out / "maxwell.extxyz", 3_000_000, signal.SIGINT)
+    assert code == 130, err
     assert "cannot be resumed" in err and "--resume" not in err and "Traceback" not in err
     assert not (out / "maxwell.json").exists() and not (out / "checkpoint.edmd").exists()
 
@@ -474,7 +440,7 @@ def test_view_without_a_display_says_so_and_points_to_plot_and_movie(tmp_path):
     g = pyedmd.Gas(pyedmd.lattice_positions(4, 0.05), np.zeros((4, 2)), 0.05)
     with io.TrajectoryWriter(path, gas=g):
         pass
-    env = _env()
+    env = cli_env()
     env.pop("DISPLAY", None)
     env.pop("WAYLAND_DISPLAY", None)
     _one_line_error(_run(["view", path], env=env), "display", "plot", "movie")

@@ -22,7 +22,7 @@ import operator
 import numpy as np
 
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
-from .errors import check
+from .errors import OutOfMemoryError, check
 from .gas import periodic_mask
 
 __all__ = [
@@ -56,15 +56,18 @@ MAX_DISCS = 2**31 - 2
 _UNIT_SQUARE = (0.0, 1.0, 0.0, 1.0)
 
 
-def _n(n) -> int:
+def _n(n, allocates=True) -> int:
+    """``n`` checked; for a function that allocates n discs' arrays also against the engine's
+    limit (an :class:`~pyedmd.errors.OutOfMemoryError`, as the library's own N check)."""
     try:
         k = operator.index(n)
     except TypeError:
         raise ValueError(f"n must be a non-negative integer, got {n!r}") from None
     if k < 0:
         raise ValueError(f"n must be a non-negative integer, got {n!r}")
-    if k > MAX_DISCS:
-        raise ValueError(f"n = {k} is beyond the engine's limit of {MAX_DISCS} discs")
+    if allocates and k > MAX_DISCS:
+        raise OutOfMemoryError(f"n = {k} is beyond the engine's limit of {MAX_DISCS} discs",
+                               lib.EDMD_ENOMEM)
     return k
 
 
@@ -197,7 +200,7 @@ def packing_radius(n, fraction, region=None, walls=None, *, box=None):
     ``fraction`` itself (see :func:`coverage_radius`). ``region`` (edges) or ``box`` (side
     lengths, or a gas) as in :func:`random_positions`. Returns a float.
     """
-    n = _n(n)
+    n = _n(n, allocates=False)
     if walls is None:
         per = getattr(box, "periodic", (False, False))
         walls = (not per[0], not per[0], not per[1], not per[1])

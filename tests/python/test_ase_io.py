@@ -76,7 +76,9 @@ def test_extxyz_round_trip_preserves_state(mixed_gas, tmp_path):
     assert traj.closed
 
     frames = _read_frames(path)
-    assert len(frames) == len(recorded)
+    # the writer's final frame: the state at the end time, which is not a sample time
+    assert len(frames) == len(recorded) + 1 and frames[-1].info["time"] == mixed_gas.time
+    recorded.append((mixed_gas.time, mixed_gas.positions, mixed_gas.velocities))
     for atoms, (t, pos, vel) in zip(frames, recorded):
         assert atoms.info["time"] == t  # bitwise: repr round-trips
         np.testing.assert_array_equal(atoms.get_positions()[:, :2], pos)

@@ -547,6 +547,14 @@ _pos_float = _checked(float, lambda v: v > 0, "> 0")
 _nonneg_float = _checked(float, lambda v: v >= 0, ">= 0")
 _unit_float = _checked(float, lambda v: 0 <= v <= 1, "in [0, 1]")
 _seed_int = _checked(int, lambda v: 0 <= v < 2**64, "an integer in [0, 2**64)")
+_below_close_packing = _checked(float, lambda v: 0 < v < _close_packing(),
+                                "in (0, 0.9069), below close packing")
+
+
+def _close_packing():
+    from .initial import CLOSE_PACKING
+
+    return CLOSE_PACKING
 
 
 def _default(func, name):
@@ -593,7 +601,7 @@ def _common(p, func, out_default, n_help="number of discs"):
 
 def _fraction_opt(p, func):
     f = _default(func, "fraction")
-    p.add_argument("--fraction", type=_pos_float, default=f,
+    p.add_argument("--fraction", type=_below_close_packing, default=f,
                    help="the report's wall-margin fraction (eq. 3): N pi r^2 / ((1 - 2r)^2), "
                         "the disc area over the area open to the centres, dimensionless "
                         f"(default {f}); the coverage N pi r^2 is slightly lower and is "
@@ -642,7 +650,7 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                        "of collisions per disc; prints the bookkeeping.")
     p.add_argument("--n", type=_pos_int, default=400, help="number of discs (default 400)")
     p.add_argument("--seed", type=_seed_int, default=1, help="random seed (default 1)")
-    p.add_argument("--fraction", type=_pos_float, default=0.3,
+    p.add_argument("--fraction", type=_below_close_packing, default=0.3,
                    help="the report's wall-margin fraction (eq. 3), dimensionless "
                         "(default 0.3); the coverage printed is slightly lower")
     p.add_argument("--restitution", type=_unit_float, default=1.0,

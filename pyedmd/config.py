@@ -34,6 +34,7 @@ import numpy as np
 
 from ._ffi import lib
 from .errors import InputError, PackingError
+from .initial import CLOSE_PACKING
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
 
@@ -126,8 +127,6 @@ _SCHEMA = {
 _STOP_FROM_CALL = {"collisions": "total_collisions", "events": "total_events",
                    "duration": "until"}
 
-#: Densest packing of equal discs, pi / (2 sqrt 3) (the triangular lattice).
-CLOSE_PACKING = math.pi / (2.0 * math.sqrt(3.0))
 
 #: Files of the output folder that the run itself names.
 _RESERVED = ("config.json", "run.json")

@@ -135,14 +135,15 @@ class Output:
         if not force and os.path.isdir(self.dir) and os.listdir(self.dir):
             raise OutputError(f"output folder {self.dir} is not empty; choose another --out, "
                               "or pass --force to replace this command's files in it")
-        os.makedirs(self.dir, exist_ok=True)
         self.files = []
 
     def name(self, name):
-        """The path of file ``name`` in the folder (not yet listed)."""
+        """The path of file ``name`` in the folder (not yet listed); the folder is made on
+        the first name asked for, so a run refused before any output leaves no folder."""
         problem = name_problem(name)
         if problem:
             raise OutputError(f"output name {os.fspath(name)!r} {problem}")
+        os.makedirs(self.dir, exist_ok=True)
         return os.path.join(self.dir, os.fspath(name))
 
     def add(self, path):

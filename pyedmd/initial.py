@@ -27,6 +27,7 @@ from .gas import periodic_mask
 
 __all__ = [
     "MAX_DISCS",
+    "CLOSE_PACKING",
     "random_positions",
     "lattice_positions",
     "packing_radius",
@@ -52,6 +53,9 @@ def _seed(seed) -> int:
 #: The largest number of discs the engine takes (``MAX_DISCS`` of libedmd's sim.c): checked
 #: before any array of that size is allocated.
 MAX_DISCS = 2**31 - 2
+
+#: Densest packing of equal discs, pi / (2 sqrt 3) (the triangular lattice; Thue).
+CLOSE_PACKING = 3.141592653589793 / (2.0 * 3.0 ** 0.5)
 
 _UNIT_SQUARE = (0.0, 1.0, 0.0, 1.0)
 

@@ -423,6 +423,9 @@ def test_experiment_random_placement_failure_points_to_lattice(tmp_path):
     line = _one_line_error(_run(["maxwell", "--n", "3000", "--fraction", "0.6", "--out",
                                  tmp_path / "o"]), "--fraction 0.6", "--lattice")
     assert "edmd_place" not in line
+    assert not (tmp_path / "o").exists()  # refused before any output
+    line = _one_line_error(_run(["demo", "--fraction", "0.95"]), "--fraction", "0.95")
+    assert "0.9499" not in line
     p = _run(["maxwell", "--n", "400", "--fraction", "0.6", "--lattice", "--collisions", "1",
               "--out", tmp_path / "l"])
     assert p.returncode == 0, p.stderr

@@ -181,7 +181,7 @@ for _ in range(10):
 canvas = gui.window.canvas
 info = {"box": viewer.box_on_canvas(gui), "origin": [canvas.winfo_rootx(), canvas.winfo_rooty()],
         "size": [canvas.winfo_width(), canvas.winfo_height()], "colors": classes.color,
-        "fg": gui.window.fg, "bg": gui.window.bg}
+        "fg": gui.window.fg, "bg": gui.window.bg, "title": win.title()}
 subprocess.run(["xwd", "-root", "-silent", "-out", sys.argv[2]], check=True)
 print(json.dumps(info))
 win.destroy()
@@ -209,6 +209,7 @@ def test_gui_draws_discs_at_their_true_radius(tmp_path, xvfb):
         pytest.skip(f"Tk cannot open the Xvfb display: {p.stderr.strip()[-300:]}")
     assert p.returncode == 0, p.stderr
     info = json.loads(p.stdout.strip().splitlines()[-1])
+    assert info["title"] == "t.extxyz — frame 2 of 2, t = 0.05"  # the simulated time shown
     img = read_xwd(shot).astype(int)
     ox, oy = info["origin"]
     left, top, right, bottom = info["box"]

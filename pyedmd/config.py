@@ -676,7 +676,8 @@ def config_differences(before, now):
 
 def gas_differences(gas, cfg):
     """What a checkpointed gas says against a configuration: ``(name, checkpoint, config)``
-    for the number of discs, the box and the collision parameters."""
+    for the number of discs, the box, the collision parameters and the discs' radii, masses
+    and species (the first disc that differs)."""
     n = sum(s["count"] for s in cfg["species"])
     co = cfg["collisions"]
     rows = [("number of discs", len(gas), n),
@@ -684,6 +685,13 @@ def gas_differences(gas, cfg):
             ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
     for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
         rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    if len(gas) == n:
+        radii, species, masses = _radii(cfg)
+        for name, have, want in (("radii", gas.radii, radii), ("masses", gas.masses, masses),
+                                 ("species", gas.species, species)):
+            if not np.array_equal(np.asarray(have, dtype=float), np.asarray(want, dtype=float)):
+                k = int(np.flatnonzero(np.asarray(have, float) != np.asarray(want, float))[0])
+                rows.append((f"{name} (disc {k})", float(have[k]), float(want[k])))
     return [r for r in rows if not _same(r[1], r[2])]
 
 

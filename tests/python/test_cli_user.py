@@ -103,6 +103,10 @@ def test_resume_refuses_a_changed_configuration_and_names_each_setting(tmp_path,
     (out / "config.json").unlink()
     with pytest.raises(config.ConfigError, match=r"restitution 1.0 there, 0.5 now"):
         config.run_config(_cfg(n=200, xi=0.5), out=out, progress=False, resume=True)
+    other_radii = _cfg(n=200)
+    other_radii["discs"]["packing_fraction"] = 0.25
+    with pytest.raises(config.ConfigError, match=r"radii \(disc 0\)"):
+        config.run_config(other_radii, out=out, progress=False, resume=True)
 
 
 def test_resume_with_a_changed_stop_continues_and_records_it(tmp_path, interrupted):

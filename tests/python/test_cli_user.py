@@ -577,3 +577,18 @@ def test_viewer_title_has_the_simulated_time():
 
     assert viewer.frame_title("t.extxyz", 2, 5, 0.125) == "t.extxyz — frame 3 of 5, t = 0.125"
     assert "time unknown" in viewer.frame_title("t.extxyz", 0, 1, None)
+
+
+def test_demo_never_overwrites_a_file_and_writes_first_and_last_frame(tmp_path):
+    out = tmp_path / "demo.extxyz"
+    out.write_text("mine")
+    p = _run(["demo", "--n", "40", "--collisions-per-disc", "3", "--out", out])
+    _one_line_error(p, "exists", "--force")
+    assert out.read_text() == "mine"
+    p = _run(["demo", "--n", "40", "--collisions-per-disc", "3", "--out", out, "--force"])
+    assert p.returncode == 0, p.stderr
+    assert "coverage" in p.stdout and "wall-margin fraction 0.3" in p.stdout
+    times = _times(out)
+    stopped = float(next(line for line in p.stdout.splitlines()
+                         if line.startswith("stopped by")).split()[-1])
+    assert times[0] == 0.0 and times[-1] == pytest.approx(stopped, rel=1e-5)

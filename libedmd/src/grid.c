@@ -4,7 +4,9 @@
 
 #include "../include/edmd.h"
 
+#include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,13 +49,10 @@ static void largest(const double *r, size_t n, double *top, size_t k)
         qsort(top, have, sizeof *top, cmp_desc);
 }
 
-int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double box[2],
-                    unsigned periodic, void *members, size_t stride, char *msg,
-                    size_t msg_size)
+int edmd__grid_plan(edmd__grid *g, size_t n, const double *radii, const double box[2],
+                    unsigned periodic, char *msg, size_t msg_size)
 {
     memset(g, 0, sizeof *g);
-    g->members = members;
-    g->stride = stride;
     g->n = n;
     g->box[0] = box[0];
     g->box[1] = box[1];
@@ -128,7 +127,21 @@ int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double b
             return -2;
         }
     }
+    g->nbig = (int32_t)nbig;
+    return 0;
+}
 
+int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double box[2],
+                    unsigned periodic, void *members, size_t stride, char *msg,
+                    size_t msg_size)
+{
+    int planned = edmd__grid_plan(g, n, radii, box, periodic, msg, msg_size);
+    if (planned != 0)
+        return planned;
+    g->members = members;
+    g->stride = stride;
+    size_t nbig = (size_t)g->nbig;
+    g->nbig = 0;
     size_t ncell = (size_t)g->nx * (size_t)g->ny;
     g->slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *g->slot);
     g->count = edmd__alloc_hot(ncell);
@@ -139,7 +152,7 @@ int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double b
     }
     edmd__grid_clear(g);
     if (nbig) {
-        double cut = r_cut;
+        double cut = g->r_cut;
         for (size_t i = 0; i < n && (size_t)g->nbig < nbig; ++i)
             if (radii[i] > cut) {
                 g->is_big[i] = 1;
@@ -307,4 +320,160 @@ void edmd__grid_move(edmd__grid *g, int32_t i, int32_t cx, int32_t cy)
     m->cy = cy;
     if (!g->is_big[i])
         link_disc(g, i);
+}
+
+/* Fault text into msg (when given); returns EDMD_ECORRUPT. */
+static int grid_fault(char *msg, size_t msg_size, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static int grid_fault(char *msg, size_t msg_size, const char *fmt, ...)
+{
+    if (msg && msg_size) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg, msg_size, fmt, ap);
+        va_end(ap);
+    }
+    return EDMD_ECORRUPT;
+}
+
+int edmd__grid_same_plan(const edmd__grid *want, const edmd__grid *saved, char *msg,
+                         size_t msg_size)
+{
+    /* exact comparisons: the plan is a deterministic function of the radii and the box */
+#define SAME_INT(f)                                                                         \
+    if (want->f != saved->f)                                                                \
+        return grid_fault(msg, msg_size, "grid " #f " = %lld, where the radii and the box "     \
+                          "give %lld", (long long)saved->f, (long long)want->f);
+#define SAME_DBL(f)                                                                         \
+    if (!(want->f == saved->f))                                                             \
+        return grid_fault(msg, msg_size, "grid " #f " = %.17g, where the radii and the box "    \
+                          "give %.17g", saved->f, want->f);
+    SAME_INT(nx) SAME_INT(ny) SAME_DBL(wx) SAME_DBL(wy) SAME_DBL(box[0]) SAME_DBL(box[1])
+    SAME_INT(periodic) SAME_INT(reach_small) SAME_INT(reach_big) SAME_DBL(r_cut)
+    SAME_INT(nbig)
+#undef SAME_INT
+#undef SAME_DBL
+    return EDMD_OK;
+}
+
+int edmd__grid_adopt(edmd__grid *g, const edmd__grid *saved, const uint8_t *is_big, char *msg,
+                     size_t msg_size)
+{
+    int status = edmd__grid_same_plan(g, saved, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    for (size_t i = 0; i < g->n; ++i)
+        if (is_big[i] != g->is_big[i])
+            return grid_fault(msg, msg_size, "disc %zu is flagged %s, but its radius makes it %s",
+                              i, is_big[i] ? "big" : "small", g->is_big[i] ? "big" : "small");
+    /* the same discs, in the saved order (the order in which predictions scan them) */
+    int32_t listed[EDMD__MAX_BIG];
+    for (int32_t k = 0; k < saved->nbig; ++k) {
+        int32_t b = saved->big[k];
+        if (b < 0 || (size_t)b >= g->n || !g->is_big[b])
+            return grid_fault(msg, msg_size, "big-disc list entry %d = %d is not a big disc",
+                              (int)k, (int)b);
+        for (int32_t j = 0; j < k; ++j)
+            if (listed[j] == b)
+                return grid_fault(msg, msg_size, "big disc %d is listed twice", (int)b);
+        listed[k] = b;
+    }
+    memcpy(g->big, listed, (size_t)saved->nbig * sizeof *listed);
+    return EDMD_OK;
+}
+
+int edmd__grid_check(const edmd__grid *g, char *msg, size_t msg_size)
+{
+    size_t n = g->n, ncell = (size_t)g->nx * (size_t)g->ny;
+    unsigned char *seen = calloc(n, 1);
+    if (!seen)
+    {
+        grid_fault(msg, msg_size, "out of memory checking the grid of %zu discs", n);
+        return EDMD_ENOMEM;
+    }
+    int status = EDMD_OK;
+#define FAULT(...)                                                                          \
+    do {                                                                                    \
+        status = grid_fault(msg, msg_size, __VA_ARGS__);                                    \
+        goto done;                                                                          \
+    } while (0)
+#define IN(i) ((i) >= 0 && (size_t)(i) < n)
+    for (size_t i = 0; i < n; ++i) {
+        const edmd__cell_member *m = edmd__grid_member(g, (int32_t)i);
+        if (m->cx < 0 || m->cx >= g->nx || m->cy < 0 || m->cy >= g->ny)
+            FAULT("disc %zu: cell (%d, %d) lies outside the grid of %d x %d cells", i,
+                  (int)m->cx, (int)m->cy, (int)g->nx, (int)g->ny);
+        if (m->next != -1 && !IN(m->next))
+            FAULT("disc %zu: overflow chain link %d out of range", i, (int)m->next);
+        if (g->is_big[i] > 1)
+            FAULT("disc %zu: big-disc flag %u is neither 0 nor 1", i, (unsigned)g->is_big[i]);
+    }
+    for (size_t c = 0; c < ncell; ++c) {
+        const int32_t *s = edmd__grid_slots(g, c);
+        for (int k = 0; k < EDMD__CELL_SLOTS; ++k) {
+            int32_t v = s[k];
+            if (v >= 0 ? !IN(v) : v < EDMD__CELL_EMPTY && (k != LAST || !IN(-2 - v)))
+                FAULT("cell %zu: slot %d = %d out of range", c, k, (int)v);
+            /* (so a chain, only ever in the last slot, has every slot before it full) */
+            if (k > 0 && v != EDMD__CELL_EMPTY && s[k - 1] == EDMD__CELL_EMPTY)
+                FAULT("cell %zu: slot %d occupied after an empty one", c, k);
+        }
+        size_t steps = 0;
+        edmd__cell_walk w = edmd__grid_walk(g, c);
+        for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;) {
+            if (!IN(j) || seen[j] || g->is_big[j] || ++steps > n ||
+                cell_of(g, edmd__grid_member(g, j)) != c)
+                FAULT("cell %zu: disc %d is out of range, listed twice, big or of another cell",
+                      c, (int)j);
+            seen[j] = 1;
+            /* only chain members link on; the end of a chain, a slot or a big disc does not */
+            if ((s[LAST] >= EDMD__CELL_EMPTY || steps <= LAST) &&
+                edmd__grid_member(g, j)->next != -1)
+                FAULT("disc %d in a slot of cell %zu has a chain link", (int)j, c);
+        }
+        if (s[LAST] < EDMD__CELL_EMPTY && steps < EDMD__CELL_SLOTS + 1)
+            FAULT("cell %zu: overflow chain shorter than two discs", c);
+    }
+    for (size_t i = 0; i < n; ++i) {
+        if (!g->is_big[i] && !seen[i])
+            FAULT("small disc %zu is in no cell", i);
+        if (g->is_big[i] && edmd__grid_member(g, (int32_t)i)->next != -1)
+            FAULT("big disc %zu has a chain link", i);
+    }
+    if (g->nbig < 0 || g->nbig > EDMD__MAX_BIG)
+        FAULT("%d big discs (at most %d)", (int)g->nbig, EDMD__MAX_BIG);
+    memset(seen, 0, n);
+    for (int32_t k = 0; k < g->nbig; ++k) {
+        if (!IN(g->big[k]) || !g->is_big[g->big[k]] || seen[g->big[k]])
+            FAULT("big-disc list entry %d = %d is not a big disc or listed twice", (int)k,
+                  (int)g->big[k]);
+        seen[g->big[k]] = 1;
+    }
+    for (size_t i = 0; i < n; ++i)
+        if (g->is_big[i] && !seen[i])
+            FAULT("disc %zu is flagged big but in no big-disc list", i);
+#undef IN
+#undef FAULT
+done:
+    free(seen);
+    return status;
+}
+
+int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y)
+{
+    const edmd__cell_member *m = edmd__grid_member(g, i);
+    const double pos[2] = {x, y}, width[2] = {g->wx, g->wy};
+    const int32_t cell[2] = {m->cx, m->cy}, count[2] = {g->nx, g->ny};
+    for (int a = 0; a < 2; ++a) {
+        /* a disc crosses into the next cell at an event, so at any time it lies in its cell
+         * up to the round-off of a coordinate up to L: a few ulps of the cell count */
+        double slack = 1e-9 + 64.0 * DBL_EPSILON * (double)count[a];
+        double c = pos[a] / width[a] - (double)cell[a];
+        if (!(c >= -slack && c <= 1.0 + slack))
+            return 0;
+    }
+    return 1;
 }

@@ -66,6 +66,28 @@ typedef struct edmd__grid {
 int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double box[2],
                     unsigned periodic, void *members, size_t stride, char *msg,
                     size_t msg_size);
+/* The layout edmd__grid_init chooses (cell counts and widths, reaches, r_cut, and the number
+ * of big discs in nbig), without allocating or touching any disc: what a restored grid must
+ * equal. Returns 0 or -2 as edmd__grid_init. */
+int edmd__grid_plan(edmd__grid *g, size_t n, const double *radii, const double box[2],
+                    unsigned periodic, char *msg, size_t msg_size);
+/* EDMD_OK when `saved` has the layout of `want` (a plan), else EDMD_ECORRUPT naming the first
+ * field that differs (message in msg). */
+int edmd__grid_same_plan(const edmd__grid *want, const edmd__grid *saved, char *msg,
+                         size_t msg_size);
+/* Restore into g (fresh from edmd__grid_init for the same discs) the big-disc list of `saved`
+ * and check the saved layout and big flags is_big[n] against g's: the list must name exactly
+ * the discs g flags big; their saved order, which predictions scan, is kept. EDMD_OK or
+ * EDMD_ECORRUPT with a message. The cell slots are the caller's to fill. */
+int edmd__grid_adopt(edmd__grid *g, const edmd__grid *saved, const uint8_t *is_big, char *msg,
+                     size_t msg_size);
+/* The grid's invariants: every disc's cell and chain link in range, every small disc exactly
+ * once in the slots or chain of its own cell, occupied slots first, chains of two or more
+ * discs and free of cycles, only chain members linked, big discs in no cell and each once in
+ * the big-disc list. O(N + cells). EDMD_OK, EDMD_ECORRUPT (first fault in msg) or EDMD_ENOMEM. */
+int edmd__grid_check(const edmd__grid *g, char *msg, size_t msg_size);
+/* Whether position (x, y) lies in disc i's cell, up to round-off. */
+int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y);
 void edmd__grid_free(edmd__grid *g);
 /* Deep copy, with the membership records now at `members` (already copied by the caller). */
 int edmd__grid_copy(edmd__grid *dst, const edmd__grid *src, void *members);

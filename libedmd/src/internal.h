@@ -101,6 +101,16 @@ int edmd__message(char *msg, size_t msg_size, int code, const char *fmt, ...)
 #endif
     ;
 
+/* The checks of edmd_create, shared with edmd_load (sim.c): the periodic mask and the box
+ * sides; the restitutions and t_c; one disc's values against the box (i names the disc in
+ * messages), bringing its periodic coordinates into the box. Each returns EDMD_OK or the
+ * specific code with a message in msg. */
+int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size);
+int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
+                       double tc, char *msg, size_t msg_size);
+int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__disc *d, double m,
+                     char *msg, size_t msg_size);
+
 /* Allocate a handle and every per-disc array for n discs (not the queue or the grid);
  * NULL when memory runs out. */
 edmd_sim *edmd__alloc_sim(size_t n);

@@ -44,4 +44,7 @@ void edmd__ledger_pair(edmd__ledger *l, double dissipated, double virial, double
 void edmd__ledger_wall(edmd__ledger *l, int wall, double dissipated, const double impulse[2],
                        double overlap);
 
+/* Every sum, energy and overlap of the ledger is finite (a restored ledger, see snapshot.c). */
+int edmd__ledger_finite(const edmd__ledger *l);
+
 #endif

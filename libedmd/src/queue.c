@@ -3,6 +3,8 @@
 #include "hot.h"
 
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -455,3 +457,154 @@ void edmd__queue_reset(edmd__queue *q, const double *keys)
 }
 
 void edmd__queue_retune(edmd__queue *q) { rebuild(q); }
+
+int edmd__queue_adopt(edmd__queue *q, const edmd__queue *saved)
+{
+    if (saved->nslot != q->nslot)
+        return -1;
+    q->root = saved->root;
+    q->overflow = saved->overflow;
+    q->to_spill = saved->to_spill;
+    q->never = saved->never;
+    q->delta = saved->delta;
+    q->inv_delta = saved->inv_delta;
+    q->current = saved->current;
+    q->in_ring = saved->in_ring;
+    q->countdown = saved->countdown;
+    return 0;
+}
+
+static int queue_fault(char *msg, size_t msg_size, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static int queue_fault(char *msg, size_t msg_size, const char *fmt, ...)
+{
+    if (msg && msg_size) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg, msg_size, fmt, ap);
+        va_end(ap);
+    }
+    return 1;
+}
+
+int edmd__queue_check(const edmd__queue *q, char *msg, size_t msg_size)
+{
+    const size_t n = q->n;
+    const int64_t limit = (int64_t)1 << 62; /* the clamp of bucket_of */
+#define IN(i) ((i) >= 0 && (size_t)(i) < n)
+    if (n == 0 || q->nslot < 2 || (q->nslot & (q->nslot - 1)))
+        return queue_fault(msg, msg_size, "queue of %zu nodes and %zu ring slots", n, q->nslot);
+    if ((q->root != -1 && !IN(q->root)) || (q->overflow != -1 && !IN(q->overflow)) ||
+        (q->never != -1 && !IN(q->never)))
+        return queue_fault(msg, msg_size, "queue list head out of range (root %d, overflow %d, "
+                           "never %d)", (int)q->root, (int)q->overflow, (int)q->never);
+    /* the calendar: a width of 0 (no rebuild yet) keeps every finite key in the heap */
+    if (!(q->delta >= 0.0 && q->delta < INFINITY) ||
+        !(q->inv_delta == (q->delta > 0.0 ? 1.0 / q->delta : 0.0)))
+        return queue_fault(msg, msg_size, "queue bucket width %.17g with inverse %.17g",
+                           q->delta, q->inv_delta);
+    if (q->delta == 0.0 ? q->current != 0 || q->in_ring != 0 || q->overflow != -1
+                        : !(q->current > -limit && q->current <= limit))
+        return queue_fault(msg, msg_size, "queue bucket %lld out of range (width %.17g)",
+                           (long long)q->current, q->delta);
+    if (q->to_spill > q->nslot / 2 || (q->delta > 0.0 && q->to_spill == 0) ||
+        q->countdown > (q->delta > 0.0 ? q->nslot : 2 * n) || q->in_ring > n)
+        return queue_fault(msg, msg_size, "queue counters out of range (to_spill %zu, countdown "
+                           "%zu, in ring %zu)", q->to_spill, q->countdown, q->in_ring);
+    unsigned char *seen = calloc(n, 1);
+    int32_t *stack = malloc(n * sizeof *stack);
+    int fault = 0;
+    if (!seen || !stack) {
+        fault = queue_fault(msg, msg_size, "out of memory checking a queue of %zu nodes", n);
+        goto done;
+    }
+#define FAULT(...)                                                                          \
+    do {                                                                                    \
+        fault = queue_fault(msg, msg_size, __VA_ARGS__);                                    \
+        goto done;                                                                          \
+    } while (0)
+    /* the heap, depth first: each child links back to its parent (first child) or left
+     * sibling, keys never below the parent's, finite and in the current bucket or before */
+    size_t top = 0;
+    if (q->root != -1) {
+        if (q->node[q->root].prev != -1 || q->node[q->root].next != -1)
+            FAULT("queue root %d has a sibling or parent", (int)q->root);
+        stack[top++] = q->root;
+        seen[q->root] = 1;
+    }
+    while (top > 0) {
+        int32_t i = stack[--top];
+        const edmd__qnode *p = &q->node[i];
+        if (p->where != EDMD__Q_HEAP)
+            FAULT("queue node %d in the heap says it is in %d", (int)i, (int)p->where);
+        if (!(p->key < INFINITY) || (q->delta > 0.0 && bucket_of(q, p->key) > q->current))
+            FAULT("queue node %d: key %.17g does not belong in the heap (bucket %lld)", (int)i,
+                  p->key, (long long)q->current);
+        int32_t before = i;
+        for (int32_t c = p->child; c != -1; before = c, c = q->node[c].next) {
+            if (!IN(c) || seen[c])
+                FAULT("queue heap link %d (below node %d) out of range or shared", (int)c,
+                      (int)i);
+            if (q->node[c].prev != before)
+                FAULT("queue node %d links back to %d, not to %d", (int)c,
+                      (int)q->node[c].prev, (int)before);
+            if (!(q->node[c].key >= p->key))
+                FAULT("queue heap out of order: node %d (key %.17g) below node %d (key %.17g)",
+                      (int)c, q->node[c].key, (int)i, p->key);
+            seen[c] = 1;
+            stack[top++] = c;
+        }
+    }
+    /* the ring buckets, the overflow and the never list: doubly linked, keys where their
+     * list says (an overflow key is at least the spill distance ahead, see spill_overflow) */
+    size_t in_ring = 0;
+    for (size_t slot = 0; slot <= q->nslot + 1; ++slot) {
+        int32_t head = slot < q->nslot ? q->slot[slot] : (slot == q->nslot ? q->overflow : q->never);
+        int32_t where = slot < q->nslot ? (int32_t)slot
+                                        : (slot == q->nslot ? EDMD__Q_OVERFLOW : EDMD__Q_NEVER);
+        if (head != -1 && !IN(head))
+            FAULT("queue list %d: head %d out of range", (int)where, (int)head);
+        if (head != -1 && q->delta == 0.0 && where >= 0)
+            FAULT("queue ring bucket %d used before the ring is", (int)where);
+        int32_t before = -1;
+        for (int32_t i = head; i != -1; before = i, i = q->node[i].next) {
+            if (!IN(i) || seen[i])
+                FAULT("queue list %d: link %d out of range or shared", (int)where, (int)i);
+            const edmd__qnode *p = &q->node[i];
+            seen[i] = 1;
+            if (p->where != where || p->child != -1 || p->prev != before)
+                FAULT("queue node %d in list %d says list %d, child %d, previous %d (not %d)",
+                      (int)i, (int)where, (int)p->where, (int)p->child, (int)p->prev,
+                      (int)before);
+            int ok;
+            if (where == EDMD__Q_NEVER) {
+                ok = p->key == INFINITY;
+            } else if (!(p->key < INFINITY)) {
+                ok = 0;
+            } else {
+                int64_t b = bucket_of(q, p->key);
+                ok = where >= 0 ? b > q->current && b - q->current < (int64_t)q->nslot &&
+                                      (int32_t)((uint64_t)b & (q->nslot - 1)) == where
+                                : b - q->current >= (int64_t)(q->nslot / 2 + q->to_spill);
+            }
+            if (!ok)
+                FAULT("queue node %d: key %.17g does not belong in list %d (bucket %lld)",
+                      (int)i, p->key, (int)where, (long long)q->current);
+            in_ring += where >= 0;
+        }
+    }
+    if (in_ring != q->in_ring)
+        FAULT("queue ring holds %zu nodes, its count says %zu", in_ring, q->in_ring);
+    for (size_t i = 0; i < n; ++i)
+        if (!seen[i])
+            FAULT("queue node %zu is in no heap or list", i);
+#undef FAULT
+#undef IN
+done:
+    free(seen);
+    free(stack);
+    return fault;
+}

@@ -145,8 +145,8 @@ static int check_unit_interval(double v, const char *what, char *msg, size_t msg
     return EDMD_OK;
 }
 
-static int check_params(double restitution, double wall_restitution, double wall_tangential,
-                        double tc, char *msg, size_t msg_size)
+int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
+                       double tc, char *msg, size_t msg_size)
 {
     int s;
     if ((s = check_unit_interval(restitution, "restitution", msg, msg_size)) != EDMD_OK ||
@@ -161,9 +161,24 @@ static int check_params(double restitution, double wall_restitution, double wall
     return EDMD_OK;
 }
 
-/* Check one disc's own values and bring periodic coordinates into the box. */
-static int check_disc(const edmd_def *def, size_t i, edmd__disc *d, double m, char *msg,
-                      size_t msg_size)
+int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size)
+{
+    if (periodic & ~(unsigned)(EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
+        return edmd__message(msg, msg_size, EDMD_EINVAL, "periodic mask %u has unknown bits",
+                        periodic);
+    for (int a = 0; a < 2; ++a) {
+        if (!isfinite(box[a]))
+            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "box side L%c = %g is not finite",
+                            a ? 'y' : 'x', box[a]);
+        if (!(box[a] > 0.0))
+            return edmd__message(msg, msg_size, EDMD_EBOX, "box side L%c = %.17g is not positive",
+                            a ? 'y' : 'x', box[a]);
+    }
+    return EDMD_OK;
+}
+
+int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__disc *d, double m,
+                     char *msg, size_t msg_size)
 {
     static const char axis_name[2] = {'x', 'y'};
     static const char *const wall_name[4] = {"left", "right", "bottom", "top"};
@@ -186,8 +201,8 @@ static int check_disc(const edmd_def *def, size_t i, edmd__disc *d, double m, ch
     if (!(m > 0.0))
         return edmd__message(msg, msg_size, EDMD_EMASS, "disc %zu: mass = %.17g is not positive", i, m);
     for (int a = 0; a < 2; ++a) {
-        double L = def->box[a];
-        if (def->periodic & (1u << a)) {
+        double L = box[a];
+        if (periodic & (1u << a)) {
             if (!(2.0 * d->r < L))
                 return edmd__message(msg, msg_size, EDMD_EBOX,
                                 "disc %zu: diameter %.17g is not smaller than the periodic box "
@@ -258,19 +273,11 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
                         "supported number of discs, %zu", n, MAX_DISCS);
     if (!def->positions)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_create: positions is NULL");
-    if (def->periodic & ~(unsigned)(EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_create: periodic mask %u has unknown bits",
-                        def->periodic);
-    for (int a = 0; a < 2; ++a) {
-        if (!isfinite(def->box[a]))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "box side L%c = %g is not finite",
-                            a ? 'y' : 'x', def->box[a]);
-        if (!(def->box[a] > 0.0))
-            return edmd__message(msg, msg_size, EDMD_EBOX, "box side L%c = %.17g is not positive",
-                            a ? 'y' : 'x', def->box[a]);
-    }
-    int status = check_params(def->restitution, def->wall_restitution, def->wall_tangential,
-                              def->tc, msg, msg_size);
+    int status = edmd__check_box(def->box, def->periodic, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    status = edmd__check_params(def->restitution, def->wall_restitution, def->wall_tangential,
+                                def->tc, msg, msg_size);
     if (status != EDMD_OK)
         return status;
 
@@ -304,7 +311,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         sim->tally[i].mass = def->masses ? def->masses[i] : def->mass;
         sim->species[i] = def->species ? def->species[i] : 0;
         sim->id[i] = (int32_t)i;
-        status = check_disc(def, i, d, sim->tally[i].mass, msg, msg_size);
+        status = edmd__check_disc(def->box, def->periodic, i, d, sim->tally[i].mass, msg, msg_size);
         if (status != EDMD_OK)
             goto fail;
         d->version = 0;
@@ -680,7 +687,7 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
 
 int edmd_set_restitution(edmd_sim *sim, double restitution)
 {
-    int s = check_params(restitution, 1.0, 1.0, 0.0, sim->err, sizeof sim->err);
+    int s = edmd__check_params(restitution, 1.0, 1.0, 0.0, sim->err, sizeof sim->err);
     if (s == EDMD_OK)
         sim->restitution = restitution;
     return s;
@@ -688,7 +695,7 @@ int edmd_set_restitution(edmd_sim *sim, double restitution)
 
 int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
 {
-    int s = check_params(1.0, normal, tangential, 0.0, sim->err, sizeof sim->err);
+    int s = edmd__check_params(1.0, normal, tangential, 0.0, sim->err, sizeof sim->err);
     if (s == EDMD_OK) {
         sim->wall_restitution = normal;
         sim->wall_tangential = tangential;
@@ -698,7 +705,7 @@ int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
 
 int edmd_set_tc(edmd_sim *sim, double tc)
 {
-    int s = check_params(1.0, 1.0, 1.0, tc, sim->err, sizeof sim->err);
+    int s = edmd__check_params(1.0, 1.0, 1.0, tc, sim->err, sizeof sim->err);
     if (s == EDMD_OK)
         sim->tc = tc;
     return s;

@@ -6,13 +6,20 @@
  * Layout (native byte order and sizes, checked on load):
  *   "EDMDSNAP" | u32 format version | u32 byte-order mark 0x01020304 | u64 payload bytes |
  *   u64 FNV-1a checksum of the payload | payload. */
+#define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
-#include "hot.h"
+#include "predict.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <errno.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
 #define SNAP_VERSION 2u /* 2: cells as slots (1: linked lists) */
@@ -89,13 +96,7 @@ static void get_event(cursor *c, edmd__event *e)
         put(c, &sim->tally[i].field, sizeof sim->tally[i].field);
 #define GET_TALLY(field)                                                                   \
     for (size_t i = 0; i < sim->n; ++i)                                                    \
-        get(&c, &sim->tally[i].field, sizeof sim->tally[i].field);
-
-/* Bytes of one tally record as written above (its padding is not). */
-#define TALLY_BYTES (8 + 8 + 8 + 4)
-
-/* Bytes of one event as written above. */
-#define EVENT_BYTES (1 + 1 + 4 + 4)
+        get(c, &sim->tally[i].field, sizeof sim->tally[i].field);
 
 static void write_payload(const edmd_sim *sim, cursor *c)
 {
@@ -151,151 +152,296 @@ int edmd_save(const edmd_sim *sim, void *buffer, size_t *size)
     return EDMD_OK;
 }
 
-/* Structural check of a restored handle: every index in range, the caller numbering a
- * permutation, every small disc exactly once in the list of its own cell, every queue node
- * exactly once in the heap, a ring bucket, the overflow or the never list, as its `where`
- * says, and the heap and lists free of cycles. The checksum only catches accidents; this
- * keeps a file edited on purpose from steering the engine out of bounds. Returns a
- * description of the first fault, or NULL. O(N). */
-static const char *check_structure(const edmd_sim *sim)
+/* The header: magic, byte order, version; the payload size it announces in *payload and its
+ * checksum in *sum. EDMD_OK, or the error with a message. `what` names the source. */
+static int read_header(const unsigned char *in, size_t size, uint64_t *payload, uint64_t *sum,
+                       const char *what, char *msg, size_t msg_size)
 {
-    size_t n = sim->n;
-    const edmd__grid *g = &sim->grid;
-    const edmd__queue *q = &sim->queue;
-    size_t ncell = (size_t)g->nx * (size_t)g->ny;
-    const char *fault = NULL;
-    unsigned char *seen = calloc(n, 1);
-    int32_t *stack = malloc(n * sizeof *stack);
-    if (!seen || !stack) {
-        fault = "out of memory checking the snapshot";
-        goto done;
+    if (size < SNAP_HEADER || memcmp(in, SNAP_MAGIC, 8) != 0)
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                    "%s is not an edmd snapshot (%zu bytes, no EDMDSNAP header)", what, size);
+    uint32_t version, bom;
+    memcpy(&version, in + 8, 4);
+    memcpy(&bom, in + 12, 4);
+    memcpy(payload, in + 16, 8);
+    memcpy(sum, in + 24, 8);
+    if (bom != SNAP_BOM)
+        return edmd__message(msg, msg_size, EDMD_EVERSION,
+                    "%s: snapshot written on a machine of the other byte order", what);
+    if (version != SNAP_VERSION)
+        return edmd__message(msg, msg_size, EDMD_EVERSION,
+                    "%s: snapshot format version %u; this libedmd %s reads version %u", what,
+                    version, edmd_version(), SNAP_VERSION);
+    return EDMD_OK;
+}
+
+/* Overlaps of a restored system may exceed those of input (sim.c: 1e-9) by the round-off of
+ * a long run's absolute times; well below anything that changes a trajectory. */
+#define LOAD_OVERLAP_TOLERANCE 1e-6
+
+/* Each disc's values as edmd_create checks them, at the current time; its clock and its
+ * last collision not after that time. */
+static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
+{
+    const size_t n = sim->n;
+    for (size_t i = 0; i < n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        size_t who = (size_t)sim->id[i]; /* (a permutation: checked first) */
+        if (!(d->t <= sim->time) || !isfinite(d->t))
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu: its clock %.17g is not finite or after the time %.17g",
+                                 who, d->t, sim->time);
+        double t_last = sim->tally[i].t_last;
+        if (!(t_last <= sim->time))
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu: last collision at %.17g, after the time %.17g", who,
+                                 t_last, sim->time);
+        edmd__disc now = *d;
+        edmd__advance(&now, sim->time);
+        int status = edmd__check_disc(sim->box, sim->periodic, who, &now, sim->tally[i].mass,
+                                      msg, msg_size);
+        if (status != EDMD_OK)
+            return status;
     }
-#define FAULT(text)                                                                         \
-    do {                                                                                    \
-        fault = text;                                                                       \
-        goto done;                                                                          \
-    } while (0)
-#define IN(i) ((i) >= 0 && (size_t)(i) < n)
-    if (g->nbig < 0 || g->nbig > EDMD__MAX_BIG || g->reach_small < 1 || g->reach_big < 1)
-        FAULT("grid parameters out of range");
-    for (int32_t b = 0; b < g->nbig; ++b)
-        if (!IN(g->big[b]) || !g->is_big[g->big[b]])
-            FAULT("big-disc list out of range");
+    return EDMD_OK;
+}
+
+/* Each disc where its cell says at the current time, and its scheduled event (whose time is
+ * its queue key) possible: every index in range, every kind and wall real, nothing in the
+ * past. The grid and the queue must have passed their own checks. */
+static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
+{
+    const size_t n = sim->n;
     for (size_t i = 0; i < n; ++i) {
         const edmd__disc *d = &sim->disc[i];
         const edmd__event *e = &sim->event[i];
-        if (!IN(sim->id[i]) || seen[sim->id[i]])
-            FAULT("disc numbering is not a permutation");
-        seen[sim->id[i]] = 1;
-        if (d->cell.cx < 0 || d->cell.cx >= g->nx || d->cell.cy < 0 || d->cell.cy >= g->ny)
-            FAULT("a disc's cell lies outside the grid");
-        if (d->cell.next != -1 && !IN(d->cell.next))
-            FAULT("cell chain link out of range");
-        if (e->pair_partner != -1 && !IN(e->pair_partner))
-            FAULT("event partner out of range");
-        if (e->kind > EDMD__EV_CROSS || e->sub > 3 || (e->kind == EDMD__EV_PAIR && e->pair_partner < 0))
-            FAULT("event kind out of range");
-        if (g->is_big[i] > 1)
-            FAULT("big-disc flag out of range");
-    }
-    memset(seen, 0, n);
-    for (size_t c = 0; c < ncell; ++c) {
-        const int32_t *s = edmd__grid_slots(g, c);
-        for (int k = 0; k < EDMD__CELL_SLOTS; ++k) {
-            int32_t v = s[k];
-            if (v >= 0 ? !IN(v) : v < EDMD__CELL_EMPTY && (k != EDMD__CELL_SLOTS - 1 || !IN(-2 - v)))
-                FAULT("cell slot out of range");
-            /* (so a chain, only ever in the last slot, has every slot before it full) */
-            if (k > 0 && v != EDMD__CELL_EMPTY && s[k - 1] == EDMD__CELL_EMPTY)
-                FAULT("cell with an occupied slot after an empty one");
+        size_t who = (size_t)sim->id[i];
+        edmd__disc now = *d;
+        edmd__advance(&now, sim->time);
+        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y))
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu: centre (%.17g, %.17g) lies outside its cell (%d, %d)",
+                                 who, now.x, now.y, (int)d->cell.cx, (int)d->cell.cy);
+        double key = edmd__queue_key(&sim->queue, (int32_t)i);
+        if (!(key >= sim->time))
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu: event time %.17g is not after the time %.17g", who,
+                                 key, sim->time);
+        int fine;
+        switch (e->kind) {
+        case EDMD__EV_NONE:
+            fine = key == INFINITY && e->pair_partner == -1;
+            break;
+        case EDMD__EV_PAIR:
+            fine = e->pair_partner >= 0 && (size_t)e->pair_partner < n &&
+                   (size_t)e->pair_partner != i && e->sub == 0;
+            break;
+        case EDMD__EV_WALL: /* walls 0, 1 on x, 2, 3 on y, and only where the axis has them */
+            fine = e->sub < 4 && !(sim->periodic & (1u << (e->sub / 2))) &&
+                   e->pair_partner == -1;
+            break;
+        case EDMD__EV_CROSS:
+            fine = e->sub < 4 && e->pair_partner == -1;
+            break;
+        default:
+            fine = 0;
         }
-        size_t steps = 0;
-        edmd__cell_walk w = edmd__grid_walk(g, c);
-        for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;) {
-            if (!IN(j) || seen[j] || g->is_big[j] || ++steps > n ||
-                (size_t)sim->disc[j].cell.cy * (size_t)g->nx + (size_t)sim->disc[j].cell.cx != c)
-                FAULT("cell contents inconsistent");
-            seen[j] = 1;
-        }
-        if (s[EDMD__CELL_SLOTS - 1] < EDMD__CELL_EMPTY && steps < EDMD__CELL_SLOTS + 1)
-            FAULT("overflow chain shorter than two discs");
+        if (!fine)
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu: event of kind %u, side %u, partner %d at time %.17g "
+                                 "is impossible", who, (unsigned)e->kind, (unsigned)e->sub,
+                                 (int)e->pair_partner, key);
     }
-    for (size_t i = 0; i < n; ++i)
-        if (!g->is_big[i] && !seen[i])
-            FAULT("a disc is missing from its cell list");
+    return EDMD_OK;
+}
 
-    /* the queue: heap by depth-first walk, then the lists */
-    memset(seen, 0, n);
-    size_t top = 0;
-    if (q->root != -1) {
-        if (!IN(q->root) || q->node[q->root].prev != -1)
-            FAULT("queue root out of range");
-        stack[top++] = q->root;
-    }
-    while (top > 0) {
-        int32_t i = stack[--top];
-        if (seen[i] || q->node[i].where != EDMD__Q_HEAP)
-            FAULT("queue heap inconsistent");
-        seen[i] = 1;
-        for (int32_t c = q->node[i].child; c != -1; c = q->node[c].next) {
-            if (!IN(c) || seen[c] || top >= n)
-                FAULT("queue heap inconsistent");
-            if (q->node[c].key < q->node[i].key)
-                FAULT("queue heap out of order");
-            stack[top++] = c;
+/* No two discs overlap at the current time, as edmd_create demands. The discs are moved to
+ * the current time for the search and put back, so that the restored state stays bitwise
+ * the saved one. */
+static int check_overlaps(edmd_sim *sim, char *msg, size_t msg_size)
+{
+    edmd__disc *keep = malloc(sim->n * sizeof *keep);
+    if (!keep)
+        return edmd__message(msg, msg_size, EDMD_ENOMEM,
+                             "out of memory checking a snapshot of %zu discs", sim->n);
+    memcpy(keep, sim->disc, sim->n * sizeof *keep);
+    double time = sim->time;
+    edmd__sync_all(sim, time);
+    int status = EDMD_OK;
+    for (size_t i = 0; i < sim->n && status == EDMD_OK; ++i) {
+        double dist;
+        int32_t j = edmd__find_overlap(sim, (int32_t)i, LOAD_OVERLAP_TOLERANCE, &dist);
+        if (j >= 0) {
+            double R = sim->disc[i].r + sim->disc[j].r;
+            status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                   "discs %d and %d overlap: centre distance %.17g < %.17g "
+                                   "(overlap %.3g of the contact distance)",
+                                   (int)sim->id[i], (int)sim->id[j], dist, R, (R - dist) / R);
         }
     }
-    size_t in_ring = 0;
-    for (size_t slot = 0; slot <= q->nslot + 1; ++slot) {
-        int32_t head = slot < q->nslot ? q->slot[slot] : (slot == q->nslot ? q->overflow : q->never);
-        int32_t where = slot < q->nslot ? (int32_t)slot
-                                        : (slot == q->nslot ? EDMD__Q_OVERFLOW : EDMD__Q_NEVER);
-        for (int32_t i = head; i != -1; i = q->node[i].next) {
-            if (!IN(i) || seen[i] || q->node[i].where != where || q->node[i].child != -1)
-                FAULT("queue lists inconsistent");
-            seen[i] = 1;
-            in_ring += slot < q->nslot;
+    memcpy(sim->disc, keep, sim->n * sizeof *keep);
+    sim->time = time;
+    free(keep);
+    return status;
+}
+
+/* Everything of a restored handle that does not depend on the grid or the queue: the box and
+ * parameters as edmd_create checks them, the clocks and the accounts. */
+static int check_scalars(const edmd_sim *sim, char *msg, size_t msg_size)
+{
+    int status = edmd__check_box(sim->box, sim->periodic, msg, msg_size);
+    if (status == EDMD_OK)
+        status = edmd__check_params(sim->restitution, sim->wall_restitution,
+                                    sim->wall_tangential, sim->tc, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    if (!isfinite(sim->time) || !isfinite(sim->origin) || !isfinite(sim->origin + sim->time))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "time %.17g from origin %.17g is not finite", sim->time,
+                             sim->origin);
+    if (!edmd__ledger_finite(&sim->ledger))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "the accounts (energy, virial, impulse, overlap) are not finite");
+    return EDMD_OK;
+}
+
+/* The caller's numbering is a permutation of 0..n-1. */
+static int check_ids(const edmd_sim *sim, char *msg, size_t msg_size)
+{
+    unsigned char *seen = calloc(sim->n, 1);
+    if (!seen)
+        return edmd__message(msg, msg_size, EDMD_ENOMEM,
+                             "out of memory checking a snapshot of %zu discs", sim->n);
+    for (size_t i = 0; i < sim->n; ++i) {
+        int32_t k = sim->id[i];
+        if (k < 0 || (size_t)k >= sim->n || seen[k]) {
+            free(seen);
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc numbering is not a permutation (entry %zu = %d)", i, (int)k);
         }
+        seen[k] = 1;
     }
-    if (in_ring != q->in_ring)
-        FAULT("queue ring count inconsistent");
-    for (size_t i = 0; i < n; ++i)
-        if (!seen[i])
-            FAULT("a disc is missing from the queue");
-#undef IN
-#undef FAULT
-done:
     free(seen);
-    free(stack);
-    return fault;
+    return EDMD_OK;
+}
+
+/* The restore itself, into a handle of n discs whose scalars are read already; `c` stands at
+ * the disc records. Errors carry their own code; every fault of the data is EDMD_ECORRUPT. */
+static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t msg_size)
+{
+    if (check_scalars(sim, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    /* what the file says of the grid and the queue; both are rebuilt around it */
+    edmd__grid saved_grid = sim->grid;
+    edmd__queue saved_queue = sim->queue;
+    saved_queue.nslot = (size_t)nslot;
+    memset(&sim->grid, 0, sizeof sim->grid);
+    memset(&sim->queue, 0, sizeof sim->queue);
+
+    /* the per-disc arrays (all allocated already: the cursor refuses what is not there) */
+    get(c, sim->disc, sim->n * sizeof *sim->disc);
+    GET_TALLY(mass)
+    get(c, sim->species, sim->n * sizeof *sim->species);
+    get(c, sim->id, sim->n * sizeof *sim->id);
+    GET_TALLY(n_coll)
+    get(c, sim->n_wall, sim->n * sizeof *sim->n_wall);
+    GET_TALLY(t_last)
+    GET_TALLY(tiny_streak)
+    for (size_t i = 0; i < sim->n; ++i)
+        get_event(c, &sim->event[i]);
+    if (c->bad)
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "snapshot payload does not match its header");
+    int status = check_ids(sim, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    if (check_discs(sim, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+
+    /* the grid the radii and the box give, which the saved one must be */
+    double *radii = malloc(sim->n * sizeof *radii);
+    if (!radii)
+        return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %zu discs",
+                             sim->n);
+    for (size_t i = 0; i < sim->n; ++i)
+        radii[i] = sim->disc[i].r;
+    edmd__grid plan;
+    if (edmd__grid_plan(&plan, sim->n, radii, sim->box, sim->periodic, msg, msg_size) != 0 ||
+        edmd__grid_same_plan(&plan, &saved_grid, msg, msg_size) != EDMD_OK)
+        status = EDMD_ECORRUPT;
+    /* what the rest of the payload must hold, checked before anything that size is allocated
+     * (a forged header could otherwise ask for gigabytes and fail as out of memory) */
+    size_t ncell = (size_t)plan.nx * (size_t)plan.ny;
+    uint64_t rest = (uint64_t)ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot +
+                    (uint64_t)sim->n * (1 + sizeof *sim->queue.node) +
+                    nslot * sizeof *sim->queue.slot;
+    if (status == EDMD_OK && rest != c->size - c->pos)
+        status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                               "snapshot payload does not match its header");
+    if (status == EDMD_OK &&
+        (edmd__grid_init(&sim->grid, sim->n, radii, sim->box, sim->periodic, &sim->disc[0].cell,
+                         sizeof *sim->disc, msg, msg_size) != 0 ||
+         edmd__queue_init(&sim->queue, sim->n) != 0))
+        status = edmd__message(msg, msg_size, EDMD_ENOMEM,
+                               "out of memory restoring N = %zu discs", sim->n);
+    free(radii);
+    if (status != EDMD_OK)
+        return status;
+
+    uint8_t *is_big = malloc(sim->n);
+    if (!is_big)
+        return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %zu discs",
+                             sim->n);
+    get(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
+    get(c, is_big, sim->n);
+    get(c, sim->queue.node, sim->n * sizeof *sim->queue.node);
+    get(c, sim->queue.slot, (size_t)nslot * sizeof *sim->queue.slot);
+    if (c->bad || c->pos != c->size)
+        status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                               "snapshot payload does not match its header");
+    if (status == EDMD_OK)
+        status = edmd__grid_adopt(&sim->grid, &saved_grid, is_big, msg, msg_size);
+    free(is_big);
+    if (status != EDMD_OK)
+        return status;
+    if (edmd__queue_adopt(&sim->queue, &saved_queue) != 0)
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "queue ring of %llu slots, where N = %zu gives %zu",
+                             (unsigned long long)nslot, sim->n, sim->queue.nslot);
+    status = edmd__grid_check(&sim->grid, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    if (edmd__queue_check(&sim->queue, msg, msg_size) != 0)
+        return EDMD_ECORRUPT;
+    if (check_places(sim, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    status = check_overlaps(sim, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    edmd__grid_recount(&sim->grid);
+    edmd__set_prefetch(sim);
+    return EDMD_OK;
 }
 
 int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t msg_size)
 {
+    char local[EDMD__MSG];
     if (msg && msg_size)
         msg[0] = '\0';
+    if (!msg || !msg_size) {
+        msg = local;
+        msg_size = sizeof local;
+    }
     if (!out)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load: output pointer is NULL");
     *out = NULL;
     if (!buffer)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load: buffer is NULL");
     const unsigned char *in = buffer;
-    if (size < SNAP_HEADER || memcmp(in, SNAP_MAGIC, 8) != 0)
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                    "not an edmd snapshot (%zu bytes, no EDMDSNAP header)", size);
-    uint32_t version, bom;
     uint64_t payload, sum;
-    memcpy(&version, in + 8, 4);
-    memcpy(&bom, in + 12, 4);
-    memcpy(&payload, in + 16, 8);
-    memcpy(&sum, in + 24, 8);
-    if (bom != SNAP_BOM)
-        return edmd__message(msg, msg_size, EDMD_EVERSION,
-                    "snapshot written on a machine of the other byte order");
-    if (version != SNAP_VERSION)
-        return edmd__message(msg, msg_size, EDMD_EVERSION,
-                    "snapshot format version %u; this libedmd %s reads version %u", version,
-                    edmd_version(), SNAP_VERSION);
+    int status = read_header(in, size, &payload, &sum, "buffer", msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
     if (payload != size - SNAP_HEADER)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                     "snapshot truncated or padded: header says %llu payload bytes, %zu present",
@@ -312,7 +458,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot has an impossible size (N = %llu)",
                     (unsigned long long)n);
 
-    /* A handle of the right size, then every field read into place. */
+    /* A handle of the right size, its scalars read into place, then the rest. */
     edmd_sim *sim = edmd__alloc_sim((size_t)n);
     if (!sim)
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
@@ -320,63 +466,15 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
 #define GET(f) get(&c, &(f), sizeof(f));
     FIELDS(GET, 0)
 #undef GET
-    size_t ncell = (size_t)sim->grid.nx * (size_t)sim->grid.ny;
-    /* the grid holds about 4 N + 64 cells, more only on periodic axes that need 3 or more */
-    if (c.bad || sim->grid.nx < 1 || sim->grid.ny < 1 || ncell > 1024 * ((size_t)n + 64) ||
-        sim->grid.nbig < 0 || sim->grid.nbig > EDMD__MAX_BIG) {
+    status = c.bad ? edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                   "snapshot payload does not match its header")
+                   : restore(sim, &c, nslot, msg, msg_size);
+    if (status != EDMD_OK) {
+        char why[EDMD__MSG];
+        snprintf(why, sizeof why, "%s", msg);
         edmd_free(sim);
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot has an inconsistent grid");
+        return edmd__message(msg, msg_size, status, "snapshot rejected: %s", why);
     }
-    /* what the rest of the payload must hold, checked before anything that size is allocated
-     * (a forged header could otherwise ask for gigabytes and fail as out of memory) */
-    uint64_t rest = (uint64_t)sim->n * (sizeof *sim->disc + TALLY_BYTES + sizeof *sim->species +
-                            sizeof *sim->id + sizeof *sim->n_wall + EVENT_BYTES + 1 +
-                            sizeof *sim->queue.node) +
-                    (uint64_t)ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot +
-                    nslot * sizeof *sim->queue.slot;
-    if (rest != c.size - c.pos) {
-        edmd_free(sim);
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot payload does not match its header");
-    }
-    sim->grid.slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
-    sim->grid.count = edmd__alloc_hot(ncell);
-    sim->grid.is_big = edmd__alloc_hot(sim->n);
-    sim->queue.node = edmd__alloc_hot((sim->n + 1) * sizeof *sim->queue.node); /* (+ scratch) */
-    sim->queue.slot = edmd__alloc_hot((size_t)nslot * sizeof *sim->queue.slot);
-    if (!sim->grid.slot || !sim->grid.count || !sim->grid.is_big || !sim->queue.node || !sim->queue.slot) {
-        edmd_free(sim);
-        return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
-                             (unsigned long long)n);
-    }
-    sim->grid.n = sim->queue.n = sim->n;
-    edmd__set_prefetch(sim);
-    sim->queue.nslot = (size_t)nslot;
-    sim->grid.members = (char *)&sim->disc[0].cell;
-    sim->grid.stride = sizeof *sim->disc;
-    get(&c, sim->disc, sim->n * sizeof *sim->disc);
-    GET_TALLY(mass)
-    get(&c, sim->species, sim->n * sizeof *sim->species);
-    get(&c, sim->id, sim->n * sizeof *sim->id);
-    GET_TALLY(n_coll)
-    get(&c, sim->n_wall, sim->n * sizeof *sim->n_wall);
-    GET_TALLY(t_last)
-    GET_TALLY(tiny_streak)
-    for (size_t i = 0; i < sim->n; ++i)
-        get_event(&c, &sim->event[i]);
-    get(&c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
-    get(&c, sim->grid.is_big, sim->n);
-    get(&c, sim->queue.node, sim->n * sizeof *sim->queue.node);
-    get(&c, sim->queue.slot, (size_t)nslot * sizeof *sim->queue.slot);
-    if (c.bad || c.pos != c.size) {
-        edmd_free(sim);
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot payload does not match its header");
-    }
-    const char *fault = check_structure(sim);
-    if (fault) {
-        edmd_free(sim);
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot rejected: %s", fault);
-    }
-    edmd__grid_recount(&sim->grid);
     sim->interrupt = 0;
     sim->err[0] = '\0';
     *out = sim;
@@ -408,6 +506,21 @@ int edmd_save_file(edmd_sim *sim, const char *path)
     return status;
 }
 
+/* Read exactly `size` bytes from descriptor fd; 0, or -1 on an error or an early end. */
+static int read_exactly(int fd, unsigned char *p, size_t size)
+{
+    while (size > 0) {
+        ssize_t got = read(fd, p, size);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got <= 0)
+            return -1;
+        p += got;
+        size -= (size_t)got;
+    }
+    return 0;
+}
+
 int edmd_load_file(const char *path, edmd_sim **out, char *msg, size_t msg_size)
 {
     if (!out)
@@ -415,32 +528,49 @@ int edmd_load_file(const char *path, edmd_sim **out, char *msg, size_t msg_size)
     *out = NULL;
     if (!path)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load_file: path is NULL");
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return edmd__message(msg, msg_size, EDMD_EIO, "cannot open %s for reading", path);
-    size_t cap = 1 << 16, size = 0;
-    unsigned char *buf = malloc(cap);
+    /* non-blocking, so that a FIFO without a writer is refused rather than waited on */
+    int fd = open(path, O_RDONLY | O_NONBLOCK);
+    if (fd < 0)
+        return edmd__message(msg, msg_size, EDMD_EIO, "cannot open %s for reading: %s", path,
+                             strerror(errno));
+    struct stat st;
     int status = EDMD_OK;
-    while (buf) {
-        size += fread(buf + size, 1, cap - size, f);
-        if (size < cap)
-            break;
-        unsigned char *bigger = realloc(buf, cap * 2);
-        if (!bigger) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = bigger;
-        cap *= 2;
-    }
-    if (!buf)
+    unsigned char header[SNAP_HEADER], *buf = NULL;
+    uint64_t payload = 0, sum;
+    if (fstat(fd, &st) != 0) {
+        status = edmd__message(msg, msg_size, EDMD_EIO, "cannot stat %s: %s", path,
+                               strerror(errno));
+    } else if (!S_ISREG(st.st_mode)) {
+        /* a device or a pipe has no size to check a header against, and may never end */
+        status = edmd__message(msg, msg_size, EDMD_EIO,
+                               "%s is not a regular file (a directory, device or pipe)", path);
+    } else if ((uint64_t)st.st_size < SNAP_HEADER ||
+               read_exactly(fd, header, SNAP_HEADER) != 0) {
+        status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                               "%s is not an edmd snapshot (%lld bytes, no EDMDSNAP header)", path,
+                               (long long)st.st_size);
+    } else if ((status = read_header(header, SNAP_HEADER, &payload, &sum, path, msg,
+                                     msg_size)) == EDMD_OK &&
+               payload != (uint64_t)st.st_size - SNAP_HEADER) {
+        /* refused before a byte of it is allocated */
+        status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                               "%s: snapshot truncated or padded: header says %llu payload bytes, "
+                               "the file holds %lld", path, (unsigned long long)payload,
+                               (long long)st.st_size - SNAP_HEADER);
+    } else if (status == EDMD_OK && !(buf = malloc(SNAP_HEADER + (size_t)payload))) {
         status = edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory reading %s", path);
-    else if (ferror(f))
-        status = edmd__message(msg, msg_size, EDMD_EIO, "cannot read %s", path);
-    fclose(f);
+    } else if (status == EDMD_OK) {
+        unsigned char extra;
+        memcpy(buf, header, SNAP_HEADER);
+        if (read_exactly(fd, buf + SNAP_HEADER, (size_t)payload) != 0 ||
+            read(fd, &extra, 1) != 0) /* (the file changed size under us) */
+            status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                   "%s: cannot read the %llu payload bytes its header announces",
+                                   path, (unsigned long long)payload);
+    }
+    close(fd);
     if (status == EDMD_OK)
-        status = edmd_load(buf, size, out, msg, msg_size);
+        status = edmd_load(buf, SNAP_HEADER + (size_t)payload, out, msg, msg_size);
     free(buf);
     return status;
 }

@@ -1,0 +1,658 @@
+/* test_snapshot: a loaded snapshot is as trustworthy as a created system.
+ *  - Forged snapshots (edited fields, checksum recomputed: forge.h) are refused with
+ *    EDMD_ECORRUPT and a message naming what is wrong: a queue node whose prev points out of
+ *    range or at a node that is not its predecessor (in a bucket list and in the heap); a
+ *    big-disc scan reach of 1000 or INT32_MAX on a periodic axis; a NaN position; a negative
+ *    box side; a pair event of a disc with itself; restitution 7; t_c = -1; a current bucket
+ *    near INT64_MAX; a disc flagged big but in no big list; a cell width of 0; a velocity
+ *    changed behind the schedule's back.
+ *  - edmd_load_file refuses at once, naming the path, a FIFO, /dev/zero, a directory and a
+ *    header announcing a payload larger than the file.
+ *  - Properties (deterministic seeds): random valid systems, saved and loaded between
+ *    stretches of their run, always load (every invariant holds) and continue bitwise as
+ *    the original; mutated snapshots (typed fields: indices, links, doubles incl. NaN, inf and
+ *    huge, flags) are each either refused with EDMD_ECORRUPT or load into a system that runs
+ *    a bounded number of events and then passes every check again.
+ * EDMD_TEST_LIGHT (set by tests/fuzz/valgrind.sh) runs fewer systems and mutations. */
+#define _POSIX_C_SOURCE 200809L /* mkfifo, alarm */
+#include "check.h"
+#include "forge.h"
+
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int g_light = 0;
+
+/* n discs of radii around r0 (and, with `big`, disc 0 five times larger) at packing phi. */
+static edmd_sim *make_system(size_t n, unsigned periodic, double phi, int big, double xi,
+                             uint64_t seed)
+{
+    double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
+    double *radii = malloc(n * sizeof *radii);
+    test_rng rng;
+    test_rng_seed(&rng, seed);
+    double cov = 0.0, r_max = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        radii[i] = test_rng_range(&rng, 0.8, 1.2) * (big && i == 0 ? 5.0 : 1.0);
+        cov += CHECK_PI * radii[i] * radii[i];
+        r_max = radii[i] > r_max ? radii[i] : r_max;
+    }
+    /* (a periodic axis needs room for three cells of the neighbour search) */
+    double L = fmax(sqrt(cov / phi), 8.0 * r_max);
+    double region[4] = {0.0, L, 0.0, L * 1.25};
+    char msg[512];
+    edmd_sim *sim = NULL;
+    if (CHECK_MSG(edmd_place_random(n, radii, 0.0, region, periodic, seed, pos, msg, sizeof msg) ==
+                      EDMD_OK, "place: %s", msg) &&
+        CHECK(edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed + 1, vel, msg, sizeof msg) ==
+              EDMD_OK)) {
+        edmd_def d = edmd_default_def();
+        d.n = n;
+        d.positions = pos;
+        d.velocities = vel;
+        d.radii = radii;
+        d.box[0] = L;
+        d.box[1] = L * 1.25;
+        d.periodic = periodic;
+        d.restitution = xi;
+        d.wall_restitution = xi;
+        d.tc = xi < 1.0 ? 1e-3 : 0.0;
+        CHECK_MSG(edmd_create(&d, &sim, msg, sizeof msg) == EDMD_OK, "create: %s", msg);
+    }
+    free(pos);
+    free(vel);
+    free(radii);
+    return sim;
+}
+
+static int run_events(edmd_sim *sim, uint64_t events)
+{
+    edmd_stop stop = edmd_default_stop();
+    stop.use_events = 1;
+    stop.events = events;
+    return edmd_run(sim, &stop, NULL);
+}
+
+static unsigned char *snap_of(const edmd_sim *sim, size_t *size)
+{
+    *size = 0;
+    edmd_save(sim, NULL, size);
+    unsigned char *buf = malloc(*size);
+    if (buf && edmd_save(sim, buf, size) != EDMD_OK) {
+        free(buf);
+        buf = NULL;
+    }
+    return buf;
+}
+
+/* A base snapshot with its map. */
+typedef struct base {
+    edmd_sim *sim;
+    unsigned char *buf;
+    size_t size;
+    forge_map map;
+} base;
+
+static int make_base(base *b, size_t n, unsigned periodic, double phi, int big, uint64_t seed)
+{
+    memset(b, 0, sizeof *b);
+    b->sim = make_system(n, periodic, phi, big, 1.0, seed);
+    if (!b->sim)
+        return 0;
+    run_events(b->sim, 20 * n + 7);
+    b->buf = snap_of(b->sim, &b->size);
+    return CHECK(b->buf != NULL) && CHECK(forge_map_of(b->buf, b->size, &b->map) == 0);
+}
+
+static void free_base(base *b)
+{
+    edmd_free(b->sim);
+    free(b->buf);
+}
+
+/* Load a copy of b edited by `edit` (then resealed); it must be refused with EDMD_ECORRUPT
+ * and a message containing `word`. */
+typedef void (*edit_fn)(unsigned char *buf, const forge_map *m, void *arg);
+
+static void expect_refused(const base *b, edit_fn edit, void *arg, const char *what,
+                           const char *word)
+{
+    unsigned char *buf = malloc(b->size);
+    memcpy(buf, b->buf, b->size);
+    edit(buf, &b->map, arg);
+    forge_reseal(buf, b->size);
+    CHECK_MSG(memcmp(buf, b->buf, b->size) != 0, "%s: the edit changed nothing", what);
+    edmd_sim *out = (edmd_sim *)(void *)buf;
+    char msg[512] = "";
+    int st = edmd_load(buf, b->size, &out, msg, sizeof msg);
+    CHECK_MSG(st == EDMD_ECORRUPT && out == NULL, "%s: edmd_load gave %d (%s), \"%s\"", what, st,
+              edmd_strerror(st), msg);
+    CHECK_MSG(strstr(msg, word) != NULL, "%s: message \"%s\" does not name \"%s\"", what, msg,
+              word);
+    if (st == EDMD_OK)
+        edmd_free(out);
+    free(buf);
+}
+
+/* ---- the examples, one edit each */
+
+typedef struct node_pick {
+    int32_t node, value; /* the node whose prev is set to value */
+} node_pick;
+
+static void set_prev(unsigned char *buf, const forge_map *m, void *arg)
+{
+    node_pick *p = arg;
+    forge_set_i32(buf, forge_node(m, (size_t)p->node, FORGE_NODE_PREV), p->value);
+}
+
+/* A node that is second in a list (where >= 0, overflow or never): its prev names its
+ * predecessor. And a heap child. -1 if there is none. */
+static int32_t list_second(const base *b, int32_t *pred)
+{
+    for (size_t k = 0; k < b->map.n; ++k) {
+        int32_t where = forge_get_i32(b->buf, forge_node(&b->map, k, FORGE_NODE_WHERE));
+        int32_t next = forge_get_i32(b->buf, forge_node(&b->map, k, FORGE_NODE_NEXT));
+        if (where != EDMD__Q_HEAP && next >= 0) {
+            *pred = (int32_t)k;
+            return next;
+        }
+    }
+    return -1;
+}
+
+static int32_t heap_child(const base *b, int32_t *parent)
+{
+    for (size_t k = 0; k < b->map.n; ++k) {
+        int32_t where = forge_get_i32(b->buf, forge_node(&b->map, k, FORGE_NODE_WHERE));
+        int32_t child = forge_get_i32(b->buf, forge_node(&b->map, k, FORGE_NODE_CHILD));
+        if (where == EDMD__Q_HEAP && child >= 0) {
+            *parent = (int32_t)k;
+            return child;
+        }
+    }
+    return -1;
+}
+
+static void queue_links(void)
+{
+    base b;
+    if (!make_base(&b, 400, 0, 0.4, 0, 11))
+        return;
+    int32_t pred = -1, parent = -1;
+    int32_t second = list_second(&b, &pred), child = heap_child(&b, &parent);
+    /* the heap holds one bucket, often a single node between runs: step on until it has two */
+    for (int tries = 0; child < 0 && tries < 2000; ++tries) {
+        run_events(b.sim, 1);
+        free(b.buf);
+        b.buf = snap_of(b.sim, &b.size);
+        if (!b.buf || forge_map_of(b.buf, b.size, &b.map) != 0)
+            break;
+        second = list_second(&b, &pred);
+        child = heap_child(&b, &parent);
+    }
+    if (CHECK_MSG(second >= 0, "no bucket list of two nodes to forge")) {
+        node_pick out = {second, (int32_t)b.map.n + 7};
+        expect_refused(&b, set_prev, &out, "list node prev out of range", "queue node");
+        node_pick wrong = {second, pred == 0 ? 1 : 0};
+        expect_refused(&b, set_prev, &wrong, "list node prev at a non-predecessor", "queue node");
+    }
+    if (CHECK_MSG(child >= 0, "no heap node with a child to forge")) {
+        node_pick out = {child, -5};
+        expect_refused(&b, set_prev, &out, "heap child prev out of range", "links back");
+        node_pick wrong = {child, parent == 0 ? 1 : 0};
+        expect_refused(&b, set_prev, &wrong, "heap child prev at a non-parent", "links back");
+    }
+    free_base(&b);
+}
+
+typedef struct field_i32 {
+    size_t at;
+    int32_t value;
+} field_i32;
+
+static void set_i32(unsigned char *buf, const forge_map *m, void *arg)
+{
+    (void)m;
+    field_i32 *f = arg;
+    forge_set_i32(buf, f->at, f->value);
+}
+
+typedef struct field_f64 {
+    size_t at;
+    double value;
+} field_f64;
+
+static void set_f64(unsigned char *buf, const forge_map *m, void *arg)
+{
+    (void)m;
+    field_f64 *f = arg;
+    forge_set_f64(buf, f->at, f->value);
+}
+
+static void set_i64(unsigned char *buf, const forge_map *m, void *arg)
+{
+    (void)m;
+    field_f64 *f = arg; /* (value as an integer) */
+    forge_set_i64(buf, f->at, (int64_t)f->value);
+}
+
+static void scan_reach(void)
+{
+    base b;
+    if (!make_base(&b, 200, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.3, 1, 12))
+        return;
+    CHECK_MSG(forge_get_i32(b.buf, b.map.nbig) == 1, "the system has %d big discs, not 1",
+              (int)forge_get_i32(b.buf, b.map.nbig));
+    field_i32 reach = {b.map.reach_small, 1000};
+    expect_refused(&b, set_i32, &reach, "reach_small 1000", "reach_small");
+    reach.value = INT32_MAX;
+    expect_refused(&b, set_i32, &reach, "reach_small INT32_MAX", "reach_small");
+    field_i32 reach_big = {b.map.reach_big, 1000};
+    expect_refused(&b, set_i32, &reach_big, "reach_big 1000", "reach_big");
+    reach_big.value = INT32_MAX;
+    expect_refused(&b, set_i32, &reach_big, "reach_big INT32_MAX", "reach_big");
+    /* the big disc flagged small, and nbig 0 */
+    field_i32 nbig = {b.map.nbig, 0};
+    expect_refused(&b, set_i32, &nbig, "nbig 0", "nbig");
+    free_base(&b);
+}
+
+static void set_self_pair(unsigned char *buf, const forge_map *m, void *arg)
+{
+    size_t k = *(size_t *)arg, at = m->event + 10 * k;
+    buf[at] = EDMD__EV_PAIR;
+    buf[at + 1] = 0;
+    forge_set_i32(buf, at + 2, (int32_t)k);
+}
+
+static void set_big_flag(unsigned char *buf, const forge_map *m, void *arg)
+{
+    buf[m->is_big + *(size_t *)arg] = 1;
+}
+
+static void values(void)
+{
+    base b;
+    if (!make_base(&b, 300, 0, 0.5, 0, 13))
+        return;
+    const forge_map *m = &b.map;
+    field_f64 f = {forge_disc(m, 3, FORGE_DISC_X), NAN};
+    expect_refused(&b, set_f64, &f, "NaN position", "not finite");
+    f.at = m->box;
+    f.value = -forge_get_f64(b.buf, m->box);
+    expect_refused(&b, set_f64, &f, "negative box side", "box side Lx");
+    f.at = m->grid_box + 8;
+    f.value = -forge_get_f64(b.buf, m->grid_box + 8);
+    expect_refused(&b, set_f64, &f, "negative grid box side", "box[1]");
+    f.at = m->restitution;
+    f.value = 7.0;
+    expect_refused(&b, set_f64, &f, "restitution 7", "restitution");
+    f.at = m->tc;
+    f.value = -1.0;
+    expect_refused(&b, set_f64, &f, "t_c -1", "t_c");
+    f.at = m->grid_wx;
+    f.value = 0.0;
+    expect_refused(&b, set_f64, &f, "cell width 0", "wx");
+    f.at = m->q_current;
+    f.value = 9.2233720368547e18; /* near INT64_MAX */
+    expect_refused(&b, set_i64, &f, "current bucket near INT64_MAX", "bucket");
+    f.value = -9.2233720368547e18;
+    expect_refused(&b, set_i64, &f, "current bucket near INT64_MIN", "bucket");
+    /* a disc's pair event with itself: one that has a pair event, and one that has not */
+    size_t pair = 0, other = 0;
+    for (size_t k = 0; k < m->n; ++k) {
+        if (b.buf[m->event + 10 * k] == EDMD__EV_PAIR)
+            pair = k;
+        else
+            other = k;
+    }
+    expect_refused(&b, set_self_pair, &pair, "self pair event (was a pair)", "impossible");
+    expect_refused(&b, set_self_pair, &other, "self pair event (was not a pair)", "impossible");
+    size_t small = 5;
+    expect_refused(&b, set_big_flag, &small, "big flag without big list", "flagged big");
+    /* a velocity changed behind the schedule's back: the disc now reaches a wall, a cell edge
+     * or another disc before its scheduled event */
+    f.at = forge_disc(m, 7, FORGE_DISC_VX);
+    f.value = 1e3 * (forge_get_f64(b.buf, f.at) + 1.0);
+    expect_refused(&b, set_f64, &f, "velocity off its schedule", "disc 7");
+    /* and a small change: the disc is still in the box now, but its scheduled event is late */
+    f.value = forge_get_f64(b.buf, f.at) * 1.5 + 0.5;
+    expect_refused(&b, set_f64, &f, "velocity off its schedule by half", "disc 7");
+    free_base(&b);
+}
+
+/* ---- files */
+
+static void on_alarm(int sig)
+{
+    (void)sig;
+    static const char text[] = "test_snapshot: edmd_load_file hung (FIFO or device)\n";
+    if (write(2, text, sizeof text - 1) < 0) {
+        /* nothing more to do */
+    }
+    _exit(1);
+}
+
+static void expect_file_refused(const char *path, int code, const char *what)
+{
+    edmd_sim *out = NULL;
+    char msg[512] = "";
+    alarm(20); /* a loader that waits for a writer or reads a device for ever fails here */
+    int st = edmd_load_file(path, &out, msg, sizeof msg);
+    alarm(0);
+    CHECK_MSG(st == code && out == NULL, "%s: %d (%s), \"%s\"", what, st, edmd_strerror(st), msg);
+    CHECK_MSG(strstr(msg, path) != NULL, "%s: message \"%s\" does not name %s", what, msg, path);
+    edmd_free(out);
+}
+
+static void files(void)
+{
+    signal(SIGALRM, on_alarm);
+    char dir[64], fifo[96], path[96];
+    snprintf(dir, sizeof dir, "test_snapshot_%ld.d", (long)getpid());
+    snprintf(fifo, sizeof fifo, "%s/fifo", dir);
+    snprintf(path, sizeof path, "%s/snap", dir);
+    if (!CHECK(mkdir(dir, 0700) == 0))
+        return;
+    if (CHECK(mkfifo(fifo, 0600) == 0))
+        expect_file_refused(fifo, EDMD_EIO, "FIFO");
+    expect_file_refused("/dev/zero", EDMD_EIO, "/dev/zero");
+    expect_file_refused(dir, EDMD_EIO, "directory");
+    edmd_sim *sim = make_system(50, 0, 0.3, 0, 1.0, 14);
+    if (sim && CHECK(edmd_save_file(sim, path) == EDMD_OK)) {
+        /* the header announces 2^40 payload bytes: refused from the header, nothing read */
+        FILE *f = fopen(path, "r+b");
+        uint64_t huge = (uint64_t)1 << 40;
+        if (CHECK(f != NULL)) {
+            CHECK(fseek(f, 16, SEEK_SET) == 0 && fwrite(&huge, 8, 1, f) == 1);
+            fclose(f);
+        }
+        expect_file_refused(path, EDMD_ECORRUPT, "payload larger than the file");
+        char msg[512];
+        edmd_sim *out = NULL;
+        edmd_load_file(path, &out, msg, sizeof msg);
+        CHECK_CONTAINS(msg, "header says 1099511627776 payload bytes");
+        remove(path);
+    }
+    edmd_free(sim);
+    remove(fifo);
+    rmdir(dir);
+}
+
+/* ---- properties */
+
+/* Save sim, load it: must succeed, with the same hash. Returns the loaded handle or NULL. */
+static edmd_sim *round_trip(const edmd_sim *sim, const char *what)
+{
+    size_t size;
+    unsigned char *buf = snap_of(sim, &size);
+    edmd_sim *out = NULL;
+    char msg[512] = "";
+    int st = buf ? edmd_load(buf, size, &out, msg, sizeof msg) : EDMD_ENOMEM;
+    CHECK_MSG(st == EDMD_OK, "%s: its own snapshot is refused: %s", what, msg);
+    if (out)
+        CHECK_U64_EQ(edmd_state_hash(out), edmd_state_hash(sim));
+    free(buf);
+    return out;
+}
+
+static void valid_systems(void)
+{
+    int systems = g_light ? 6 : 150;
+    test_rng rng;
+    test_rng_seed(&rng, 2024);
+    for (int s = 0; s < systems; ++s) {
+        size_t n = 2 + (size_t)test_rng_below(&rng, s % 4 == 3 ? 600 : 150);
+        unsigned periodic = (unsigned)test_rng_below(&rng, 4);
+        double phi = test_rng_range(&rng, 0.02, 0.5);
+        int big = n >= 64 && test_rng_below(&rng, 3) == 0;
+        double xi = test_rng_below(&rng, 2) ? 1.0 : 0.9;
+        char what[128];
+        snprintf(what, sizeof what, "system %d (N = %zu, periodic %u, phi %.2f, big %d, xi %.1f)",
+                 s, n, periodic, phi, big, xi);
+        edmd_sim *sim = make_system(n, periodic, phi, big, xi, 100 + (uint64_t)s);
+        if (!sim)
+            continue;
+        for (int stretch = 0; stretch < 4; ++stretch) {
+            int st = run_events(sim, 1 + test_rng_below(&rng, 30 * n));
+            if (!CHECK_MSG(st == EDMD_OK || st == EDMD_ECOLLAPSE, "%s: run: %s", what,
+                           edmd_last_error(sim)))
+                break;
+            edmd_sim *copy = round_trip(sim, what);
+            if (!copy)
+                break;
+            /* both continue alike */
+            run_events(sim, 5 * n);
+            run_events(copy, 5 * n);
+            CHECK_MSG(edmd_state_hash(copy) == edmd_state_hash(sim),
+                      "%s: the loaded copy continues differently", what);
+            edmd_free(copy);
+        }
+        edmd_free(sim);
+    }
+}
+
+/* One typed mutation of a field of snapshot buf (map m). */
+static void mutate(unsigned char *buf, const forge_map *m, test_rng *rng)
+{
+    static const double doubles[] = {0.0, -0.0, -1.0, 1.0, 0.5, 2.0, 1e308, -1e308, 1e-300,
+                                     5e-324, 1e15, -1e15};
+    uint64_t pick = test_rng_below(rng, 16);
+    size_t n = m->n, at;
+    int kind; /* 0: double, 1: int32, 2: int64, 3: byte */
+    switch (pick) {
+    case 0: { /* a scalar double */
+        const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
+                            m->wall_tangential, m->tc, m->origin, m->time, m->grid_wx,
+                            m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
+                            m->q_inv_delta};
+        at = f[test_rng_below(rng, sizeof f / sizeof f[0])];
+        kind = 0;
+        break;
+    }
+    case 1: { /* a scalar index or count */
+        const size_t f[] = {m->periodic, m->grid_nx, m->grid_ny, m->grid_periodic,
+                            m->reach_small, m->reach_big, m->nbig, m->q_root, m->q_overflow,
+                            m->q_never, m->big, m->big + 4};
+        at = f[test_rng_below(rng, sizeof f / sizeof f[0])];
+        kind = 1;
+        break;
+    }
+    case 2: {
+        const size_t f[] = {m->q_to_spill, m->q_current, m->q_in_ring, m->q_countdown,
+                            m->next_reorder};
+        at = f[test_rng_below(rng, sizeof f / sizeof f[0])];
+        kind = 2;
+        break;
+    }
+    case 3:
+        at = m->ledger + 8 * test_rng_below(rng, sizeof(edmd__ledger) / 8);
+        kind = 0;
+        break;
+    case 4: case 5: { /* a disc record's double */
+        const size_t f[] = {offsetof(edmd__disc, x), offsetof(edmd__disc, y), FORGE_DISC_VX,
+                            offsetof(edmd__disc, vy), FORGE_DISC_T, FORGE_DISC_R};
+        at = forge_disc(m, test_rng_below(rng, n), f[test_rng_below(rng, 6)]);
+        kind = 0;
+        break;
+    }
+    case 6: { /* a disc record's cell */
+        const size_t f[] = {FORGE_DISC_NEXT, FORGE_DISC_CX, offsetof(edmd__disc, cell.cy),
+                            offsetof(edmd__disc, version)};
+        at = forge_disc(m, test_rng_below(rng, n), f[test_rng_below(rng, 4)]);
+        kind = 1;
+        break;
+    }
+    case 7: { /* mass, t_last */
+        at = (test_rng_below(rng, 2) ? m->mass : m->t_last) + 8 * test_rng_below(rng, n);
+        kind = 0;
+        break;
+    }
+    case 8: /* caller numbering, tiny streak */
+        at = (test_rng_below(rng, 2) ? m->id : m->tiny_streak) + 4 * test_rng_below(rng, n);
+        kind = 1;
+        break;
+    case 9: { /* an event: kind, side, partner */
+        size_t e = m->event + 10 * test_rng_below(rng, n);
+        uint64_t part = test_rng_below(rng, 3);
+        at = part == 0 ? e : part == 1 ? e + 1 : e + 2;
+        kind = part == 2 ? 1 : 3;
+        break;
+    }
+    case 10: case 11: /* a cell slot */
+        at = m->slot + 4 * test_rng_below(rng, m->ncell * EDMD__CELL_SLOTS);
+        kind = 1;
+        break;
+    case 12: /* a big flag */
+        at = m->is_big + test_rng_below(rng, n);
+        kind = 3;
+        break;
+    case 13: case 14: { /* a queue node's link or key */
+        const size_t f[] = {FORGE_NODE_CHILD, FORGE_NODE_NEXT, FORGE_NODE_PREV,
+                            FORGE_NODE_WHERE, FORGE_NODE_KEY};
+        uint64_t which = test_rng_below(rng, 5);
+        at = forge_node(m, test_rng_below(rng, n), f[which]);
+        kind = which == 4 ? 0 : 1;
+        break;
+    }
+    default: /* a ring bucket head */
+        at = m->ring + 4 * test_rng_below(rng, m->nslot);
+        kind = 1;
+        break;
+    }
+    uint64_t how = test_rng_below(rng, 4);
+    if (kind == 0) {
+        double v = forge_get_f64(buf, at);
+        double w = how == 0   ? doubles[test_rng_below(rng, sizeof doubles / sizeof doubles[0])]
+                   : how == 1 ? (test_rng_below(rng, 2) ? NAN : (test_rng_below(rng, 2) ? INFINITY : -INFINITY))
+                   : how == 2 ? v * (1.0 + test_rng_range(rng, -1e-12, 1e-12))
+                              : v * test_rng_range(rng, -3.0, 3.0);
+        forge_set_f64(buf, at, w);
+        if (getenv("FORGE_VERBOSE"))
+            printf("  f64 at %zu: %.17g -> %.17g\n", at, v, w);
+    } else if (kind == 1) {
+        int32_t v = forge_get_i32(buf, at);
+        const int32_t special[] = {-1, 0, 1, -2, -3, -4, -5, (int32_t)n - 1, (int32_t)n,
+                                   (int32_t)n + 1, INT32_MAX, INT32_MIN, 1000};
+        int32_t w = how == 0   ? special[test_rng_below(rng, sizeof special / sizeof special[0])]
+                    : how == 1 ? (int32_t)test_rng_below(rng, n)
+                    : (int32_t)((uint32_t)v + (how == 2 ? 1u : 0xffffffffu));
+        forge_set_i32(buf, at, w);
+        if (getenv("FORGE_VERBOSE"))
+            printf("  i32 at %zu: %d -> %d\n", at, (int)v, (int)w);
+    } else if (kind == 2) {
+        int64_t v = forge_get_i64(buf, at);
+        const int64_t special[] = {0, 1, -1, INT64_MAX, INT64_MIN, (int64_t)1 << 62,
+                                   ((int64_t)1 << 62) + 1, 1000000};
+        int64_t w = how < 2 ? special[test_rng_below(rng, sizeof special / sizeof special[0])]
+                            : (int64_t)((uint64_t)v + (how == 2 ? 1u : UINT64_MAX));
+        forge_set_i64(buf, at, w);
+    } else {
+        buf[at] = (unsigned char)(how == 0 ? (unsigned)test_rng_below(rng, 256)
+                                           : (unsigned)buf[at] + (how == 1 ? 1u : 255u));
+    }
+}
+
+/* A mass, speed or kinetic energy of a disc outside 1e-100..1e100 (or squares that
+ * overflow): outside what the pair arithmetic of doubles carries. */
+static int beyond_double_range(const edmd_sim *sim)
+{
+    size_t n = edmd_count(sim);
+    double *v = malloc(2 * n * sizeof *v), *m = malloc(n * sizeof *m);
+    int beyond = !v || !m;
+    if (!beyond) {
+        edmd_get_velocities(sim, v);
+        edmd_get_masses(sim, m);
+        for (size_t i = 0; i < n && !beyond; ++i) {
+            double v2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
+            double e = m[i] * v2;
+            beyond = m[i] > 1e100 || m[i] < 1e-100 || v2 > 1e100 || e > 1e100 ||
+                     (v2 > 0.0 && v2 < 1e-100);
+        }
+    }
+    free(v);
+    free(m);
+    return beyond;
+}
+
+static void mutated_snapshots(void)
+{
+    const int per_base = g_light ? 60 : 2000;
+    struct {
+        size_t n;
+        unsigned periodic;
+        double phi;
+        int big;
+    } bases[] = {{60, 0, 0.4, 0}, {200, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.3, 1},
+                 {150, EDMD_PERIODIC_X, 0.5, 0}, {3, 0, 0.05, 0}, {130, 0, 0.1, 1}};
+    test_rng rng;
+    test_rng_seed(&rng, 77);
+    long refused = 0, loaded = 0, beyond = 0;
+    for (size_t k = 0; k < sizeof bases / sizeof bases[0]; ++k) {
+        base b;
+        if (!make_base(&b, bases[k].n, bases[k].periodic, bases[k].phi, bases[k].big,
+                       30 + (uint64_t)k))
+            continue;
+        unsigned char *buf = malloc(b.size);
+        for (int t = 0; t < per_base; ++t) {
+            memcpy(buf, b.buf, b.size);
+            int edits = 1 + (int)test_rng_below(&rng, 3);
+            if (getenv("FORGE_VERBOSE"))
+                printf("base %zu, mutation %d:\n", k, t);
+            for (int e = 0; e < edits; ++e)
+                mutate(buf, &b.map, &rng);
+            forge_reseal(buf, b.size);
+            edmd_sim *out = NULL;
+            char msg[512] = "";
+            int st = edmd_load(buf, b.size, &out, msg, sizeof msg);
+            if (st != EDMD_OK) {
+                refused++;
+                CHECK_MSG(st == EDMD_ECORRUPT && out == NULL && msg[0] != '\0',
+                          "base %zu, mutation %d: refused with %d (%s), \"%s\"", k, t, st,
+                          edmd_strerror(st), msg);
+                continue;
+            }
+            loaded++;
+            int extreme = beyond_double_range(out);
+            st = run_events(out, 50 * b.map.n);
+            if (extreme) {
+                /* masses, speeds or energies the arithmetic of doubles cannot carry (edmd_create
+                 * accepts them too): the run must stay memory-safe, nothing more is asked */
+                beyond++;
+                edmd_free(out);
+                continue;
+            }
+            CHECK_MSG(st == EDMD_OK || st == EDMD_ECOLLAPSE,
+                      "base %zu, mutation %d: loaded, then the run failed: %d %s", k, t, st,
+                      edmd_last_error(out));
+            char what[64];
+            snprintf(what, sizeof what, "base %zu, mutation %d, after its run", k, t);
+            edmd_free(round_trip(out, what));
+            edmd_free(out);
+        }
+        free(buf);
+        free_base(&b);
+    }
+    printf("test_snapshot: %ld mutated snapshots refused, %ld loaded and ran (%ld of them with "
+           "masses or speeds beyond the range of doubles)\n", refused, loaded, beyond);
+    CHECK(refused > 0 && loaded > 0);
+}
+
+int main(void)
+{
+    g_light = getenv("EDMD_TEST_LIGHT") != NULL;
+    double t0 = check_seconds();
+    queue_links();
+    scan_reach();
+    values();
+    files();
+    valid_systems();
+    mutated_snapshots();
+    printf("test_snapshot: %.2f s\n", check_seconds() - t0);
+    return check_summary("test_snapshot");
+}

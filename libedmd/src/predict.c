@@ -330,22 +330,33 @@ void edmd__predict(edmd_sim *sim, int32_t i)
     edmd__queue_update(&sim->queue, i, sim->time + dt);
 }
 
-/* Overlap of i with j's image shifted by (sx, sy), beyond the tolerance. */
+/* Overlap of i with j's image shifted by (sx, sy), beyond the tolerance; with `horizon`
+ * (horizon[k]: time from now of k's next event) also one that the two straight paths would
+ * reach before either disc's next event. */
 static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double sy,
-                    double tolerance, double *dist)
+                    double tolerance, const double *horizon, double *dist)
 {
     const edmd__disc *di = &sim->disc[i], *dj = &sim->disc[j];
     double dx = dj->x + sx - di->x, dy = dj->y + sy - di->y;
     double R = di->r + dj->r;
     double d2 = dx * dx + dy * dy;
-    if (d2 < R * R * (1.0 - tolerance) * (1.0 - tolerance)) {
+    double deep = R * (1.0 - tolerance);
+    if (d2 < deep * deep) {
         *dist = sqrt(d2);
         return 1;
+    }
+    if (horizon) {
+        double until = horizon[i] < horizon[j] ? horizon[i] : horizon[j];
+        if (edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until) < until) {
+            *dist = sqrt(d2);
+            return 1;
+        }
     }
     return 0;
 }
 
-int32_t edmd__find_overlap(const edmd_sim *sim, int32_t i, double tolerance, double *dist)
+static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
+                            const double *horizon, double *dist)
 {
     const edmd__grid *g = &sim->grid;
     int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
@@ -364,7 +375,7 @@ int32_t edmd__find_overlap(const edmd_sim *sim, int32_t i, double tolerance, dou
                 continue;
             edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)g->nx + (size_t)x);
             for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
-                if ((big || j > i) && overlaps(sim, i, j, sx, sy, tolerance, dist))
+                if ((big || j > i) && overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
                     return j;
         }
     }
@@ -379,8 +390,19 @@ int32_t edmd__find_overlap(const edmd_sim *sim, int32_t i, double tolerance, dou
             continue;
         double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
         double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
-        if (overlaps(sim, i, j, sx, sy, tolerance, dist))
+        if (overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
             return j;
     }
     return -1;
+}
+
+int32_t edmd__find_overlap(const edmd_sim *sim, int32_t i, double tolerance, double *dist)
+{
+    return find_overlap(sim, i, tolerance, NULL, dist);
+}
+
+int32_t edmd__find_missed(const edmd_sim *sim, int32_t i, double tolerance,
+                          const double *horizon, double *dist)
+{
+    return find_overlap(sim, i, tolerance, horizon, dist);
 }

@@ -45,5 +45,10 @@ double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev);
  * validation of input; only partners j > i among small discs are reported, so that each
  * pair is named once). Returns the partner or -1, with the centre distance in *dist. */
 int32_t edmd__find_overlap(const edmd_sim *sim, int32_t i, double tolerance, double *dist);
+/* The same, and also a partner that disc i would overlap by more than `tolerance` before the
+ * next event of either (horizon[k]: the time from now of disc k's next event), moving on
+ * their straight paths: a pair the schedule misses. Every disc must be at the current time. */
+int32_t edmd__find_missed(const edmd_sim *sim, int32_t i, double tolerance,
+                          const double *horizon, double *dist);
 
 #endif

@@ -10,6 +10,7 @@
 #include "internal.h"
 #include "predict.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -206,6 +207,19 @@ static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
     return EDMD_OK;
 }
 
+/* Disc d's centre between the walls, up to round-off of a restored state's coordinates. */
+static int inside(const edmd_sim *sim, const edmd__disc *d)
+{
+    const double pos[2] = {d->x, d->y};
+    for (int a = 0; a < 2; ++a) {
+        double L = sim->box[a];
+        double slack = LOAD_OVERLAP_TOLERANCE * 2.0 * d->r + 8.0 * DBL_EPSILON * L;
+        if (!(sim->periodic & (1u << a)) && !(pos[a] >= d->r - slack && pos[a] <= L - d->r + slack))
+            return 0;
+    }
+    return 1;
+}
+
 /* Each disc where its cell says at the current time, and its scheduled event (whose time is
  * its queue key) possible: every index in range, every kind and wall real, nothing in the
  * past. The grid and the queue must have passed their own checks. */
@@ -227,6 +241,21 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: event time %.17g is not after the time %.17g", who,
                                  key, sim->time);
+        /* until its event the disc stays in its cell and between the walls (its crossings and
+         * wall hits are events); without one it must stay there for ever: two cell widths on
+         * are out of any cell */
+        double speed = fabs(d->vx) > fabs(d->vy) ? fabs(d->vx) : fabs(d->vy);
+        double wide = sim->grid.wx > sim->grid.wy ? sim->grid.wx : sim->grid.wy;
+        double then = key < INFINITY ? key : (speed > 0.0 ? sim->time + 2.0 * wide / speed : key);
+        if (then < INFINITY) {
+            edmd__disc at = *d;
+            edmd__advance(&at, then);
+            if (!edmd__grid_holds(&sim->grid, (int32_t)i, at.x, at.y) || !inside(sim, &at))
+                return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                     "disc %zu: at its next event (t = %.17g) it has left its "
+                                     "cell (%d, %d) or the box: centre (%.17g, %.17g)", who, then,
+                                     (int)d->cell.cx, (int)d->cell.cy, at.x, at.y);
+        }
         int fine;
         switch (e->kind) {
         case EDMD__EV_NONE:
@@ -255,32 +284,45 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
     return EDMD_OK;
 }
 
-/* No two discs overlap at the current time, as edmd_create demands. The discs are moved to
- * the current time for the search and put back, so that the restored state stays bitwise
- * the saved one. */
+/* No two discs overlap at the current time, as edmd_create demands, nor would before the
+ * next event of either (the schedule holds every contact: each disc's event is its earliest).
+ * The discs are moved to the current time for the search and put back, so that the restored
+ * state stays bitwise the saved one. */
 static int check_overlaps(edmd_sim *sim, char *msg, size_t msg_size)
 {
     edmd__disc *keep = malloc(sim->n * sizeof *keep);
     if (!keep)
         return edmd__message(msg, msg_size, EDMD_ENOMEM,
                              "out of memory checking a snapshot of %zu discs", sim->n);
+    double *horizon = malloc(sim->n * sizeof *horizon);
+    if (!horizon) {
+        free(keep);
+        return edmd__message(msg, msg_size, EDMD_ENOMEM,
+                             "out of memory checking a snapshot of %zu discs", sim->n);
+    }
     memcpy(keep, sim->disc, sim->n * sizeof *keep);
     double time = sim->time;
+    for (size_t i = 0; i < sim->n; ++i)
+        horizon[i] = edmd__queue_key(&sim->queue, (int32_t)i) - time;
     edmd__sync_all(sim, time);
     int status = EDMD_OK;
     for (size_t i = 0; i < sim->n && status == EDMD_OK; ++i) {
         double dist;
-        int32_t j = edmd__find_overlap(sim, (int32_t)i, LOAD_OVERLAP_TOLERANCE, &dist);
+        int32_t j = edmd__find_missed(sim, (int32_t)i, LOAD_OVERLAP_TOLERANCE, horizon, &dist);
         if (j >= 0) {
             double R = sim->disc[i].r + sim->disc[j].r;
             status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                                   "discs %d and %d overlap: centre distance %.17g < %.17g "
-                                   "(overlap %.3g of the contact distance)",
-                                   (int)sim->id[i], (int)sim->id[j], dist, R, (R - dist) / R);
+                                   "discs %d and %d %s: centre distance %.17g, contact distance "
+                                   "%.17g", (int)sim->id[i], (int)sim->id[j],
+                                   dist < R * (1.0 - LOAD_OVERLAP_TOLERANCE)
+                                       ? "overlap"
+                                       : "would overlap before the next event of either",
+                                   dist, R);
         }
     }
     memcpy(sim->disc, keep, sim->n * sizeof *keep);
     sim->time = time;
+    free(horizon);
     free(keep);
     return status;
 }

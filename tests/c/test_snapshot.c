@@ -275,6 +275,26 @@ static void set_big_flag(unsigned char *buf, const forge_map *m, void *arg)
     buf[m->is_big + *(size_t *)arg] = 1;
 }
 
+/* Flag disc k big and take it out of its cell (the cell stays consistent): a big disc in no
+ * big-disc list. */
+static void set_big_uncelled(unsigned char *buf, const forge_map *m, void *arg)
+{
+    size_t k = *(size_t *)arg;
+    int32_t nx = forge_get_i32(buf, m->grid_nx);
+    int32_t cx = forge_get_i32(buf, forge_disc(m, k, FORGE_DISC_CX));
+    int32_t cy = forge_get_i32(buf, forge_disc(m, k, FORGE_DISC_CX + 4));
+    size_t cell = m->slot + ((size_t)cy * (size_t)nx + (size_t)cx) * EDMD__CELL_SLOTS * 4;
+    int last = EDMD__CELL_SLOTS - 1;
+    while (last > 0 && forge_get_i32(buf, cell + 4 * (size_t)last) == EDMD__CELL_EMPTY)
+        --last;
+    for (int s = 0; s <= last; ++s)
+        if (forge_get_i32(buf, cell + 4 * (size_t)s) == (int32_t)k) {
+            forge_set_i32(buf, cell + 4 * (size_t)s, forge_get_i32(buf, cell + 4 * (size_t)last));
+            forge_set_i32(buf, cell + 4 * (size_t)last, EDMD__CELL_EMPTY);
+        }
+    buf[m->is_big + k] = 1;
+}
+
 static void values(void)
 {
     base b;
@@ -315,6 +335,8 @@ static void values(void)
     expect_refused(&b, set_self_pair, &other, "self pair event (was not a pair)", "impossible");
     size_t small = 5;
     expect_refused(&b, set_big_flag, &small, "big flag without big list", "flagged big");
+    expect_refused(&b, set_big_uncelled, &small, "big flag, in no cell and no big list",
+                   "flagged big");
     /* a velocity changed behind the schedule's back: the disc now reaches a wall, a cell edge
      * or another disc before its scheduled event */
     f.at = forge_disc(m, 7, FORGE_DISC_VX);

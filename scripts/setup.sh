@@ -11,9 +11,12 @@ dpkg -s libgsl-dev >/dev/null 2>&1 || missing+=(libgsl-dev)
 command -v cc >/dev/null 2>&1 || missing+=(gcc)
 command -v make >/dev/null 2>&1 || missing+=(make)
 command -v cmake >/dev/null 2>&1 || missing+=(cmake)
-# for the viewer test: a virtual screen, xwd for its screenshot, the Tk libraries of ASE's GUI
-# clang (its libFuzzer runtime) for tests/fuzz, valgrind for the memcheck run
-for pkg in xvfb x11-apps python3-tk clang valgrind; do
+# for the viewer test: a virtual screen, xwd for its screenshot, the Tk libraries of ASE's GUI;
+# clang and its libFuzzer runtime for tests/fuzz (libclang_rt.fuzzer-x86_64.a is in
+# libclang-rt-14-dev on Debian 12, which libclang-rt-dev pulls in for the default clang; clang
+# brings it only as a recommendation of libclang-common-14-dev, which --no-install-recommends
+# below leaves out); valgrind for the memcheck run
+for pkg in xvfb x11-apps python3-tk clang libclang-rt-dev valgrind; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
 done
 for extra in "$@"; do

@@ -459,148 +459,8 @@ static void valid_systems(void)
     }
 }
 
-/* One typed mutation of a field of snapshot buf (map m). */
-static void mutate(unsigned char *buf, const forge_map *m, test_rng *rng)
-{
-    static const double doubles[] = {0.0, -0.0, -1.0, 1.0, 0.5, 2.0, 1e308, -1e308, 1e-300,
-                                     5e-324, 1e15, -1e15};
-    uint64_t pick = test_rng_below(rng, 16);
-    size_t n = m->n, at;
-    int kind; /* 0: double, 1: int32, 2: int64, 3: byte */
-    switch (pick) {
-    case 0: { /* a scalar double */
-        const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
-                            m->wall_tangential, m->tc, m->origin, m->time, m->grid_wx,
-                            m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
-                            m->q_inv_delta};
-        at = f[test_rng_below(rng, sizeof f / sizeof f[0])];
-        kind = 0;
-        break;
-    }
-    case 1: { /* a scalar index or count */
-        const size_t f[] = {m->periodic, m->grid_nx, m->grid_ny, m->grid_periodic,
-                            m->reach_small, m->reach_big, m->nbig, m->q_root, m->q_overflow,
-                            m->q_never, m->big, m->big + 4};
-        at = f[test_rng_below(rng, sizeof f / sizeof f[0])];
-        kind = 1;
-        break;
-    }
-    case 2: {
-        const size_t f[] = {m->q_to_spill, m->q_current, m->q_in_ring, m->q_countdown,
-                            m->next_reorder};
-        at = f[test_rng_below(rng, sizeof f / sizeof f[0])];
-        kind = 2;
-        break;
-    }
-    case 3:
-        at = m->ledger + 8 * test_rng_below(rng, sizeof(edmd__ledger) / 8);
-        kind = 0;
-        break;
-    case 4: case 5: { /* a disc record's double */
-        const size_t f[] = {offsetof(edmd__disc, x), offsetof(edmd__disc, y), FORGE_DISC_VX,
-                            offsetof(edmd__disc, vy), FORGE_DISC_T, FORGE_DISC_R};
-        at = forge_disc(m, test_rng_below(rng, n), f[test_rng_below(rng, 6)]);
-        kind = 0;
-        break;
-    }
-    case 6: { /* a disc record's cell */
-        const size_t f[] = {FORGE_DISC_NEXT, FORGE_DISC_CX, offsetof(edmd__disc, cell.cy),
-                            offsetof(edmd__disc, version)};
-        at = forge_disc(m, test_rng_below(rng, n), f[test_rng_below(rng, 4)]);
-        kind = 1;
-        break;
-    }
-    case 7: { /* mass, t_last */
-        at = (test_rng_below(rng, 2) ? m->mass : m->t_last) + 8 * test_rng_below(rng, n);
-        kind = 0;
-        break;
-    }
-    case 8: /* caller numbering, tiny streak */
-        at = (test_rng_below(rng, 2) ? m->id : m->tiny_streak) + 4 * test_rng_below(rng, n);
-        kind = 1;
-        break;
-    case 9: { /* an event: kind, side, partner */
-        size_t e = m->event + 10 * test_rng_below(rng, n);
-        uint64_t part = test_rng_below(rng, 3);
-        at = part == 0 ? e : part == 1 ? e + 1 : e + 2;
-        kind = part == 2 ? 1 : 3;
-        break;
-    }
-    case 10: case 11: /* a cell slot */
-        at = m->slot + 4 * test_rng_below(rng, m->ncell * EDMD__CELL_SLOTS);
-        kind = 1;
-        break;
-    case 12: /* a big flag */
-        at = m->is_big + test_rng_below(rng, n);
-        kind = 3;
-        break;
-    case 13: case 14: { /* a queue node's link or key */
-        const size_t f[] = {FORGE_NODE_CHILD, FORGE_NODE_NEXT, FORGE_NODE_PREV,
-                            FORGE_NODE_WHERE, FORGE_NODE_KEY};
-        uint64_t which = test_rng_below(rng, 5);
-        at = forge_node(m, test_rng_below(rng, n), f[which]);
-        kind = which == 4 ? 0 : 1;
-        break;
-    }
-    default: /* a ring bucket head */
-        at = m->ring + 4 * test_rng_below(rng, m->nslot);
-        kind = 1;
-        break;
-    }
-    uint64_t how = test_rng_below(rng, 4);
-    if (kind == 0) {
-        double v = forge_get_f64(buf, at);
-        double w = how == 0   ? doubles[test_rng_below(rng, sizeof doubles / sizeof doubles[0])]
-                   : how == 1 ? (test_rng_below(rng, 2) ? NAN : (test_rng_below(rng, 2) ? INFINITY : -INFINITY))
-                   : how == 2 ? v * (1.0 + test_rng_range(rng, -1e-12, 1e-12))
-                              : v * test_rng_range(rng, -3.0, 3.0);
-        forge_set_f64(buf, at, w);
-        if (getenv("FORGE_VERBOSE"))
-            printf("  f64 at %zu: %.17g -> %.17g\n", at, v, w);
-    } else if (kind == 1) {
-        int32_t v = forge_get_i32(buf, at);
-        const int32_t special[] = {-1, 0, 1, -2, -3, -4, -5, (int32_t)n - 1, (int32_t)n,
-                                   (int32_t)n + 1, INT32_MAX, INT32_MIN, 1000};
-        int32_t w = how == 0   ? special[test_rng_below(rng, sizeof special / sizeof special[0])]
-                    : how == 1 ? (int32_t)test_rng_below(rng, n)
-                    : (int32_t)((uint32_t)v + (how == 2 ? 1u : 0xffffffffu));
-        forge_set_i32(buf, at, w);
-        if (getenv("FORGE_VERBOSE"))
-            printf("  i32 at %zu: %d -> %d\n", at, (int)v, (int)w);
-    } else if (kind == 2) {
-        int64_t v = forge_get_i64(buf, at);
-        const int64_t special[] = {0, 1, -1, INT64_MAX, INT64_MIN, (int64_t)1 << 62,
-                                   ((int64_t)1 << 62) + 1, 1000000};
-        int64_t w = how < 2 ? special[test_rng_below(rng, sizeof special / sizeof special[0])]
-                            : (int64_t)((uint64_t)v + (how == 2 ? 1u : UINT64_MAX));
-        forge_set_i64(buf, at, w);
-    } else {
-        buf[at] = (unsigned char)(how == 0 ? (unsigned)test_rng_below(rng, 256)
-                                           : (unsigned)buf[at] + (how == 1 ? 1u : 255u));
-    }
-}
-
-/* A mass, speed or kinetic energy of a disc outside 1e-100..1e100 (or squares that
- * overflow): outside what the pair arithmetic of doubles carries. */
-static int beyond_double_range(const edmd_sim *sim)
-{
-    size_t n = edmd_count(sim);
-    double *v = malloc(2 * n * sizeof *v), *m = malloc(n * sizeof *m);
-    int beyond = !v || !m;
-    if (!beyond) {
-        edmd_get_velocities(sim, v);
-        edmd_get_masses(sim, m);
-        for (size_t i = 0; i < n && !beyond; ++i) {
-            double v2 = v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1];
-            double e = m[i] * v2;
-            beyond = m[i] > 1e100 || m[i] < 1e-100 || v2 > 1e100 || e > 1e100 ||
-                     (v2 > 0.0 && v2 < 1e-100);
-        }
-    }
-    free(v);
-    free(m);
-    return beyond;
-}
+/* The mutations draw their choices from the test's generator. */
+static uint64_t rng_below(void *state, uint64_t n) { return test_rng_below(state, n); }
 
 static void mutated_snapshots(void)
 {
@@ -627,7 +487,7 @@ static void mutated_snapshots(void)
             if (getenv("FORGE_VERBOSE"))
                 printf("base %zu, mutation %d:\n", k, t);
             for (int e = 0; e < edits; ++e)
-                mutate(buf, &b.map, &rng);
+                forge_mutate(buf, &b.map, rng_below, &rng, getenv("FORGE_VERBOSE") != NULL);
             forge_reseal(buf, b.size);
             edmd_sim *out = NULL;
             char msg[512] = "";
@@ -640,7 +500,7 @@ static void mutated_snapshots(void)
                 continue;
             }
             loaded++;
-            int extreme = beyond_double_range(out);
+            int extreme = forge_beyond_double_range(out);
             st = run_events(out, 50 * b.map.n);
             if (extreme) {
                 /* masses, speeds or energies the arithmetic of doubles cannot carry (edmd_create

@@ -1,23 +1,30 @@
 #!/usr/bin/env bash
-# Fuzz the C API of libedmd with libFuzzer + AddressSanitizer + UndefinedBehaviorSanitizer.
+# Fuzz libedmd with libFuzzer + AddressSanitizer + UndefinedBehaviorSanitizer: two targets.
 #
-# Usage: bash tests/fuzz/run.sh [SECONDS]      (default 60)
+# Usage: bash tests/fuzz/run.sh [SECONDS]      (default 60, shared by the two targets)
 #
-#   1. builds tests/fuzz/fuzz_create_run.c together with the library sources (libedmd/src/*.c)
-#      with clang -fsanitize=fuzzer,address,undefined into $EDMD_FUZZ_BUILD (build/fuzz);
-#   2. replays every input tests/fuzz/regressions/*.bin once (each must run cleanly);
-#   3. fuzzes for SECONDS seconds (-max_total_time), starting from the committed seed corpus
-#      tests/fuzz/corpus/ plus the inputs earlier runs found (kept in build/fuzz/corpus).
+#   1. builds with clang -fsanitize=fuzzer,address,undefined into $EDMD_FUZZ_BUILD (build/fuzz)
+#        fuzz_create_run  tests/fuzz/fuzz_create_run.c: the C API from creation to snapshots
+#        fuzz_snapshot    tests/fuzz/fuzz_snapshot.c: structure-aware, real snapshots edited
+#                         field by field (checksum recomputed), loaded and run
+#      each together with the library sources (libedmd/src/*.c);
+#   2. replays every input tests/fuzz/regressions/*.bin once through fuzz_create_run (each
+#      must run cleanly);
+#   3. fuzzes fuzz_create_run for SECONDS / 2 seconds (-max_total_time), starting from the
+#      committed seed corpus tests/fuzz/corpus/ plus the inputs earlier runs found (kept in
+#      build/fuzz/corpus), then fuzz_snapshot for the rest (corpus build/fuzz/corpus_snapshot
+#      and tests/fuzz/corpus_snapshot/).
 # Exits non-zero on any crash, sanitizer report, broken guarantee, leak, timeout (a single
 # input running longer than 10 s: a hang) or out-of-memory; the offending input is then in
-# build/fuzz/artifacts/. Skips with a message (exit 0) when clang or its fuzzer runtime is not
-# installed (Debian: apt-get install clang, which brings libclang-rt-*-dev).
+# build/fuzz/artifacts/. Fails (exit 1, with the reason) when clang or its fuzzer runtime is
+# not installed (Debian 12: apt-get install clang libclang-rt-14-dev; scripts/setup.sh does):
+# a fuzz stage that cannot run is a failure, not a skip.
 #
 # Environment:
 #   EDMD_FUZZ_BUILD     build and working directory (default <repo>/build/fuzz)
 #   EDMD_FUZZ_JOBS      parallel fuzzing processes (default 1; > 1 uses libFuzzer's -fork)
-#   EDMD_FUZZ_FORGED=1  also fuzz edmd_load behind a recomputed checksum (a hardening check
-#                       beyond the documented contract) and replay tests/fuzz/regressions/forged/
+#   EDMD_FUZZ_FORGED=1  also fuzz edmd_load behind a recomputed checksum with raw bytes in
+#                       fuzz_create_run and replay tests/fuzz/regressions/forged/
 #   EDMD_FUZZ_TOLERATE  known-bug tags the harness steers around (see fuzz_create_run.c and
 #                       tests/fuzz/regressions/README.md), e.g. "placerandom", for exploring
 #                       past a bug that is not fixed yet; never set it in CI
@@ -33,8 +40,9 @@ esac
 cc=${CC:-clang}
 case "$(basename "$cc")" in clang*) ;; *) cc=clang ;; esac
 if ! command -v "$cc" >/dev/null 2>&1; then
-  echo "fuzz: SKIPPED: clang is not installed (Debian: apt-get install clang)"
-  exit 0
+  echo "fuzz: FAILED: cannot run: clang is not installed (run scripts/setup.sh;" \
+       "Debian: apt-get install clang libclang-rt-14-dev)" >&2
+  exit 1
 fi
 build=${EDMD_FUZZ_BUILD:-$root/build/fuzz}
 mkdir -p "$build/corpus" "$build/artifacts"
@@ -42,20 +50,26 @@ mkdir -p "$build/corpus" "$build/artifacts"
 # A compiler that cannot link -fsanitize=fuzzer lacks the runtime (libclang-rt-*-dev).
 probe="$build/probe.c"
 printf '#include <stddef.h>\n#include <stdint.h>\nint LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }\n' >"$probe"
-if ! "$cc" -fsanitize=fuzzer,address,undefined "$probe" -o "$build/probe" >/dev/null 2>&1; then
-  echo "fuzz: SKIPPED: $cc cannot link -fsanitize=fuzzer,address,undefined" \
-       "(Debian: apt-get install clang libclang-rt-dev)"
-  exit 0
+if ! "$cc" -fsanitize=fuzzer,address,undefined "$probe" -o "$build/probe" >"$build/probe.log" 2>&1; then
+  echo "fuzz: FAILED: cannot run: $cc cannot link -fsanitize=fuzzer,address,undefined," \
+       "its libFuzzer runtime is missing (run scripts/setup.sh; Debian 12: apt-get install" \
+       "libclang-rt-14-dev for clang-14). The linker said:" >&2
+  sed 's/^/    /' "$build/probe.log" | tail -n 5 >&2
+  exit 1
 fi
 
 defines=()
 [ "${EDMD_FUZZ_FORGED:-0}" = 1 ] && defines+=(-DFUZZ_FORGE_CHECKSUM)
 bin="$build/fuzz_create_run"
-echo "fuzz: building $bin"
-if ! "$cc" -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined \
-     -fno-sanitize-recover=all "${defines[@]}" -I"$root/libedmd/include" \
-     "$here/fuzz_create_run.c" "$root"/libedmd/src/*.c -lgsl -lgslcblas -lm -o "$bin"; then
-  echo "fuzz: FAILED to build the harness" >&2
+snap_bin="$build/fuzz_snapshot"
+flags=(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+       -I"$root/libedmd/include")
+echo "fuzz: building $bin and $snap_bin"
+if ! "$cc" "${flags[@]}" "${defines[@]}" "$here/fuzz_create_run.c" "$root"/libedmd/src/*.c \
+     -lgsl -lgslcblas -lm -o "$bin" ||
+   ! "$cc" "${flags[@]}" -I"$root/libedmd/src" -I"$root/tests/c" "$here/fuzz_snapshot.c" \
+     "$root"/libedmd/src/*.c -lgsl -lgslcblas -lm -o "$snap_bin"; then
+  echo "fuzz: FAILED to build the harnesses" >&2
   exit 1
 fi
 
@@ -77,26 +91,36 @@ for input in "${regressions[@]}"; do
   fi
 done
 
-# 3. fuzzing
-log="$build/fuzz.log"
-opts=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384
-      -artifact_prefix="$build/artifacts/" -print_final_stats=1)
-jobs=${EDMD_FUZZ_JOBS:-1}
-[ "$jobs" -gt 1 ] 2>/dev/null && opts+=(-fork="$jobs")
-echo "fuzz: fuzzing for $seconds s (log: ${log#"$root"/})"
-before=$(ls "$build/artifacts" | wc -l)
-"$bin" "${opts[@]}" "$build/corpus" "$here/corpus" >"$log" 2>&1
-rc=$?
-after=$(ls "$build/artifacts" | wc -l)
-if [ "$rc" -ne 0 ] || [ "$after" -ne "$before" ]; then
-  echo "fuzz: FAILED (libFuzzer exit status $rc); the end of the log:" >&2
-  tail -n 40 "$log" >&2
-  echo "fuzz: the offending input is in ${build#"$root"/}/artifacts/; reproduce with" \
-       "$bin <file>, shrink with $bin -minimize_crash=1 -runs=10000 <file>, and" \
-       "keep it in tests/fuzz/regressions/" >&2
-  exit 1
-fi
-{ grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|DONE|Done " "$log" ||
-  grep -E "^#[0-9]+: cov" "$log" | tail -n 1; } | sed 's/^/fuzz: /'
-echo "fuzz: corpus: $(ls "$build/corpus" | wc -l) inputs; no crash in $seconds s"
+# 3. fuzzing: each target for half the time
+first=$((seconds / 2))
+fuzz() { # name binary seconds corpus-dirs...
+  local name=$1 binary=$2 secs=$3
+  shift 3
+  local log="$build/$name.log"
+  local opts=(-max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384
+              -artifact_prefix="$build/artifacts/" -print_final_stats=1)
+  local jobs=${EDMD_FUZZ_JOBS:-1}
+  [ "$jobs" -gt 1 ] 2>/dev/null && opts+=(-fork="$jobs")
+  mkdir -p "$@"
+  echo "fuzz: $name for $secs s (log: ${log#"$root"/})"
+  local before after rc
+  before=$(ls "$build/artifacts" | wc -l)
+  "$binary" "${opts[@]}" "$@" >"$log" 2>&1
+  rc=$?
+  after=$(ls "$build/artifacts" | wc -l)
+  if [ "$rc" -ne 0 ] || [ "$after" -ne "$before" ]; then
+    echo "fuzz: $name FAILED (libFuzzer exit status $rc); the end of the log:" >&2
+    tail -n 40 "$log" >&2
+    echo "fuzz: the offending input is in ${build#"$root"/}/artifacts/; reproduce with" \
+         "$binary <file>, shrink with $binary -minimize_crash=1 -runs=10000 <file>, and" \
+         "keep it in tests/fuzz/regressions/" >&2
+    return 1
+  fi
+  { grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|DONE|Done " "$log" ||
+    grep -E "^#[0-9]+: cov" "$log" | tail -n 1; } | sed "s/^/fuzz: $name: /"
+  echo "fuzz: $name: corpus: $(ls "$1" | wc -l) inputs; no crash in $secs s"
+}
+fuzz fuzz_create_run "$bin" "$first" "$build/corpus" "$here/corpus" || exit 1
+fuzz fuzz_snapshot "$snap_bin" "$((seconds - first))" "$build/corpus_snapshot" \
+  "$here/corpus_snapshot" || exit 1
 exit "$status"

@@ -11,15 +11,18 @@
 #     above 200000 is lowered to 200000 (memcheck is some 30-50x slower: test_ledger's 10^7
 #     collisions would take an hour);
 #   * the example program (examples/gas.c: 500 discs, 20 collisions per disc);
-#   * the fuzz harness built as a plain program (-DFUZZ_STANDALONE, no sanitizers), replaying
-#     the seed corpus tests/fuzz/corpus/: creation, runs, every getter, snapshots, clones.
-# Exits non-zero if any program reports a memory error or a leak, or fails by itself.
-# Skips (exit 0) when valgrind is not installed (Debian: apt-get install valgrind).
+#   * the fuzz harnesses built as plain programs (-DFUZZ_STANDALONE, no sanitizers), replaying
+#     their seed corpora: tests/fuzz/corpus/ (creation, runs, every getter, snapshots, clones)
+#     and tests/fuzz/corpus_snapshot/ (edited snapshots loaded and run).
+# Exits non-zero if any program reports a memory error or a leak, or fails by itself, and
+# when it cannot run at all (valgrind not installed: Debian apt-get install valgrind, which
+# scripts/setup.sh does; no ctest tests in BUILD_DIR).
 set -uo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 if ! command -v valgrind >/dev/null 2>&1; then
-  echo "valgrind: SKIPPED: valgrind is not installed (Debian: apt-get install valgrind)"
-  exit 0
+  echo "valgrind: FAILED: cannot run: valgrind is not installed (run scripts/setup.sh;" \
+       "Debian: apt-get install valgrind)" >&2
+  exit 1
 fi
 build=${1:-}
 if [ -z "$build" ]; then
@@ -62,7 +65,8 @@ for t in json.load(sys.stdin).get("tests", []):
         print(t["name"], shlex.join(cmd))
 ' 2>/dev/null)
 if [ -z "$tests" ]; then
-  echo "valgrind: no ctest tests in $build (configure it with -DEDMD_BUILD_TESTS=ON)"
+  echo "valgrind: FAILED: no ctest tests in $build (configure it with -DEDMD_BUILD_TESTS=ON)" >&2
+  failed=$((failed + 1))
 fi
 while read -r name cmd; do
   [ -n "$name" ] || continue
@@ -85,6 +89,16 @@ if cc -g -O1 -DFUZZ_STANDALONE -I"$root/libedmd/include" "$root/tests/fuzz/fuzz_
   run fuzz_corpus "$harness" "$root"/tests/fuzz/corpus/*
 else
   echo "valgrind: cannot build the standalone fuzz harness"
+  failed=$((failed + 1))
+fi
+
+snap_harness="$logdir/fuzz_snapshot_standalone"
+if cc -g -O1 -DFUZZ_STANDALONE -I"$root/libedmd/include" -I"$root/libedmd/src" -I"$root/tests/c" \
+     "$root/tests/fuzz/fuzz_snapshot.c" "$build/libedmd/libedmd.a" -lgsl -lgslcblas -lm \
+     -o "$snap_harness"; then
+  run fuzz_snapshot_corpus "$snap_harness" "$root"/tests/fuzz/corpus_snapshot/*
+else
+  echo "valgrind: cannot build the standalone snapshot fuzz harness"
   failed=$((failed + 1))
 fi
 

@@ -1,0 +1,198 @@
+/* Structure-aware libFuzzer target for edmd_load: real snapshots, edited field by field.
+ *
+ * Four base snapshots of running systems (walls; periodic with one big disc, so that the
+ * big-disc reaches matter; a channel; three discs) are made once. An input picks a base
+ * (byte 0) and then reads as a sequence of typed mutations (tests/c/forge.h, forge_mutate:
+ * indices, links, doubles incl. NaN, inf and huge values, flags, in the header's scalars, the
+ * disc records, the events, the cell slots, the queue's nodes and ring), the checksum is
+ * recomputed and the result loaded. Then:
+ *   - refused: it must be EDMD_ECORRUPT with a message and no handle;
+ *   - loaded: it runs a bounded number of events (EDMD_OK or EDMD_ECOLLAPSE), and its own
+ *     snapshot must load again with the same hash (every invariant still holds), unless a
+ *     mass or speed lies beyond what doubles carry (then only memory safety is asked).
+ * Any other outcome aborts (a crash for libFuzzer), as do sanitizer reports and hangs.
+ *
+ * Build (tests/fuzz/run.sh does this):
+ *   clang -g -O1 -fsanitize=fuzzer,address,undefined -Ilibedmd/include -Ilibedmd/src \
+ *         -Itests/c tests/fuzz/fuzz_snapshot.c libedmd/src/[a-z]*.c -lgsl -lgslcblas -lm
+ * With -DFUZZ_STANDALONE it has a main() that runs the files named on the command line. */
+#include "forge.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_EDITS 8
+
+#define ORACLE(cond, ...)                                                                   \
+    do {                                                                                    \
+        if (!(cond)) {                                                                      \
+            fprintf(stderr, "fuzz_snapshot: guarantee failed at line %d: %s\n  ", __LINE__,   \
+                    #cond);                                                                 \
+            fprintf(stderr, __VA_ARGS__);                                                   \
+            fprintf(stderr, "\n");                                                          \
+            abort();                                                                        \
+        }                                                                                   \
+    } while (0)
+
+typedef struct base {
+    unsigned char *buf;
+    size_t size;
+    forge_map map;
+} base;
+
+static base g_base[4];
+static int g_ready = 0;
+
+/* splitmix64 for the base systems (fixed seeds) */
+static uint64_t mix(uint64_t *x)
+{
+    uint64_t z = (*x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+static void make_base(base *b, size_t n, unsigned periodic, double phi, int big, uint64_t seed)
+{
+    double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
+    double *radii = malloc(n * sizeof *radii);
+    ORACLE(pos && vel && radii, "out of memory");
+    double cov = 0.0, r_max = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        radii[i] = (0.8 + 0.4 * (double)(mix(&seed) >> 11) / 9007199254740992.0) *
+                   (big && i == 0 ? 5.0 : 1.0);
+        cov += 3.141592653589793 * radii[i] * radii[i];
+        r_max = radii[i] > r_max ? radii[i] : r_max;
+    }
+    double L = sqrt(cov / phi) > 8.0 * r_max ? sqrt(cov / phi) : 8.0 * r_max;
+    double region[4] = {0.0, L, 0.0, 1.25 * L};
+    char msg[512];
+    int st = edmd_place_random(n, radii, 0.0, region, periodic, seed, pos, msg, sizeof msg);
+    ORACLE(st == EDMD_OK, "place: %s", msg);
+    st = edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed + 1, vel, msg, sizeof msg);
+    ORACLE(st == EDMD_OK, "velocities: %s", msg);
+    edmd_def d = edmd_default_def();
+    d.n = n;
+    d.positions = pos;
+    d.velocities = vel;
+    d.radii = radii;
+    d.box[0] = L;
+    d.box[1] = 1.25 * L;
+    d.periodic = periodic;
+    edmd_sim *sim = NULL;
+    st = edmd_create(&d, &sim, msg, sizeof msg);
+    ORACLE(st == EDMD_OK, "create: %s", msg);
+    edmd_stop stop = edmd_default_stop();
+    stop.use_events = 1;
+    stop.events = 20 * n + 7;
+    edmd_run(sim, &stop, NULL);
+    b->size = 0;
+    edmd_save(sim, NULL, &b->size);
+    b->buf = malloc(b->size);
+    ORACLE(b->buf && edmd_save(sim, b->buf, &b->size) == EDMD_OK, "save");
+    ORACLE(forge_map_of(b->buf, b->size, &b->map) == 0, "the snapshot layout is not forge.h's");
+    edmd_free(sim);
+    free(pos);
+    free(vel);
+    free(radii);
+}
+
+static void setup(void)
+{
+    if (g_ready)
+        return;
+    make_base(&g_base[0], 60, 0, 0.4, 0, 1);
+    make_base(&g_base[1], 130, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.3, 1, 2);
+    make_base(&g_base[2], 80, EDMD_PERIODIC_X, 0.5, 0, 3);
+    make_base(&g_base[3], 3, 0, 0.05, 0, 4);
+    g_ready = 1;
+}
+
+/* The input as the source of choices: little-endian bytes, zeros once exhausted. */
+typedef struct input {
+    const uint8_t *p;
+    size_t size, at;
+} input;
+
+static uint64_t input_below(void *state, uint64_t n)
+{
+    input *in = state;
+    uint64_t v = 0;
+    for (int k = 0; k < 8 && (n - 1) >> (8 * k); ++k)
+        v |= (uint64_t)(in->at < in->size ? in->p[in->at++] : 0) << (8 * k);
+    return n ? v % n : 0;
+}
+
+static void round_trip(const edmd_sim *sim)
+{
+    size_t size = 0;
+    edmd_save(sim, NULL, &size);
+    unsigned char *buf = malloc(size);
+    ORACLE(buf && edmd_save(sim, buf, &size) == EDMD_OK, "save after the run");
+    edmd_sim *again = NULL;
+    char msg[512] = "";
+    int st = edmd_load(buf, size, &again, msg, sizeof msg);
+    ORACLE(st == EDMD_OK, "a loaded system's own snapshot after its run is refused: %s", msg);
+    ORACLE(edmd_state_hash(again) == edmd_state_hash(sim), "the reloaded state differs");
+    edmd_free(again);
+    free(buf);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    setup();
+    if (size == 0)
+        return 0;
+    const base *b = &g_base[data[0] % 4];
+    input in = {data, size, 1};
+    unsigned char *buf = malloc(b->size);
+    ORACLE(buf, "out of memory");
+    memcpy(buf, b->buf, b->size);
+    int edits = 1 + (int)input_below(&in, MAX_EDITS);
+    for (int e = 0; e < edits; ++e)
+        forge_mutate(buf, &b->map, input_below, &in, getenv("EDMD_FUZZ_VERBOSE") != NULL);
+    forge_reseal(buf, b->size);
+    edmd_sim *sim = NULL;
+    char msg[512] = "";
+    int st = edmd_load(buf, b->size, &sim, msg, sizeof msg);
+    free(buf);
+    if (st != EDMD_OK) {
+        ORACLE(st == EDMD_ECORRUPT && sim == NULL && msg[0] != '\0',
+               "refused with %d (%s), message \"%s\"", st, edmd_strerror(st), msg);
+        return 0;
+    }
+    int extreme = forge_beyond_double_range(sim);
+    edmd_stop stop = edmd_default_stop();
+    stop.use_events = 1;
+    stop.events = 40 * edmd_count(sim) + 100;
+    st = edmd_run(sim, &stop, NULL);
+    if (!extreme) {
+        ORACLE(st == EDMD_OK || st == EDMD_ECOLLAPSE, "the run of a loaded system: %d %s", st,
+               edmd_last_error(sim));
+        round_trip(sim);
+    }
+    edmd_free(sim);
+    return 0;
+}
+
+#ifdef FUZZ_STANDALONE
+int main(int argc, char **argv)
+{
+    for (int k = 1; k < argc; ++k) {
+        FILE *f = fopen(argv[k], "rb");
+        if (!f) {
+            fprintf(stderr, "cannot open %s\n", argv[k]);
+            return 2;
+        }
+        uint8_t data[4096];
+        size_t size = fread(data, 1, sizeof data, f);
+        fclose(f);
+        LLVMFuzzerTestOneInput(data, size);
+    }
+    for (int k = 0; k < 4; ++k)
+        free(g_base[k].buf);
+    printf("fuzz_snapshot: %d input(s) ran\n", argc - 1);
+    return 0;
+}
+#endif

@@ -1,5 +1,7 @@
 """Helpers shared by the pyedmd tests (import them; fixtures are in conftest.py)."""
 
+import sys
+
 import numpy as np
 
 import pyedmd
@@ -24,3 +26,23 @@ def make_gas(
     vel = speed * rng.normal(size=(n, 2))
     gas = pyedmd.Gas(pos, vel, radius, masses=masses, box=box, periodic=periodic, **kw)
     return gas, pos, vel
+
+
+SNAPSHOT_HEADER = 32  # "EDMDSNAP" | u32 version | u32 byte-order mark | u64 payload size | u64 checksum
+
+
+def fnv1a(data):
+    """FNV-1a, the checksum of a snapshot's payload (libedmd/src/snapshot.c)."""
+    h = 14695981039346656037
+    for b in data:
+        h ^= b
+        h = (h * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def reseal(snapshot):
+    """The snapshot with its checksum recomputed after an edit of its payload: what a file
+    edited on purpose looks like to the loader."""
+    data = bytearray(snapshot)
+    data[24:32] = fnv1a(data[SNAPSHOT_HEADER:]).to_bytes(8, sys.byteorder)
+    return bytes(data)

@@ -24,6 +24,8 @@ import pyedmd
 from pyedmd import errors
 from pyedmd._ffi import lib
 
+from edmd_helpers import fnv1a
+
 # ----------------------------------------------------------------------------------- helpers
 
 _HEADER = 32  # "EDMDSNAP" | u32 version | u32 byte-order mark | u64 payload size | u64 checksum
@@ -84,14 +86,6 @@ def run_child(code, timeout=300, **env_extra):
         f"stderr:\n{proc.stderr}"
     )
     return proc.stdout
-
-
-def fnv1a(data):
-    h = 14695981039346656037
-    for b in data:
-        h ^= b
-        h = (h * 1099511628211) & 0xFFFFFFFFFFFFFFFF
-    return h
 
 
 # ---------------------------------------------------------------------------- absurd sizes

@@ -58,7 +58,7 @@ enum {
     EDMD_ESTOP = 15,       /* contradictory or impossible stop criterion */
     EDMD_ECOLLAPSE = 16,   /* inelastic collapse detected; a t_c > 0 prevents it */
     EDMD_EBUFFER = 17,     /* caller buffer too small */
-    EDMD_ECORRUPT = 18,    /* snapshot truncated or checksum mismatch */
+    EDMD_ECORRUPT = 18,    /* snapshot truncated, checksum mismatch, or forged content */
     EDMD_EVERSION = 19,    /* snapshot of an incompatible format version */
     EDMD_EINTERRUPTED = 20,/* unused as a failure; reserved */
     EDMD_EIO = 21          /* a file could not be opened, read or written */
@@ -248,8 +248,10 @@ EDMD_API uint64_t edmd_state_hash(const edmd_sim *sim);
 EDMD_API int edmd_save(const edmd_sim *sim, void *buffer, size_t *size);
 
 /* Create a handle from a snapshot (buffer is only read). Fails with EDMD_ECORRUPT for a
- * truncated or corrupted snapshot, EDMD_EVERSION for another format version or byte order.
- * The caller owns *out (edmd_free). */
+ * truncated or corrupted snapshot, also one whose checksum matches but whose content
+ * edmd_create would refuse (box, parameters, discs, overlaps) or that breaks an invariant of
+ * the engine (queue, grid, events), the message naming the field; EDMD_EVERSION for another
+ * format version or byte order. The caller owns *out (edmd_free). */
 EDMD_API int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg,
                        size_t msg_size);
 
@@ -257,7 +259,9 @@ EDMD_API int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *ms
  * why: the handle is not otherwise changed). */
 EDMD_API int edmd_save_file(edmd_sim *sim, const char *path);
 
-/* edmd_load from a file at `path`. */
+/* edmd_load from a file at `path`. A path that is not a regular file (a FIFO, a device, a
+ * directory) is EDMD_EIO at once; a header announcing another payload size than the file
+ * holds is EDMD_ECORRUPT before the payload is allocated; messages name the path. */
 EDMD_API int edmd_load_file(const char *path, edmd_sim **out, char *msg, size_t msg_size);
 
 /* ---- Initial conditions (GSL's MT19937 generator; the same seed gives the same numbers). */

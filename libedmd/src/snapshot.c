@@ -1,7 +1,9 @@
 /* Checkpoint and restart: the full state of a handle as a versioned binary image with a
  * checksum. Restoring and continuing is bitwise identical to never having stopped, because
  * everything that decides the future is stored as it is: disc records, cell slots, the
- * queue's nodes and buckets, counters, accounts.
+ * queue's nodes and buckets, counters, accounts. Loading checks all of it as edmd_create
+ * checks input, recomputes what is derived (the grid's layout) and lets the grid and the queue
+ * check their own invariants (docs/design.md, "Creation and checkpoints").
  *
  * Layout (native byte order and sizes, checked on load):
  *   "EDMDSNAP" | u32 format version | u32 byte-order mark 0x01020304 | u64 payload bytes |

@@ -8,8 +8,8 @@
 #        fuzz_snapshot    tests/fuzz/fuzz_snapshot.c: structure-aware, real snapshots edited
 #                         field by field (checksum recomputed), loaded and run
 #      each together with the library sources (libedmd/src/*.c);
-#   2. replays every input tests/fuzz/regressions/*.bin once through fuzz_create_run (each
-#      must run cleanly);
+#   2. replays every input tests/fuzz/regressions/*.bin once through fuzz_create_run and
+#      tests/fuzz/regressions/snapshot/*.bin through fuzz_snapshot (each must run cleanly);
 #   3. fuzzes fuzz_create_run for SECONDS / 2 seconds (-max_total_time), starting from the
 #      committed seed corpus tests/fuzz/corpus/ plus the inputs earlier runs found (kept in
 #      build/fuzz/corpus), then fuzz_snapshot for the rest (corpus build/fuzz/corpus_snapshot
@@ -80,9 +80,12 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 status=0
 regressions=("$here"/regressions/*.bin)
 [ "${EDMD_FUZZ_FORGED:-0}" = 1 ] && regressions+=("$here"/regressions/forged/*.bin)
+regressions+=("$here"/regressions/snapshot/*.bin) # (inputs of fuzz_snapshot)
 for input in "${regressions[@]}"; do
   [ -f "$input" ] || continue
-  if "$bin" -runs=1 -timeout=10 -rss_limit_mb=2048 "$input" >"$build/replay.log" 2>&1; then
+  replay=$bin
+  case "$input" in */regressions/snapshot/*) replay=$snap_bin ;; esac
+  if "$replay" -runs=1 -timeout=10 -rss_limit_mb=2048 "$input" >"$build/replay.log" 2>&1; then
     echo "fuzz: regression ok:     ${input#"$root"/}"
   else
     echo "fuzz: regression FAILED: ${input#"$root"/}"
@@ -113,7 +116,7 @@ fuzz() { # name binary seconds corpus-dirs...
     tail -n 40 "$log" >&2
     echo "fuzz: the offending input is in ${build#"$root"/}/artifacts/; reproduce with" \
          "$binary <file>, shrink with $binary -minimize_crash=1 -runs=10000 <file>, and" \
-         "keep it in tests/fuzz/regressions/" >&2
+         "keep it in tests/fuzz/regressions/ (fuzz_snapshot's in regressions/snapshot/)" >&2
     return 1
   fi
   { grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|DONE|Done " "$log" ||

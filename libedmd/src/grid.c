@@ -1,12 +1,12 @@
 /* Cell grid construction and maintenance; see grid.h. */
 #include "grid.h"
 #include "hot.h"
+#include "message.h"
 
 #include "../include/edmd.h"
 
 #include <float.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -322,35 +322,20 @@ void edmd__grid_move(edmd__grid *g, int32_t i, int32_t cx, int32_t cy)
         link_disc(g, i);
 }
 
-/* Fault text into msg (when given); returns EDMD_ECORRUPT. */
-static int grid_fault(char *msg, size_t msg_size, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static int grid_fault(char *msg, size_t msg_size, const char *fmt, ...)
-{
-    if (msg && msg_size) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(msg, msg_size, fmt, ap);
-        va_end(ap);
-    }
-    return EDMD_ECORRUPT;
-}
-
 int edmd__grid_same_plan(const edmd__grid *want, const edmd__grid *saved, char *msg,
                          size_t msg_size)
 {
     /* exact comparisons: the plan is a deterministic function of the radii and the box */
 #define SAME_INT(f)                                                                         \
     if (want->f != saved->f)                                                                \
-        return grid_fault(msg, msg_size, "grid " #f " = %lld, where the radii and the box "     \
-                          "give %lld", (long long)saved->f, (long long)want->f);
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,                                  \
+                             "grid " #f " = %lld, where the radii and the box give %lld",   \
+                             (long long)saved->f, (long long)want->f);
 #define SAME_DBL(f)                                                                         \
     if (!(want->f == saved->f))                                                             \
-        return grid_fault(msg, msg_size, "grid " #f " = %.17g, where the radii and the box "    \
-                          "give %.17g", saved->f, want->f);
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,                                  \
+                             "grid " #f " = %.17g, where the radii and the box give %.17g", \
+                             saved->f, want->f);
     SAME_INT(nx) SAME_INT(ny) SAME_DBL(wx) SAME_DBL(wy) SAME_DBL(box[0]) SAME_DBL(box[1])
     SAME_INT(periodic) SAME_INT(reach_small) SAME_INT(reach_big) SAME_DBL(r_cut)
     SAME_INT(nbig)
@@ -367,18 +352,21 @@ int edmd__grid_adopt(edmd__grid *g, const edmd__grid *saved, const uint8_t *is_b
         return status;
     for (size_t i = 0; i < g->n; ++i)
         if (is_big[i] != g->is_big[i])
-            return grid_fault(msg, msg_size, "disc %zu is flagged %s, but its radius makes it %s",
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu is flagged %s, but its radius makes it %s",
                               i, is_big[i] ? "big" : "small", g->is_big[i] ? "big" : "small");
     /* the same discs, in the saved order (the order in which predictions scan them) */
     int32_t listed[EDMD__MAX_BIG];
     for (int32_t k = 0; k < saved->nbig; ++k) {
         int32_t b = saved->big[k];
         if (b < 0 || (size_t)b >= g->n || !g->is_big[b])
-            return grid_fault(msg, msg_size, "big-disc list entry %d = %d is not a big disc",
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "big-disc list entry %d = %d is not a big disc",
                               (int)k, (int)b);
         for (int32_t j = 0; j < k; ++j)
             if (listed[j] == b)
-                return grid_fault(msg, msg_size, "big disc %d is listed twice", (int)b);
+                return edmd__message(msg, msg_size, EDMD_ECORRUPT, "big disc %d is listed twice",
+                                     (int)b);
         listed[k] = b;
     }
     memcpy(g->big, listed, (size_t)saved->nbig * sizeof *listed);
@@ -391,13 +379,13 @@ int edmd__grid_check(const edmd__grid *g, char *msg, size_t msg_size)
     unsigned char *seen = calloc(n, 1);
     if (!seen)
     {
-        grid_fault(msg, msg_size, "out of memory checking the grid of %zu discs", n);
-        return EDMD_ENOMEM;
+        return edmd__message(msg, msg_size, EDMD_ENOMEM,
+                             "out of memory checking the grid of %zu discs", n);
     }
     int status = EDMD_OK;
 #define FAULT(...)                                                                          \
     do {                                                                                    \
-        status = grid_fault(msg, msg_size, __VA_ARGS__);                                    \
+        status = edmd__message(msg, msg_size, EDMD_ECORRUPT, __VA_ARGS__);                  \
         goto done;                                                                          \
     } while (0)
 #define IN(i) ((i) >= 0 && (size_t)(i) < n)

@@ -5,6 +5,7 @@
 #include "../include/edmd.h"
 #include "grid.h"
 #include "ledger.h"
+#include "message.h"
 #include "queue.h"
 
 #include <signal.h>
@@ -93,13 +94,7 @@ int edmd__fail(edmd_sim *sim, int code, const char *fmt, ...)
 #endif
     ;
 
-/* The same for functions without a handle: the message goes to the caller's buffer msg
- * (which may be NULL). Returns `code`. */
-int edmd__message(char *msg, size_t msg_size, int code, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
+/* The same for functions without a handle: edmd__message (message.h). */
 
 /* The checks of edmd_create, shared with edmd_load (sim.c): the periodic mask and the box
  * sides; the restitutions and t_c; one disc's values against the box (i names the disc in

@@ -1,10 +1,9 @@
 /* Pairing heap behind a bucket calendar; see queue.h. */
 #include "queue.h"
 #include "hot.h"
+#include "message.h"
 
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -474,56 +473,43 @@ int edmd__queue_adopt(edmd__queue *q, const edmd__queue *saved)
     return 0;
 }
 
-static int queue_fault(char *msg, size_t msg_size, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static int queue_fault(char *msg, size_t msg_size, const char *fmt, ...)
-{
-    if (msg && msg_size) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(msg, msg_size, fmt, ap);
-        va_end(ap);
-    }
-    return 1;
-}
-
 int edmd__queue_check(const edmd__queue *q, char *msg, size_t msg_size)
 {
     const size_t n = q->n;
     const int64_t limit = (int64_t)1 << 62; /* the clamp of bucket_of */
 #define IN(i) ((i) >= 0 && (size_t)(i) < n)
     if (n == 0 || q->nslot < 2 || (q->nslot & (q->nslot - 1)))
-        return queue_fault(msg, msg_size, "queue of %zu nodes and %zu ring slots", n, q->nslot);
+        return edmd__message(msg, msg_size, 1, "queue of %zu nodes and %zu ring slots", n,
+                             q->nslot);
     if ((q->root != -1 && !IN(q->root)) || (q->overflow != -1 && !IN(q->overflow)) ||
         (q->never != -1 && !IN(q->never)))
-        return queue_fault(msg, msg_size, "queue list head out of range (root %d, overflow %d, "
-                           "never %d)", (int)q->root, (int)q->overflow, (int)q->never);
+        return edmd__message(msg, msg_size, 1,
+                             "queue list head out of range (root %d, overflow %d, "
+                             "never %d)", (int)q->root, (int)q->overflow, (int)q->never);
     /* the calendar: a width of 0 (no rebuild yet) keeps every finite key in the heap */
     if (!(q->delta >= 0.0 && q->delta < INFINITY) ||
         !(q->inv_delta == (q->delta > 0.0 ? 1.0 / q->delta : 0.0)))
-        return queue_fault(msg, msg_size, "queue bucket width %.17g with inverse %.17g",
-                           q->delta, q->inv_delta);
+        return edmd__message(msg, msg_size, 1, "queue bucket width %.17g with inverse %.17g",
+                             q->delta, q->inv_delta);
     if (q->delta == 0.0 ? q->current != 0 || q->in_ring != 0 || q->overflow != -1
                         : !(q->current > -limit && q->current <= limit))
-        return queue_fault(msg, msg_size, "queue bucket %lld out of range (width %.17g)",
-                           (long long)q->current, q->delta);
+        return edmd__message(msg, msg_size, 1, "queue bucket %lld out of range (width %.17g)",
+                             (long long)q->current, q->delta);
     if (q->to_spill > q->nslot / 2 || (q->delta > 0.0 && q->to_spill == 0) ||
         q->countdown > (q->delta > 0.0 ? q->nslot : 2 * n) || q->in_ring > n)
-        return queue_fault(msg, msg_size, "queue counters out of range (to_spill %zu, countdown "
-                           "%zu, in ring %zu)", q->to_spill, q->countdown, q->in_ring);
+        return edmd__message(msg, msg_size, 1,
+                             "queue counters out of range (to_spill %zu, countdown "
+                             "%zu, in ring %zu)", q->to_spill, q->countdown, q->in_ring);
     unsigned char *seen = calloc(n, 1);
     int32_t *stack = malloc(n * sizeof *stack);
     int fault = 0;
     if (!seen || !stack) {
-        fault = queue_fault(msg, msg_size, "out of memory checking a queue of %zu nodes", n);
+        fault = edmd__message(msg, msg_size, 1, "out of memory checking a queue of %zu nodes", n);
         goto done;
     }
 #define FAULT(...)                                                                          \
     do {                                                                                    \
-        fault = queue_fault(msg, msg_size, __VA_ARGS__);                                    \
+        fault = edmd__message(msg, msg_size, 1, __VA_ARGS__);                               \
         goto done;                                                                          \
     } while (0)
     /* the heap, depth first: each child links back to its parent (first child) or left
@@ -562,7 +548,8 @@ int edmd__queue_check(const edmd__queue *q, char *msg, size_t msg_size)
      * list says (an overflow key is at least the spill distance ahead, see spill_overflow) */
     size_t in_ring = 0;
     for (size_t slot = 0; slot <= q->nslot + 1; ++slot) {
-        int32_t head = slot < q->nslot ? q->slot[slot] : (slot == q->nslot ? q->overflow : q->never);
+        int32_t head = slot < q->nslot ? q->slot[slot]
+                                       : (slot == q->nslot ? q->overflow : q->never);
         int32_t where = slot < q->nslot ? (int32_t)slot
                                         : (slot == q->nslot ? EDMD__Q_OVERFLOW : EDMD__Q_NEVER);
         if (head != -1 && !IN(head))

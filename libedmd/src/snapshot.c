@@ -101,6 +101,12 @@ static void get_event(cursor *c, edmd__event *e)
     for (size_t i = 0; i < sim->n; ++i)                                                    \
         get(c, &sim->tally[i].field, sizeof sim->tally[i].field);
 
+/* The per-disc arrays after the scalars, in one order for writing and reading: ARRAY(p) a
+ * plain array, TALLY(field) a field of the tally records, EVENTS the events. */
+#define DISC_ARRAYS(ARRAY, TALLY, EVENTS)                                                   \
+    ARRAY(sim->disc) TALLY(mass) ARRAY(sim->species) ARRAY(sim->id) TALLY(n_coll)           \
+    ARRAY(sim->n_wall) TALLY(t_last) TALLY(tiny_streak) EVENTS
+
 static void write_payload(const edmd_sim *sim, cursor *c)
 {
     uint64_t n = sim->n, nslot = sim->queue.nslot;
@@ -110,16 +116,13 @@ static void write_payload(const edmd_sim *sim, cursor *c)
 #define PUT(f) put(c, &(f), sizeof(f));
     FIELDS(PUT, 0)
 #undef PUT
-    put(c, sim->disc, sim->n * sizeof *sim->disc);
-    PUT_TALLY(mass)
-    put(c, sim->species, sim->n * sizeof *sim->species);
-    put(c, sim->id, sim->n * sizeof *sim->id);
-    PUT_TALLY(n_coll)
-    put(c, sim->n_wall, sim->n * sizeof *sim->n_wall);
-    PUT_TALLY(t_last)
-    PUT_TALLY(tiny_streak)
-    for (size_t i = 0; i < sim->n; ++i)
+#define PUT_ARRAY(p) put(c, p, sim->n * sizeof *(p));
+#define PUT_EVENTS                                                                          \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
         put_event(c, &sim->event[i]);
+    DISC_ARRAYS(PUT_ARRAY, PUT_TALLY, PUT_EVENTS)
+#undef PUT_ARRAY
+#undef PUT_EVENTS
     put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     put(c, sim->grid.is_big, sim->n);
     put(c, sim->queue.node, sim->n * sizeof *sim->queue.node);
@@ -383,16 +386,13 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     memset(&sim->queue, 0, sizeof sim->queue);
 
     /* the per-disc arrays (all allocated already: the cursor refuses what is not there) */
-    get(c, sim->disc, sim->n * sizeof *sim->disc);
-    GET_TALLY(mass)
-    get(c, sim->species, sim->n * sizeof *sim->species);
-    get(c, sim->id, sim->n * sizeof *sim->id);
-    GET_TALLY(n_coll)
-    get(c, sim->n_wall, sim->n * sizeof *sim->n_wall);
-    GET_TALLY(t_last)
-    GET_TALLY(tiny_streak)
-    for (size_t i = 0; i < sim->n; ++i)
+#define GET_ARRAY(p) get(c, p, sim->n * sizeof *(p));
+#define GET_EVENTS                                                                          \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
         get_event(c, &sim->event[i]);
+    DISC_ARRAYS(GET_ARRAY, GET_TALLY, GET_EVENTS)
+#undef GET_ARRAY
+#undef GET_EVENTS
     if (c->bad)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "snapshot payload does not match its header");

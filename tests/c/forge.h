@@ -140,6 +140,82 @@ static inline int64_t forge_get_i64(const unsigned char *b, size_t at)
 }
 static inline void forge_set_i64(unsigned char *b, size_t at, int64_t v) { memcpy(b + at, &v, 8); }
 
+/* A system to take snapshots of: n discs of radii 0.8..1.2 (with `big`, disc 0 five times
+ * larger) placed at random (edmd_place_random, seed) at packing fraction phi in a box of
+ * aspect 1 : 1.25 (at least 8 radii wide, for the periodic neighbour search), Maxwell
+ * velocities, restitution xi (t_c 1e-3 when inelastic). NULL with a message on failure. */
+static inline uint64_t forge_splitmix(uint64_t *x)
+{
+    uint64_t z = (*x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+static inline edmd_sim *forge_system(size_t n, unsigned periodic, double phi, int big, double xi,
+                                     uint64_t seed, char *msg, size_t msg_size)
+{
+    double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
+    double *radii = malloc(n * sizeof *radii);
+    edmd_sim *sim = NULL;
+    if (!pos || !vel || !radii) {
+        snprintf(msg, msg_size, "out of memory");
+        goto done;
+    }
+    uint64_t state = seed;
+    double cov = 0.0, r_max = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        double u = (double)(forge_splitmix(&state) >> 11) / 9007199254740992.0;
+        radii[i] = (0.8 + 0.4 * u) * (big && i == 0 ? 5.0 : 1.0);
+        cov += 3.14159265358979323846 * radii[i] * radii[i];
+        r_max = radii[i] > r_max ? radii[i] : r_max;
+    }
+    double L = sqrt(cov / phi) > 8.0 * r_max ? sqrt(cov / phi) : 8.0 * r_max;
+    double region[4] = {0.0, L, 0.0, 1.25 * L};
+    if (edmd_place_random(n, radii, 0.0, region, periodic, seed, pos, msg, msg_size) != EDMD_OK ||
+        edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed + 1, vel, msg, msg_size) != EDMD_OK)
+        goto done;
+    edmd_def d = edmd_default_def();
+    d.n = n;
+    d.positions = pos;
+    d.velocities = vel;
+    d.radii = radii;
+    d.box[0] = L;
+    d.box[1] = 1.25 * L;
+    d.periodic = periodic;
+    d.restitution = xi;
+    d.wall_restitution = xi;
+    d.tc = xi < 1.0 ? 1e-3 : 0.0;
+    edmd_create(&d, &sim, msg, msg_size);
+done:
+    free(pos);
+    free(vel);
+    free(radii);
+    return sim;
+}
+
+/* Run sim for `events` events. */
+static inline int forge_run(edmd_sim *sim, uint64_t events)
+{
+    edmd_stop stop = edmd_default_stop();
+    stop.use_events = 1;
+    stop.events = events;
+    return edmd_run(sim, &stop, NULL);
+}
+
+/* The snapshot of sim in a new buffer (*size bytes), NULL if memory runs out. */
+static inline unsigned char *forge_save(const edmd_sim *sim, size_t *size)
+{
+    *size = 0;
+    edmd_save(sim, NULL, size);
+    unsigned char *buf = malloc(*size);
+    if (buf && edmd_save(sim, buf, size) != EDMD_OK) {
+        free(buf);
+        buf = NULL;
+    }
+    return buf;
+}
+
 /* Recompute the FNV-1a checksum of the payload (snapshot.c) after an edit. */
 static inline void forge_reseal(unsigned char *buf, size_t size)
 {

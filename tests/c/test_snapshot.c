@@ -27,67 +27,15 @@
 
 static int g_light = 0;
 
-/* n discs of radii around r0 (and, with `big`, disc 0 five times larger) at packing phi. */
 static edmd_sim *make_system(size_t n, unsigned periodic, double phi, int big, double xi,
                              uint64_t seed)
 {
-    double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
-    double *radii = malloc(n * sizeof *radii);
-    test_rng rng;
-    test_rng_seed(&rng, seed);
-    double cov = 0.0, r_max = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-        radii[i] = test_rng_range(&rng, 0.8, 1.2) * (big && i == 0 ? 5.0 : 1.0);
-        cov += CHECK_PI * radii[i] * radii[i];
-        r_max = radii[i] > r_max ? radii[i] : r_max;
-    }
-    /* (a periodic axis needs room for three cells of the neighbour search) */
-    double L = fmax(sqrt(cov / phi), 8.0 * r_max);
-    double region[4] = {0.0, L, 0.0, L * 1.25};
-    char msg[512];
-    edmd_sim *sim = NULL;
-    if (CHECK_MSG(edmd_place_random(n, radii, 0.0, region, periodic, seed, pos, msg, sizeof msg) ==
-                      EDMD_OK, "place: %s", msg) &&
-        CHECK(edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed + 1, vel, msg, sizeof msg) ==
-              EDMD_OK)) {
-        edmd_def d = edmd_default_def();
-        d.n = n;
-        d.positions = pos;
-        d.velocities = vel;
-        d.radii = radii;
-        d.box[0] = L;
-        d.box[1] = L * 1.25;
-        d.periodic = periodic;
-        d.restitution = xi;
-        d.wall_restitution = xi;
-        d.tc = xi < 1.0 ? 1e-3 : 0.0;
-        CHECK_MSG(edmd_create(&d, &sim, msg, sizeof msg) == EDMD_OK, "create: %s", msg);
-    }
-    free(pos);
-    free(vel);
-    free(radii);
+    char msg[512] = "";
+    edmd_sim *sim = forge_system(n, periodic, phi, big, xi, seed, msg, sizeof msg);
+    CHECK_MSG(sim != NULL, "system of %zu discs: %s", n, msg);
     return sim;
 }
 
-static int run_events(edmd_sim *sim, uint64_t events)
-{
-    edmd_stop stop = edmd_default_stop();
-    stop.use_events = 1;
-    stop.events = events;
-    return edmd_run(sim, &stop, NULL);
-}
-
-static unsigned char *snap_of(const edmd_sim *sim, size_t *size)
-{
-    *size = 0;
-    edmd_save(sim, NULL, size);
-    unsigned char *buf = malloc(*size);
-    if (buf && edmd_save(sim, buf, size) != EDMD_OK) {
-        free(buf);
-        buf = NULL;
-    }
-    return buf;
-}
 
 /* A base snapshot with its map. */
 typedef struct base {
@@ -103,8 +51,8 @@ static int make_base(base *b, size_t n, unsigned periodic, double phi, int big, 
     b->sim = make_system(n, periodic, phi, big, 1.0, seed);
     if (!b->sim)
         return 0;
-    run_events(b->sim, 20 * n + 7);
-    b->buf = snap_of(b->sim, &b->size);
+    forge_run(b->sim, 20 * n + 7);
+    b->buf = forge_save(b->sim, &b->size);
     return CHECK(b->buf != NULL) && CHECK(forge_map_of(b->buf, b->size, &b->map) == 0);
 }
 
@@ -187,9 +135,9 @@ static void queue_links(void)
     int32_t second = list_second(&b, &pred), child = heap_child(&b, &parent);
     /* the heap holds one bucket, often a single node between runs: step on until it has two */
     for (int tries = 0; child < 0 && tries < 2000; ++tries) {
-        run_events(b.sim, 1);
+        forge_run(b.sim, 1);
         free(b.buf);
-        b.buf = snap_of(b.sim, &b.size);
+        b.buf = forge_save(b.sim, &b.size);
         if (!b.buf || forge_map_of(b.buf, b.size, &b.map) != 0)
             break;
         second = list_second(&b, &pred);
@@ -338,13 +286,28 @@ static void values(void)
     expect_refused(&b, set_big_uncelled, &small, "big flag, in no cell and no big list",
                    "flagged big");
     /* a velocity changed behind the schedule's back: the disc now reaches a wall, a cell edge
-     * or another disc before its scheduled event */
+     * or another disc before its scheduled event. First far off (it is outside the box by
+     * now), then a disc whose clock is the current time (so its centre now is where it was)
+     * made to cross ten cell widths before its event. */
     f.at = forge_disc(m, 7, FORGE_DISC_VX);
     f.value = 1e3 * (forge_get_f64(b.buf, f.at) + 1.0);
     expect_refused(&b, set_f64, &f, "velocity off its schedule", "disc 7");
-    /* and a small change: the disc is still in the box now, but its scheduled event is late */
-    f.value = forge_get_f64(b.buf, f.at) * 1.5 + 0.5;
-    expect_refused(&b, set_f64, &f, "velocity off its schedule by half", "disc 7");
+    double now = forge_get_f64(b.buf, m->time);
+    size_t fresh = m->n;
+    for (size_t k = 0; k < m->n && fresh == m->n; ++k) {
+        double key = forge_get_f64(b.buf, forge_node(m, k, FORGE_NODE_KEY));
+        if (forge_get_f64(b.buf, forge_disc(m, k, FORGE_DISC_T)) == now && key > now &&
+            key < INFINITY)
+            fresh = k;
+    }
+    if (CHECK_MSG(fresh < m->n, "no disc at the current time with an event ahead")) {
+        double key = forge_get_f64(b.buf, forge_node(m, fresh, FORGE_NODE_KEY));
+        f.at = forge_disc(m, fresh, FORGE_DISC_VX);
+        f.value = 10.0 * forge_get_f64(b.buf, m->grid_wx) / (key - now);
+        char word[32];
+        snprintf(word, sizeof word, "disc %zu:", fresh);
+        expect_refused(&b, set_f64, &f, "velocity off its schedule, centre unchanged", word);
+    }
     free_base(&b);
 }
 
@@ -412,7 +375,7 @@ static void files(void)
 static edmd_sim *round_trip(const edmd_sim *sim, const char *what)
 {
     size_t size;
-    unsigned char *buf = snap_of(sim, &size);
+    unsigned char *buf = forge_save(sim, &size);
     edmd_sim *out = NULL;
     char msg[512] = "";
     int st = buf ? edmd_load(buf, size, &out, msg, sizeof msg) : EDMD_ENOMEM;
@@ -441,7 +404,7 @@ static void valid_systems(void)
         if (!sim)
             continue;
         for (int stretch = 0; stretch < 4; ++stretch) {
-            int st = run_events(sim, 1 + test_rng_below(&rng, 30 * n));
+            int st = forge_run(sim, 1 + test_rng_below(&rng, 30 * n));
             if (!CHECK_MSG(st == EDMD_OK || st == EDMD_ECOLLAPSE, "%s: run: %s", what,
                            edmd_last_error(sim)))
                 break;
@@ -449,8 +412,8 @@ static void valid_systems(void)
             if (!copy)
                 break;
             /* both continue alike */
-            run_events(sim, 5 * n);
-            run_events(copy, 5 * n);
+            forge_run(sim, 5 * n);
+            forge_run(copy, 5 * n);
             CHECK_MSG(edmd_state_hash(copy) == edmd_state_hash(sim),
                       "%s: the loaded copy continues differently", what);
             edmd_free(copy);
@@ -501,7 +464,7 @@ static void mutated_snapshots(void)
             }
             loaded++;
             int extreme = forge_beyond_double_range(out);
-            st = run_events(out, 50 * b.map.n);
+            st = forge_run(out, 50 * b.map.n);
             if (extreme) {
                 /* masses, speeds or energies the arithmetic of doubles cannot carry (edmd_create
                  * accepts them too): the run must stay memory-safe, nothing more is asked */

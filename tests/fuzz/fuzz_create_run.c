@@ -49,17 +49,8 @@
 #define MAX_N 64
 #define MAX_EVENTS 6000u
 
-/* A failed guarantee: print it and abort, which libFuzzer reports as a crash. */
-#define ORACLE(cond, ...)                                                                   \
-    do {                                                                                    \
-        if (!(cond)) {                                                                      \
-            fprintf(stderr, "fuzz_create_run: guarantee failed at line %d: %s\n  ", __LINE__, \
-                    #cond);                                                                 \
-            fprintf(stderr, __VA_ARGS__);                                                   \
-            fprintf(stderr, "\n");                                                          \
-            abort();                                                                        \
-        }                                                                                   \
-    } while (0)
+#define FUZZ_NAME "fuzz_create_run"
+#include "oracle.h"
 
 /* ---- the byte reader */
 

@@ -24,16 +24,8 @@
 
 #define MAX_EDITS 8
 
-#define ORACLE(cond, ...)                                                                   \
-    do {                                                                                    \
-        if (!(cond)) {                                                                      \
-            fprintf(stderr, "fuzz_snapshot: guarantee failed at line %d: %s\n  ", __LINE__,   \
-                    #cond);                                                                 \
-            fprintf(stderr, __VA_ARGS__);                                                   \
-            fprintf(stderr, "\n");                                                          \
-            abort();                                                                        \
-        }                                                                                   \
-    } while (0)
+#define FUZZ_NAME "fuzz_snapshot"
+#include "oracle.h"
 
 typedef struct base {
     unsigned char *buf;
@@ -44,58 +36,16 @@ typedef struct base {
 static base g_base[4];
 static int g_ready = 0;
 
-/* splitmix64 for the base systems (fixed seeds) */
-static uint64_t mix(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
 static void make_base(base *b, size_t n, unsigned periodic, double phi, int big, uint64_t seed)
 {
-    double *pos = malloc(2 * n * sizeof *pos), *vel = malloc(2 * n * sizeof *vel);
-    double *radii = malloc(n * sizeof *radii);
-    ORACLE(pos && vel && radii, "out of memory");
-    double cov = 0.0, r_max = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-        radii[i] = (0.8 + 0.4 * (double)(mix(&seed) >> 11) / 9007199254740992.0) *
-                   (big && i == 0 ? 5.0 : 1.0);
-        cov += 3.141592653589793 * radii[i] * radii[i];
-        r_max = radii[i] > r_max ? radii[i] : r_max;
-    }
-    double L = sqrt(cov / phi) > 8.0 * r_max ? sqrt(cov / phi) : 8.0 * r_max;
-    double region[4] = {0.0, L, 0.0, 1.25 * L};
-    char msg[512];
-    int st = edmd_place_random(n, radii, 0.0, region, periodic, seed, pos, msg, sizeof msg);
-    ORACLE(st == EDMD_OK, "place: %s", msg);
-    st = edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed + 1, vel, msg, sizeof msg);
-    ORACLE(st == EDMD_OK, "velocities: %s", msg);
-    edmd_def d = edmd_default_def();
-    d.n = n;
-    d.positions = pos;
-    d.velocities = vel;
-    d.radii = radii;
-    d.box[0] = L;
-    d.box[1] = 1.25 * L;
-    d.periodic = periodic;
-    edmd_sim *sim = NULL;
-    st = edmd_create(&d, &sim, msg, sizeof msg);
-    ORACLE(st == EDMD_OK, "create: %s", msg);
-    edmd_stop stop = edmd_default_stop();
-    stop.use_events = 1;
-    stop.events = 20 * n + 7;
-    edmd_run(sim, &stop, NULL);
-    b->size = 0;
-    edmd_save(sim, NULL, &b->size);
-    b->buf = malloc(b->size);
-    ORACLE(b->buf && edmd_save(sim, b->buf, &b->size) == EDMD_OK, "save");
+    char msg[512] = "";
+    edmd_sim *sim = forge_system(n, periodic, phi, big, 1.0, seed, msg, sizeof msg);
+    ORACLE(sim != NULL, "base system: %s", msg);
+    forge_run(sim, 20 * n + 7);
+    b->buf = forge_save(sim, &b->size);
+    ORACLE(b->buf != NULL, "save");
     ORACLE(forge_map_of(b->buf, b->size, &b->map) == 0, "the snapshot layout is not forge.h's");
     edmd_free(sim);
-    free(pos);
-    free(vel);
-    free(radii);
 }
 
 static void setup(void)
@@ -126,10 +76,9 @@ static uint64_t input_below(void *state, uint64_t n)
 
 static void round_trip(const edmd_sim *sim)
 {
-    size_t size = 0;
-    edmd_save(sim, NULL, &size);
-    unsigned char *buf = malloc(size);
-    ORACLE(buf && edmd_save(sim, buf, &size) == EDMD_OK, "save after the run");
+    size_t size;
+    unsigned char *buf = forge_save(sim, &size);
+    ORACLE(buf != NULL, "save after the run");
     edmd_sim *again = NULL;
     char msg[512] = "";
     int st = edmd_load(buf, size, &again, msg, sizeof msg);
@@ -163,10 +112,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     int extreme = forge_beyond_double_range(sim);
-    edmd_stop stop = edmd_default_stop();
-    stop.use_events = 1;
-    stop.events = 40 * edmd_count(sim) + 100;
-    st = edmd_run(sim, &stop, NULL);
+    st = forge_run(sim, 40 * edmd_count(sim) + 100);
     if (!extreme) {
         ORACLE(st == EDMD_OK || st == EDMD_ECOLLAPSE, "the run of a loaded system: %d %s", st,
                edmd_last_error(sim));

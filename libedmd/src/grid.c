@@ -450,7 +450,7 @@ done:
     return status;
 }
 
-int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y)
+int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y, double err)
 {
     const edmd__cell_member *m = edmd__grid_member(g, i);
     const double pos[2] = {x, y}, width[2] = {g->wx, g->wy};
@@ -458,7 +458,7 @@ int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y)
     for (int a = 0; a < 2; ++a) {
         /* a disc crosses into the next cell at an event, so at any time it lies in its cell
          * up to the round-off of a coordinate up to L: a few ulps of the cell count */
-        double slack = 1e-9 + 64.0 * DBL_EPSILON * (double)count[a];
+        double slack = 1e-9 + 64.0 * DBL_EPSILON * (double)count[a] + err / width[a];
         double c = pos[a] / width[a] - (double)cell[a];
         if (!(c >= -slack && c <= 1.0 + slack))
             return 0;

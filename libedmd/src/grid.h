@@ -86,8 +86,8 @@ int edmd__grid_adopt(edmd__grid *g, const edmd__grid *saved, const uint8_t *is_b
  * discs and free of cycles, only chain members linked, big discs in no cell and each once in
  * the big-disc list. O(N + cells). EDMD_OK, EDMD_ECORRUPT (first fault in msg) or EDMD_ENOMEM. */
 int edmd__grid_check(const edmd__grid *g, char *msg, size_t msg_size);
-/* Whether position (x, y) lies in disc i's cell, up to round-off. */
-int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y);
+/* Whether position (x, y), known to within err, lies in disc i's cell, up to round-off. */
+int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y, double err);
 void edmd__grid_free(edmd__grid *g);
 /* Deep copy, with the membership records now at `members` (already copied by the caller). */
 int edmd__grid_copy(edmd__grid *dst, const edmd__grid *src, void *members);

@@ -185,6 +185,31 @@ static int read_header(const unsigned char *in, size_t size, uint64_t *payload, 
  * a long run's absolute times; well below anything that changes a trajectory. */
 #define LOAD_OVERLAP_TOLERANCE 1e-6
 
+/* How far the centre of disc d moved to time t may be off: the round-off of the times
+ * (t and the disc's clock, each to about an ulp) times its speed. */
+static double drift(const edmd__disc *d, double t)
+{
+    return 4.0 * DBL_EPSILON * (fabs(t) + fabs(d->t)) * (fabs(d->vx) + fabs(d->vy));
+}
+
+/* Disc d's centre between the walls, up to round-off of a restored state's coordinates and
+ * err; with `clamp`, such a centre is then moved onto the walls' side of contact. */
+static int inside(const edmd_sim *sim, edmd__disc *d, double err, int clamp)
+{
+    double *pos[2] = {&d->x, &d->y};
+    for (int a = 0; a < 2; ++a) {
+        double L = sim->box[a], r = d->r;
+        double slack = LOAD_OVERLAP_TOLERANCE * 2.0 * r + 8.0 * DBL_EPSILON * L + err;
+        if (sim->periodic & (1u << a))
+            continue;
+        if (!(*pos[a] >= r - slack && *pos[a] <= L - r + slack))
+            return 0;
+        if (clamp)
+            *pos[a] = *pos[a] < r ? r : (*pos[a] > L - r ? L - r : *pos[a]);
+    }
+    return 1;
+}
+
 /* Each disc's values as edmd_create checks them, at the current time; its clock and its
  * last collision not after that time. */
 static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
@@ -204,25 +229,15 @@ static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
                                  t_last, sim->time);
         edmd__disc now = *d;
         edmd__advance(&now, sim->time);
+        /* a restored centre touches a wall within the round-off of a long run (sim.c's input
+         * tolerance is for exact input), so one that close is judged on the wall itself */
+        inside(sim, &now, drift(d, sim->time), 1);
         int status = edmd__check_disc(sim->box, sim->periodic, who, &now, sim->tally[i].mass,
                                       msg, msg_size);
         if (status != EDMD_OK)
             return status;
     }
     return EDMD_OK;
-}
-
-/* Disc d's centre between the walls, up to round-off of a restored state's coordinates. */
-static int inside(const edmd_sim *sim, const edmd__disc *d)
-{
-    const double pos[2] = {d->x, d->y};
-    for (int a = 0; a < 2; ++a) {
-        double L = sim->box[a];
-        double slack = LOAD_OVERLAP_TOLERANCE * 2.0 * d->r + 8.0 * DBL_EPSILON * L;
-        if (!(sim->periodic & (1u << a)) && !(pos[a] >= d->r - slack && pos[a] <= L - d->r + slack))
-            return 0;
-    }
-    return 1;
 }
 
 /* Each disc where its cell says at the current time, and its scheduled event (whose time is
@@ -237,7 +252,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         size_t who = (size_t)sim->id[i];
         edmd__disc now = *d;
         edmd__advance(&now, sim->time);
-        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y))
+        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(d, sim->time)))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: centre (%.17g, %.17g) lies outside its cell (%d, %d)",
                                  who, now.x, now.y, (int)d->cell.cx, (int)d->cell.cy);
@@ -255,7 +270,9 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         if (then < INFINITY) {
             edmd__disc at = *d;
             edmd__advance(&at, then);
-            if (!edmd__grid_holds(&sim->grid, (int32_t)i, at.x, at.y) || !inside(sim, &at))
+            double err = drift(d, then);
+            if (!edmd__grid_holds(&sim->grid, (int32_t)i, at.x, at.y, err) ||
+                !inside(sim, &at, err, 0))
                 return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                      "disc %zu: at its next event (t = %.17g) it has left its "
                                      "cell (%d, %d) or the box: centre (%.17g, %.17g)", who, then,
@@ -306,20 +323,27 @@ static int check_overlaps(edmd_sim *sim, char *msg, size_t msg_size)
                              "out of memory checking a snapshot of %zu discs", sim->n);
     }
     memcpy(keep, sim->disc, sim->n * sizeof *keep);
-    double time = sim->time;
-    for (size_t i = 0; i < sim->n; ++i)
+    double time = sim->time, r_min = INFINITY, err = 0.0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
         horizon[i] = edmd__queue_key(&sim->queue, (int32_t)i) - time;
+        r_min = fmin(r_min, d->r);
+        err = fmax(err, drift(d, time));
+    }
+    /* the drift of two centres, relative to the smallest contact distance (at 1 nothing is
+     * an overlap: a state that imprecise cannot be judged) */
+    double tolerance = fmin(LOAD_OVERLAP_TOLERANCE + err / r_min, 1.0);
     edmd__sync_all(sim, time);
     int status = EDMD_OK;
     for (size_t i = 0; i < sim->n && status == EDMD_OK; ++i) {
         double dist;
-        int32_t j = edmd__find_missed(sim, (int32_t)i, LOAD_OVERLAP_TOLERANCE, horizon, &dist);
+        int32_t j = edmd__find_missed(sim, (int32_t)i, tolerance, horizon, &dist);
         if (j >= 0) {
             double R = sim->disc[i].r + sim->disc[j].r;
             status = edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                    "discs %d and %d %s: centre distance %.17g, contact distance "
                                    "%.17g", (int)sim->id[i], (int)sim->id[j],
-                                   dist < R * (1.0 - LOAD_OVERLAP_TOLERANCE)
+                                   dist < R * (1.0 - tolerance)
                                        ? "overlap"
                                        : "would overlap before the next event of either",
                                    dist, R);

@@ -369,8 +369,6 @@ static void files(void)
     rmdir(dir);
 }
 
-/* ---- properties */
-
 /* Save sim, load it: must succeed, with the same hash. Returns the loaded handle or NULL. */
 static edmd_sim *round_trip(const edmd_sim *sim, const char *what)
 {
@@ -385,6 +383,61 @@ static edmd_sim *round_trip(const edmd_sim *sim, const char *what)
     free(buf);
     return out;
 }
+
+/* ---- legitimate states near the tolerances */
+
+/* A projectile that falls from far above a bed at rest hits it late (t ~ 1e5, 1e7), when the
+ * absolute times carry round-off no input has: its snapshots before and after the impact
+ * must load and continue bitwise. */
+static void late_impact(double height)
+{
+    enum { BED = 40 };
+    double pos[2 * (BED + 1)], vel[2 * (BED + 1)] = {0.0};
+    double r = 0.5, Lx = 2.0 * r * BED * 1.0001;
+    for (int i = 0; i < BED; ++i) {
+        pos[2 * i] = r * 1.0001 + 2.0 * r * 1.0001 * i;
+        pos[2 * i + 1] = r;
+    }
+    pos[2 * BED] = Lx / 2.0 + 0.1;
+    pos[2 * BED + 1] = height;
+    vel[2 * BED + 1] = -1.0;
+    edmd_def d = edmd_default_def();
+    d.n = BED + 1;
+    d.positions = pos;
+    d.velocities = vel;
+    d.radius = r;
+    d.box[0] = Lx;
+    d.box[1] = height + 2.0;
+    d.restitution = 0.9;
+    d.tc = 1e-3;
+    edmd_sim *sim = NULL;
+    char msg[512];
+    if (!CHECK_MSG(edmd_create(&d, &sim, msg, sizeof msg) == EDMD_OK, "late impact: %s", msg))
+        return;
+    const double stops[] = {0.5 * height, height - 0.5, height + 0.5, height + 20.0};
+    for (int k = 0; k < 4; ++k) {
+        edmd_stop stop = edmd_default_stop();
+        stop.use_until = 1;
+        stop.until = stops[k];
+        int st = edmd_run(sim, &stop, NULL);
+        CHECK_MSG(st == EDMD_OK, "late impact from %g, run to %g: %s", height, stops[k],
+                  edmd_last_error(sim));
+        char what[96];
+        snprintf(what, sizeof what, "late impact from %g, at t = %g", height, stops[k]);
+        edmd_sim *copy = round_trip(sim, what), *twin = NULL;
+        if (copy && CHECK_STATUS(edmd_clone(sim, &twin), EDMD_OK)) {
+            forge_run(twin, 2000);
+            forge_run(copy, 2000);
+            CHECK_MSG(edmd_state_hash(copy) == edmd_state_hash(twin),
+                      "%s: the loaded copy continues differently", what);
+        }
+        edmd_free(twin);
+        edmd_free(copy);
+    }
+    edmd_free(sim);
+}
+
+/* ---- properties */
 
 static void valid_systems(void)
 {
@@ -496,6 +549,8 @@ int main(void)
     scan_reach();
     values();
     files();
+    late_impact(1e5);
+    late_impact(1e7);
     valid_systems();
     mutated_snapshots();
     printf("test_snapshot: %.2f s\n", check_seconds() - t0);

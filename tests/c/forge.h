@@ -354,16 +354,29 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
         int64_t w = how < 2 ? special[below(state, sizeof special / sizeof special[0])]
                             : (int64_t)((uint64_t)v + (how == 2 ? 1u : UINT64_MAX));
         forge_set_i64(buf, at, w);
+        if (verbose)
+            printf("  i64 at %zu: %lld -> %lld\n", at, (long long)v, (long long)w);
     } else {
+        unsigned v = buf[at];
         buf[at] = (unsigned char)(how == 0 ? (unsigned)below(state, 256)
-                                           : (unsigned)buf[at] + (how == 1 ? 1u : 255u));
+                                           : v + (how == 1 ? 1u : 255u));
+        if (verbose)
+            printf("  byte at %zu: %u -> %u\n", at, v, (unsigned)buf[at]);
     }
 }
 
 /* A mass, speed or kinetic energy of a disc outside 1e-100..1e100 (or squares that
- * overflow): outside what the pair arithmetic of doubles carries. */
+ * overflow), or a restitution factor that makes such speeds: outside what the pair arithmetic
+ * of doubles carries. */
 static inline int forge_beyond_double_range(const edmd_sim *sim)
 {
+    /* a restitution below 1e-100 makes such speeds during the run (a disc stopped at a wall
+     * keeps 1e-300 of its normal speed: the pair test's squares underflow, see
+     * tests/fuzz/regressions/repro_tiny_restitution.c) */
+    const double factors[3] = {sim->restitution, sim->wall_restitution, sim->wall_tangential};
+    for (int k = 0; k < 3; ++k)
+        if (factors[k] > 0.0 && factors[k] < 1e-100)
+            return 1;
     size_t n = edmd_count(sim);
     double *v = malloc(2 * n * sizeof *v), *m = malloc(n * sizeof *m);
     int beyond = !v || !m;

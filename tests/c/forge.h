@@ -279,24 +279,28 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     case 4: case 5: { /* a disc record's double */
         const size_t f[] = {offsetof(edmd__disc, x), offsetof(edmd__disc, y), FORGE_DISC_VX,
                             offsetof(edmd__disc, vy), FORGE_DISC_T, FORGE_DISC_R};
-        at = forge_disc(m, below(state, n), f[below(state, 6)]);
+        size_t k = (size_t)below(state, n); /* (one call per statement: the order is fixed) */
+        at = forge_disc(m, k, f[below(state, 6)]);
         kind = 0;
         break;
     }
     case 6: { /* a disc record's cell */
         const size_t f[] = {FORGE_DISC_NEXT, FORGE_DISC_CX, offsetof(edmd__disc, cell.cy),
                             offsetof(edmd__disc, version)};
-        at = forge_disc(m, below(state, n), f[below(state, 4)]);
+        size_t k = (size_t)below(state, n);
+        at = forge_disc(m, k, f[below(state, 4)]);
         kind = 1;
         break;
     }
     case 7: { /* mass, t_last */
-        at = (below(state, 2) ? m->mass : m->t_last) + 8 * below(state, n);
+        at = below(state, 2) ? m->mass : m->t_last;
+        at += 8 * below(state, n);
         kind = 0;
         break;
     }
     case 8: /* caller numbering, tiny streak */
-        at = (below(state, 2) ? m->id : m->tiny_streak) + 4 * below(state, n);
+        at = below(state, 2) ? m->id : m->tiny_streak;
+        at += 4 * below(state, n);
         kind = 1;
         break;
     case 9: { /* an event: kind, side, partner */
@@ -365,11 +369,27 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     }
 }
 
-/* A mass, speed or kinetic energy of a disc outside 1e-100..1e100 (or squares that
+/* A length, mass, speed or kinetic energy of a disc outside 1e-100..1e100 (or squares that
  * overflow), or a restitution factor that makes such speeds: outside what the pair arithmetic
- * of doubles carries. */
+ * of doubles carries (issue 13 section 3; edmd_create accepts them today). */
 static inline int forge_beyond_double_range(const edmd_sim *sim)
 {
+    /* lengths: the box sides and the radii (a radius of 5e-324 passes edmd_create and makes
+     * the accounts overflow) */
+    double box[2];
+    edmd_get_box(sim, box, NULL);
+    size_t count = edmd_count(sim);
+    double *r = malloc(count * sizeof *r);
+    int odd = !r;
+    if (r) {
+        edmd_get_radii(sim, r);
+        for (size_t i = 0; i < count && !odd; ++i)
+            odd = r[i] < 1e-100 * box[0] || r[i] < 1e-100 * box[1] || r[i] < 1e-100 ||
+                  box[0] > 1e100 || box[1] > 1e100;
+    }
+    free(r);
+    if (odd)
+        return 1;
     /* a restitution below 1e-100 makes such speeds during the run (a disc stopped at a wall
      * keeps 1e-300 of its normal speed: the pair test's squares underflow, see
      * tests/fuzz/regressions/repro_tiny_restitution.c) */

@@ -519,8 +519,9 @@ static void mutated_snapshots(void)
             int extreme = forge_beyond_double_range(out);
             st = forge_run(out, 50 * b.map.n);
             if (extreme) {
-                /* masses, speeds or energies the arithmetic of doubles cannot carry (edmd_create
-                 * accepts them too): the run must stay memory-safe, nothing more is asked */
+                /* lengths, masses, speeds or energies the arithmetic of doubles cannot carry
+                 * (edmd_create accepts them too): the run must stay memory-safe, nothing more
+                 * is asked */
                 beyond++;
                 edmd_free(out);
                 continue;
@@ -537,7 +538,7 @@ static void mutated_snapshots(void)
         free_base(&b);
     }
     printf("test_snapshot: %ld mutated snapshots refused, %ld loaded and ran (%ld of them with "
-           "masses or speeds beyond the range of doubles)\n", refused, loaded, beyond);
+           "lengths, masses or speeds beyond the range of doubles)\n", refused, loaded, beyond);
     CHECK(refused > 0 && loaded > 0);
 }
 

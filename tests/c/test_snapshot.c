@@ -437,6 +437,31 @@ static void late_impact(double height)
     edmd_free(sim);
 }
 
+/* Discs far smaller than the box (r = 1e-9 L) hit the walls, where their centres carry an
+ * ulp of L, more than 1e-9 of their diameter: a snapshot taken at every event (the last
+ * disc stands on the wall when a wall hit was last) must load. */
+static void tiny_discs_on_walls(void)
+{
+    const double pos[4] = {0.3, 0.6, 0.7, 0.2}, vel[4] = {1.0, 0.7, -0.8, 1.3};
+    edmd_def d = edmd_default_def();
+    d.n = 2;
+    d.positions = pos;
+    d.velocities = vel;
+    d.radius = 1e-9;
+    edmd_sim *sim = NULL;
+    char msg[512];
+    if (!CHECK_MSG(edmd_create(&d, &sim, msg, sizeof msg) == EDMD_OK, "tiny discs: %s", msg))
+        return;
+    int refused = 0;
+    for (int k = 0; k < 400 && !refused; ++k) {
+        forge_run(sim, 1);
+        edmd_sim *copy = round_trip(sim, "tiny discs on the walls");
+        refused = copy == NULL;
+        edmd_free(copy);
+    }
+    edmd_free(sim);
+}
+
 /* ---- properties */
 
 static void valid_systems(void)
@@ -552,6 +577,7 @@ int main(void)
     files();
     late_impact(1e5);
     late_impact(1e7);
+    tiny_discs_on_walls();
     valid_systems();
     mutated_snapshots();
     printf("test_snapshot: %.2f s\n", check_seconds() - t0);

@@ -5,6 +5,7 @@
 #include "../include/edmd.h"
 #include "grid.h"
 #include "ledger.h"
+#include "message.h"
 #include "queue.h"
 
 #include <signal.h>
@@ -94,13 +95,18 @@ int edmd__fail(edmd_sim *sim, int code, const char *fmt, ...)
 #endif
     ;
 
-/* The same for functions without a handle: the message goes to the caller's buffer msg
- * (which may be NULL). Returns `code`. */
-int edmd__message(char *msg, size_t msg_size, int code, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
+/* The same for functions without a handle: edmd__message (message.h). */
+
+/* The checks of edmd_create, shared with edmd_load (sim.c): the periodic mask and the box
+ * sides; the restitutions and t_c; one disc's values against the box (i names the disc in
+ * messages), bringing its periodic coordinates into the box and counting each wrap in
+ * image[2] (which must be 0 on an axis with walls). Each returns EDMD_OK or the specific code
+ * with a message in msg. */
+int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size);
+int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
+                       double tc, char *msg, size_t msg_size);
+int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__disc *d, double m,
+                     int64_t image[2], char *msg, size_t msg_size);
 
 /* Allocate a handle and every per-disc array for n discs (not the queue or the grid);
  * NULL when memory runs out. */

@@ -392,12 +392,6 @@ def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
     return kept
 
 
-def _is_sample_time(t, dt) -> bool:
-    """Whether ``t`` is exactly a sample time k*dt (k >= 1) of ``Gas.run(sample_every=dt)``."""
-    k = round(t / dt)
-    return k >= 1 and k * dt == t
-
-
 def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=False,
                checkpoint_every=None, echo=print) -> dict:
     """Run a normalised configuration; return the summary dict (also written as
@@ -414,6 +408,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
 
     from . import _sigint, progress as _progress
     from .experiments import Output, _jsonable
+    from .gas import sample_index
 
     cfg = copy.deepcopy(cfg)
     if seed is not None:
@@ -479,9 +474,10 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     except _progress.RunInterrupted:
         # A Ctrl-C that came after the engine reached a sample time but before (or while) its
         # frame was written leaves the gas exactly at that time: write the frame now, or a
-        # resumed run (which samples the multiples *after* its start) would leave a gap.
+        # resumed run (which counts its start as sampled when it is a sample time) would
+        # leave a gap.
         if (traj is not None and every and last["time"] != gas.time
-                and _is_sample_time(gas.time, every)):
+                and sample_index(gas.time, every) is not None):
             write(gas)
         raise
     finally:

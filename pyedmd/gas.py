@@ -16,6 +16,7 @@ import os
 import threading
 import time as _time
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
@@ -213,49 +214,95 @@ def _opt_float(name, value):
         raise ValueError(f"{name} must be a number, got {value!r}") from None
 
 
+# ---------------------------------------------------------------------------------------------
+# the sample clock of run(sample_every=dt): the one place that says which times are samples
+
+#: A time within this fraction of k*dt (and within dt/4) is the k-th sample time: room for the
+#: round-off of a typed or summed end time (3 * 0.1 is 0.30000000000000004, not 0.3).
+SAMPLE_RTOL = 1e-12
+
+
+def _sample_product(k, dt) -> float:
+    """k*dt rounded once (exactly, whatever the size of k); +inf beyond the doubles."""
+    try:
+        return float(k * Fraction(dt))
+    except OverflowError:
+        return math.inf
+
+
+def sample_index(t, dt):
+    """The k >= 1 for which time ``t`` is the k-th sample time of ``sample_every=dt``, or None.
+
+    ``t`` is the k-th sample time when it equals k*dt rounded once, or lies within round-off
+    of the exact k*dt: within SAMPLE_RTOL * k*dt and within dt/4 (so that no two k qualify).
+    The arithmetic is exact (rationals), so the answer holds for any k.
+    """
+    if not (math.isfinite(t) and math.isfinite(dt) and dt > 0):
+        return None
+    exact_t, exact_dt = Fraction(t), Fraction(dt)
+    k = round(exact_t / exact_dt)
+    if k < 1:
+        return None
+    if _sample_product(k, dt) == t:
+        return k
+    off = abs(exact_t - k * exact_dt)
+    return k if off <= min(SAMPLE_RTOL * k * exact_dt, exact_dt / 4) else None
+
+
+def _check_sample_interval(dt, t):
+    """Refuse an interval at which sample times near time ``t`` cannot be told apart."""
+    if not (math.isfinite(dt) and dt > 0):
+        raise errors.InvalidArgumentError(
+            f"sample_every must be a positive finite time, got {dt!r}", lib.EDMD_EINVAL)
+    if dt < math.ulp(t):
+        raise errors.InvalidArgumentError(
+            f"sample_every = {dt!r} is below the time resolution at time {t!r} (doubles "
+            f"there are {math.ulp(t)!r} apart): consecutive sample times would coincide",
+            lib.EDMD_EINVAL)
+
+
 class _SampleClock:
-    """The sample times of a run with ``sample_every=dt``, starting after time ``t0``.
+    """The sample times of a run with ``sample_every=dt`` that starts at time ``t0``.
 
-    The sample times are the multiples k*dt (k integer, the product rounded once) that lie
-    strictly after the current time ``t0`` and not after the end time ``until``. "A multiple"
-    is judged to within round-off, |t/dt - k| <= 1e-12 max(1, k):
+    The sample times are k*dt, k >= 1, the product rounded once; when the end time ``until``
+    is the K-th sample time (:func:`sample_index`), the K-th sample is taken at ``until``
+    itself, so the run's final state is its last sample (until=0.3, dt=0.1: the third sample
+    is at 0.3, not at 0.30000000000000004). The run samples those after ``t0`` up to
+    ``until``; when ``t0`` itself is a sample time (the previous run's last sample, perhaps an
+    end time such as 0.3), it counts as done. Consecutive runs with the same dt therefore
+    sample every multiple exactly once. The first index is found in closed form.
 
-    * when ``until`` is a multiple K*dt, the K-th sample is taken at ``until`` exactly, so the
-      run's final state is the last sample (until=0.3, dt=0.1: 3*0.1 is 0.30000000000000004
-      in floating point, yet the third sample is at 0.3);
-    * when ``t0`` is a multiple k*dt, that multiple counts as done (the previous run sampled
-      it), even if k*dt rounds to slightly more than t0.
-
-    The starting state is never sampled: consecutive runs with the same dt therefore sample
-    every multiple exactly once.
+    An interval below the spacing of doubles at the start or the end time is refused
+    (InvalidArgumentError); so is one that becomes so as an unbounded run goes on.
     """
 
     def __init__(self, t0, dt, until):
+        _check_sample_interval(dt, t0 if until is None else max(t0, until))
         self.dt = dt
         self.until = until
-        self.k_end = None
-        if until is not None:
-            q = until / dt
-            kq = round(q)
-            if abs(q - kq) <= 1e-12 * max(1.0, abs(q)) and kq >= 1:
-                self.k_end = int(kq)
-        k = max(1, int(math.floor(t0 / dt)) - 1)
-        q0 = t0 / dt
-        while self.time(k) <= t0 or abs(q0 - k) <= 1e-12 * max(1.0, k):
-            k += 1
-        self.k = k
+        self.k_end = None if until is None else sample_index(until, dt)
+        done = sample_index(t0, dt)
+        # the first k with k*dt > t0 exactly; its rounded product is > t0 too, or t0 would
+        # be that sample time (found above)
+        self.k = (done if done is not None else math.floor(Fraction(t0) / Fraction(dt))) + 1
+        if self.time(self.k) <= t0:  # only a tie in the rounding of k*dt can land on t0
+            self.k += 1
 
     def time(self, k):
         if self.k_end is not None and k == self.k_end:
             return self.until
-        return k * self.dt
+        return _sample_product(k, self.dt)
 
     def next_time(self):
         """The next sample time, or None when it would lie after the end time."""
         t = self.time(self.k)
-        if self.until is not None and t > self.until:
+        if t == math.inf or (self.until is not None and t > self.until):
             return None
+        _check_sample_interval(self.dt, t)
         return t
+
+    def advance(self):
+        self.k += 1
 
 
 # ---------------------------------------------------------------------------------------------
@@ -811,6 +858,15 @@ class Gas:
             stop.events = events
         return stop
 
+    def _check_stop(self, stop):
+        """Raise what edmd_run would raise for ``stop``, executing no event (a run of 0
+        events: the library validates the criteria before it moves anything)."""
+        probe = ffi.new("edmd_stop *")
+        probe[0] = stop[0]
+        probe.use_events = 1
+        probe.events = 0
+        check_sim(lib.edmd_run(self._sim, probe, ffi.NULL), self._sim)
+
     def run(
         self,
         until=None,
@@ -841,22 +897,28 @@ class Gas:
             Number of further events of any kind (counted from this call).
         sample_every : float
             Sampling interval dt (time), > 0; needs ``on_sample``. Not a stop criterion.
+            An interval below the time resolution (the spacing of doubles) at the starting
+            time or at ``until``, where consecutive sample times could not be told apart,
+            raises :class:`~pyedmd.errors.InvalidArgumentError` (a ValueError), as does a
+            non-positive or non-finite one.
         on_sample : callable
             ``on_sample(gas)`` is called with this gas at every multiple k*dt of
             ``sample_every`` strictly after the starting time and up to the end of the run,
             with every disc synchronised to exactly that time (the gas's time is then that
             time). The end time ``until`` is sampled when it is a multiple of dt (to within
             round-off: the sample is then taken at ``until`` itself); the starting state is
-            not sampled, so consecutive runs with the same dt sample each multiple once. The
-            callback may read the gas, copy it or change its parameters, but must not run
-            it. An exception raised by it propagates, leaving the gas at that sample.
+            not sampled (nor a multiple within round-off of it), so consecutive runs with
+            the same dt sample each multiple once. The callback may read the gas, copy it or
+            change its parameters, but must not run it. An exception raised by it
+            propagates, leaving the gas at that sample.
 
         The first criterion reached wins; at least one of ``until``, ``collisions``,
         ``mean_collisions``, ``dissipated``, ``events`` is needed
         (:class:`~pyedmd.errors.NoStopError`, a ValueError, otherwise). Criteria that the
         library finds contradictory (e.g. ``until`` before the current time) raise
-        :class:`~pyedmd.errors.StopCriterionError`. A failed run (e.g.
-        :class:`~pyedmd.errors.CollapseError`) leaves the gas valid at its last good event.
+        :class:`~pyedmd.errors.StopCriterionError`, with or without sampling. A failed run
+        (e.g. :class:`~pyedmd.errors.CollapseError`) leaves the gas valid at its last good
+        event.
 
         The GIL is released while the library runs. Sampling runs the library in chunks,
         stopping at each sample time (its cost is O(N) per sample and nothing per event).
@@ -877,16 +939,14 @@ class Gas:
         dt = None
         if sample_every is not None or on_sample is not None:
             if sample_every is None:
-                raise ValueError("on_sample needs sample_every (the sampling interval)")
+                raise errors.InvalidArgumentError(
+                    "on_sample needs sample_every (the sampling interval)", lib.EDMD_EINVAL)
             if on_sample is None:
-                raise ValueError("sample_every needs on_sample (the function to call)")
+                raise errors.InvalidArgumentError(
+                    "sample_every needs on_sample (the function to call)", lib.EDMD_EINVAL)
             if not callable(on_sample):
                 raise TypeError(f"on_sample must be callable, got {on_sample!r}")
             dt = _opt_float("sample_every", sample_every)
-            if not (math.isfinite(dt) and dt > 0):
-                raise ValueError(
-                    f"sample_every must be a positive finite time, got {sample_every!r}"
-                )
 
         if not self._run_lock.acquire(blocking=False):
             raise RuntimeError(
@@ -898,10 +958,13 @@ class Gas:
             st0 = self._counters()
             c0, w0, e0 = int(st0.n_collisions), int(st0.n_wall_collisions), int(st0.n_events)
             n_samples = 0
+            stop = self._stop(until, collisions, mean_collisions, dissipated, events)
             if dt is None:
-                stop = self._stop(until, collisions, mean_collisions, dissipated, events)
                 reason = self._run_c(stop)
             else:
+                # the criteria are judged as in a run without sampling, before the clock
+                # looks at them (the chunks below replace `until` by the sample times)
+                self._check_stop(stop)
                 clock = _SampleClock(float(st0.time), dt, until)
                 first = True
                 while True:
@@ -933,7 +996,7 @@ class Gas:
                     on_sample(self)
                     if until is not None and t_sample == until:
                         break
-                    clock.k += 1
+                    clock.advance()
             st1 = self._counters()
             return RunResult(
                 reason=reason,

@@ -1,9 +1,14 @@
 """Sampling lands exactly on the requested times, with every disc synchronised there."""
 
+import time
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
 import pyedmd
+from pyedmd import errors
+from pyedmd.gas import sample_index
 
 
 class Recorder:
@@ -206,3 +211,190 @@ def test_interrupt_from_on_sample_stops_before_the_next_chunk(walled_gas):
     assert walled_gas.time == 0.30000000000000004
     # the next run is not affected by the old request
     assert walled_gas.run(until=1.0).reason == "until"
+
+
+# ------------------------------------------------------------------ the clock at the edges
+
+class TooManySamples(Exception):
+    pass
+
+
+def bounded(limit=1000):
+    """on_sample that fails after `limit` calls: a clock that would take a sample per
+    representable time, or loop for ever, is caught instead of hanging the test."""
+    seen = []
+
+    def on_sample(gas):
+        seen.append(gas.time)
+        if len(seen) > limit:
+            raise TooManySamples(len(seen))
+
+    on_sample.times = seen
+    return on_sample
+
+
+def resting_gas_at(t):
+    """One disc at rest (no event ever): a gas that reaches any time at once."""
+    gas = pyedmd.Gas([[0.5, 0.5]], [[0.0, 0.0]], 0.1)
+    if t > 0:
+        assert gas.run(until=t).reason == "until"
+    assert gas.time == t
+    return gas
+
+
+@pytest.mark.parametrize("t0, until, dt", [
+    (0.0, 2.0, 1e-300),        # 2e300 samples, each a chunk
+    (0.0, 2.0, 5e-324),        # was an OverflowError
+    (1e6, 1e6 + 1e-9, 1e-13),  # below the spacing of doubles at 1e6 (1.2e-10)
+    (1.0, 2.0, 1e-300),
+])
+def test_a_sample_interval_below_the_time_resolution_is_refused_at_once(t0, until, dt):
+    gas = resting_gas_at(t0)
+    h = gas.state_hash()
+    on_sample = bounded()
+    start = time.perf_counter()
+    with pytest.raises(errors.InvalidArgumentError, match="sample_every") as err:
+        gas.run(until=until, sample_every=dt, on_sample=on_sample)
+    assert time.perf_counter() - start < 0.5
+    assert isinstance(err.value, ValueError) and "resolution" in str(err.value)
+    assert on_sample.times == [] and gas.state_hash() == h and gas.time == t0
+
+
+def test_the_resolution_is_judged_at_the_current_time_without_an_end_time():
+    gas = resting_gas_at(1e6)
+    with pytest.raises(errors.InvalidArgumentError, match="sample_every"):
+        gas.run(events=10, sample_every=1e-13, on_sample=bounded())
+    # an unbounded run whose samples reach a time where the interval is too fine stops with
+    # the same error, at its last good sample: the samples below 2**20, none from there on
+    dt = 2.0**-33  # the spacing of doubles in [2**19, 2**20); 2**-32 from 2**20 on
+    gas = resting_gas_at(2.0**20 - 3 * dt)
+    on_sample = bounded()
+    with pytest.raises(errors.InvalidArgumentError, match="sample_every"):
+        gas.run(events=10**6, sample_every=dt, on_sample=on_sample)
+    assert on_sample.times == [2.0**20 - 2 * dt, 2.0**20 - dt]
+    assert gas.time == 2.0**20 - dt
+
+
+def test_sampling_late_takes_every_sample_time_and_finds_the_first_in_closed_form():
+    # at t0 = 1e6 the doubles are 1.16e-10 apart: dt = 3e-10 has a sample time every 2-3
+    # of them, and the old tolerance (1e-12 of k*dt, k ~ 3e15) called all of them done
+    t0, dt, until = 1e6, 3e-10, 1e6 + 3e-9
+    gas = resting_gas_at(t0)
+    on_sample = bounded()
+    start = time.perf_counter()
+    r = gas.run(until=until, sample_every=dt, on_sample=on_sample)
+    assert time.perf_counter() - start < 0.5
+    k0 = int(Fraction(t0) // Fraction(dt)) + 1
+    expected = []
+    k = k0
+    while float(k * Fraction(dt)) <= until:
+        expected.append(float(k * Fraction(dt)))
+        k += 1
+    assert len(expected) == 10
+    assert on_sample.times == expected and r.n_samples == 10
+    assert all(b > a for a, b in zip(expected, expected[1:])) and expected[0] > t0
+    assert gas.time == until
+
+
+def test_a_late_start_that_is_a_sample_time_counts_as_done():
+    # 1e15 = 2e15 * 0.5 exactly; the old start-up loop skipped 2000 samples after it
+    t0 = 1e15
+    gas = resting_gas_at(t0)
+    on_sample = bounded()
+    gas.run(until=t0 + 5.0, sample_every=0.5, on_sample=on_sample)
+    assert on_sample.times == [t0 + 0.5 * k for k in range(1, 11)]
+
+
+def test_sample_index_is_exact_and_unambiguous():
+    assert sample_index(0.3, 0.1) == 3                   # 3 * 0.1 rounds to 0.30000000000000004
+    assert sample_index(3 * 0.1, 0.1) == 3
+    assert sample_index(0.35, 0.1) is None
+    assert sample_index(0.0, 0.1) is None and sample_index(0.04, 0.1) is None
+    assert sample_index(1e15 + 0.5, 0.5) == 2 * 10**15 + 1
+    assert sample_index(1e15 + 0.5, 0.25) == 4 * 10**15 + 2
+    # within round-off, but never a quarter interval away: at 1e6 with dt = 3e-10 the
+    # neighbours of a sample time are not sample times of the next index
+    dt = 3e-10
+    k = int(Fraction(1e6) // Fraction(dt)) + 1
+    s = float(k * Fraction(dt))
+    assert sample_index(s, dt) == k
+    assert sample_index(np.nextafter(s, np.inf), dt) in (k, None)
+    assert sample_index(float(s + dt / 2), dt) is None
+    assert sample_index(float("nan"), 0.1) is None and sample_index(1.0, float("inf")) is None
+
+
+@pytest.mark.parametrize("kw", [
+    dict(until=float("nan")),
+    dict(until=float("inf")),
+    dict(until=-float("inf")),
+    dict(until=0.05),                       # before the current time
+    dict(until=1.0, mean_collisions=float("nan")),
+    dict(collisions=5, dissipated=2.0),
+    dict(events=5, dissipated=0.5),         # every collision elastic
+], ids=["nan", "inf", "-inf", "past", "mean-nan", "dissipated-2",
+        "dissipated-elastic"])
+def test_bad_criteria_raise_the_same_error_with_and_without_sampling(walled_gas, kw):
+    walled_gas.run(until=0.1)
+    h = walled_gas.state_hash()
+    with pytest.raises(errors.EdmdError) as plain:
+        walled_gas.copy().run(**kw)
+    with pytest.raises(errors.EdmdError) as sampled:
+        walled_gas.run(sample_every=0.01, on_sample=bounded(), **kw)
+    assert type(sampled.value) is type(plain.value) is errors.StopCriterionError
+    assert str(sampled.value) == str(plain.value)
+    assert walled_gas.state_hash() == h  # nothing ran
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.1, float("nan"), float("inf")],
+                         ids=["0", "negative", "nan", "inf"])
+def test_a_bad_sample_interval_is_an_invalid_argument_naming_it(walled_gas, dt):
+    with pytest.raises(errors.InvalidArgumentError, match="sample_every"):
+        walled_gas.run(until=1.0, sample_every=dt, on_sample=bounded())
+    assert walled_gas.time == 0.0
+
+
+def test_runs_stopped_anywhere_sample_the_same_times_as_one_run(walled_gas):
+    # stops after a few events land between sample times; each run starts its clock afresh
+    dt, until = 0.03, 0.6
+    one = walled_gas.copy()
+    rec_one = bounded()
+    one.run(until=until, sample_every=dt, on_sample=rec_one)
+    rec = bounded()
+    while walled_gas.run(until=until, events=7, sample_every=dt, on_sample=rec).reason != "until":
+        pass
+    assert rec.times == rec_one.times and rec.times[-1] == 0.6 and len(rec.times) == 20
+
+
+def test_an_interrupted_config_run_writes_the_frame_of_a_rounded_end_time(tmp_path, monkeypatch):
+    """A Ctrl-C while the last frame (at until = 0.3, the third sample of 0.1) is written:
+    the frame is written afterwards, since a run resumed from 0.3 counts 0.3 as sampled."""
+    from pyedmd import config, io, progress
+
+    cfg = config.loads("""
+        [discs]
+        n = 20
+        radius = 0.02
+        [stop]
+        until = 0.3
+        [sampling]
+        every = 0.1
+        [output]
+        figure = ""
+        checkpoint = ""
+    """)
+    real = io.TrajectoryWriter.__call__
+    state = {"raised": False}
+
+    def flaky(self, gas):
+        if gas.time == 0.3 and not state["raised"]:
+            state["raised"] = True
+            raise KeyboardInterrupt
+        real(self, gas)
+
+    monkeypatch.setattr(io.TrajectoryWriter, "__call__", flaky)
+    with pytest.raises(progress.RunInterrupted):
+        config.run_config(cfg, out=tmp_path / "out", progress=False)
+    text = (tmp_path / "out" / "trajectory.extxyz").read_text()
+    times = [float(line.split("time=")[1].split()[0]) for line in text.splitlines()
+             if "time=" in line]
+    assert times == [0.0, 0.1, 0.2, 0.3]

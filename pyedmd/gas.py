@@ -102,13 +102,26 @@ class Stats:
 # argument conversion (shapes and types only: the physics is validated in C)
 
 
+def _to_double(value):
+    """``float(value)``, a number too large for a double becoming +-inf: the library then
+    refuses it as it refuses any other infinite value, with that value's error class."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
 def _float_array(name, value):
     try:
         arr = np.asarray(value)
         if np.iscomplexobj(arr):
             raise ValueError("complex values are not accepted (the imaginary parts would be "
                              "dropped)")
-        arr = np.asarray(arr, dtype=np.float64)
+        try:
+            arr = np.asarray(arr, dtype=np.float64)
+        except OverflowError:  # Python ints beyond the double range (an object array)
+            arr = np.array([_to_double(x) for x in arr.ravel()], dtype=np.float64).reshape(
+                arr.shape)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: cannot convert to an array of floats ({exc})") from None
     # (np.ascontiguousarray alone would turn a scalar into shape (1,))
@@ -209,9 +222,18 @@ def _opt_float(name, value):
     if value is None:
         return None
     try:
-        return float(value)
+        return _to_double(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a number, got {value!r}") from None
+
+
+def _c_path(path) -> bytes:
+    """A path as the bytes the library opens. The C string would end at an embedded NUL and
+    name another file: refused, as open() refuses it."""
+    raw = os.fsencode(path)
+    if b"\0" in raw:
+        raise errors.InvalidArgumentError(f"path {path!r}: embedded null byte", lib.EDMD_EINVAL)
+    return raw
 
 
 # ---------------------------------------------------------------------------------------------
@@ -505,7 +527,7 @@ class Gas:
     def save(self, path) -> None:
         """Write a snapshot to the file ``path`` (``edmd_save_file``); :meth:`load` restores
         it. Raises :class:`~pyedmd.errors.FileError` (an OSError) if it cannot be written."""
-        check_sim(lib.edmd_save_file(self._sim, os.fsencode(path)), self._sim)
+        check_sim(lib.edmd_save_file(self._sim, _c_path(path)), self._sim)
 
     @classmethod
     def load(cls, path) -> "Gas":
@@ -513,7 +535,7 @@ class Gas:
         continues bitwise identically to the gas that was saved."""
         out = ffi.new("edmd_sim **")
         msg = new_msg()
-        check(lib.edmd_load_file(os.fsencode(path), out, msg, MSG_SIZE), msg)
+        check(lib.edmd_load_file(_c_path(path), out, msg, MSG_SIZE), msg)
         return cls._from_handle(out[0])
 
     @classmethod

@@ -111,7 +111,7 @@ def save_checkpoint(gas, path) -> str:
     """Save a snapshot of ``gas`` to ``path`` atomically (written to ``path + '.tmp'``, then
     renamed), so an interruption while saving never leaves a truncated checkpoint. Returns
     the path. The snapshot restores with :meth:`pyedmd.Gas.load`."""
-    path = os.fspath(path)
+    path = os.fsdecode(path)  # a bytes path too (path + '.tmp' below)
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
     tmp = path + ".tmp"

@@ -327,11 +327,13 @@ def test_sample_index_is_exact_and_unambiguous():
     dict(until=float("nan")),
     dict(until=float("inf")),
     dict(until=-float("inf")),
+    dict(until=10**400),
+    dict(until=-10**400),
     dict(until=0.05),                       # before the current time
     dict(until=1.0, mean_collisions=float("nan")),
     dict(collisions=5, dissipated=2.0),
     dict(events=5, dissipated=0.5),         # every collision elastic
-], ids=["nan", "inf", "-inf", "past", "mean-nan", "dissipated-2",
+], ids=["nan", "inf", "-inf", "huge", "-huge", "past", "mean-nan", "dissipated-2",
         "dissipated-elastic"])
 def test_bad_criteria_raise_the_same_error_with_and_without_sampling(walled_gas, kw):
     walled_gas.run(until=0.1)
@@ -345,8 +347,8 @@ def test_bad_criteria_raise_the_same_error_with_and_without_sampling(walled_gas,
     assert walled_gas.state_hash() == h  # nothing ran
 
 
-@pytest.mark.parametrize("dt", [0.0, -0.1, float("nan"), float("inf")],
-                         ids=["0", "negative", "nan", "inf"])
+@pytest.mark.parametrize("dt", [0.0, -0.1, float("nan"), float("inf"), 10**400, -10**400],
+                         ids=["0", "negative", "nan", "inf", "huge", "-huge"])
 def test_a_bad_sample_interval_is_an_invalid_argument_naming_it(walled_gas, dt):
     with pytest.raises(errors.InvalidArgumentError, match="sample_every"):
         walled_gas.run(until=1.0, sample_every=dt, on_sample=bounded())

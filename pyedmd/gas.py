@@ -10,6 +10,8 @@ mass * length^2 / time^2, momenta mass * length / time. Time is 0 when a gas is 
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 import operator
 import os
@@ -328,6 +330,84 @@ class _SampleClock:
 
 
 # ---------------------------------------------------------------------------------------------
+# one handle, several threads
+
+
+class _Guard:
+    """Who may call the library on one handle, and when.
+
+    Calls on one handle must not overlap: a copy, a snapshot or a read made while edmd_run
+    moves the discs sees a torn state (and a torn copy overruns its buffers later). Every
+    public method holds ``lock`` (reentrant) over its calls, so calls from several threads
+    take turns. A run does not hold it while the library runs; it marks the gas as running
+    (``runner``, the thread's id) for its whole duration instead, so that its own thread
+    (``on_sample``) can use the gas between two chunks, and a call from any other thread
+    meanwhile raises RuntimeError rather than wait for a run that may last hours.
+    """
+
+    __slots__ = ("lock", "runner", "interrupted")
+
+    def __init__(self):
+        self.lock = threading.RLock()
+        self.runner = None
+        self.interrupted = False  # interrupt() was called during the current run
+
+    def check(self):
+        """With ``lock`` held: refuse a call from a thread other than the running one."""
+        if self.runner is not None and self.runner != threading.get_ident():
+            raise RuntimeError(
+                "this gas is already running in another thread: call it once run() has "
+                "returned (interrupt() stops the run early)"
+            )
+
+    def enter_run(self):
+        with self.lock:
+            if self.runner is not None:
+                raise RuntimeError(
+                    "this gas is already running (run() called from on_sample, or from two "
+                    "threads)"
+                )
+            self.runner = threading.get_ident()
+            self.interrupted = False
+
+    def leave_run(self):
+        with self.lock:
+            self.runner = None
+
+
+def _exclusive(func):
+    """``func`` (a method of Gas) holding its gas's guard (see :class:`_Guard`)."""
+
+    @functools.wraps(func)
+    def guarded(self, *args, **kwargs):
+        guard = self._guard
+        with guard.lock:
+            guard.check()
+            return func(self, *args, **kwargs)
+
+    return guarded
+
+
+def _guard_methods(cls, unguarded):
+    """Wrap every public method and property of ``cls`` (and the dunders that read the
+    state) in :func:`_exclusive`, except the names in ``unguarded``; a method added later is
+    covered without anyone having to remember it."""
+    for name, attr in list(vars(cls).items()):
+        if name in unguarded or (name.startswith("_") and name not in _GUARDED_DUNDERS):
+            continue
+        if isinstance(attr, property):
+            setattr(cls, name, property(
+                attr.fget and _exclusive(attr.fget), attr.fset and _exclusive(attr.fset),
+                attr.fdel, attr.__doc__))
+        elif inspect.isfunction(attr):
+            setattr(cls, name, _exclusive(attr))
+    return cls
+
+
+_GUARDED_DUNDERS = ("__repr__", "__copy__", "__deepcopy__", "__reduce__")
+
+
+# ---------------------------------------------------------------------------------------------
 
 
 class Gas:
@@ -370,8 +450,12 @@ class Gas:
     library, whose errors are raised as subclasses of :class:`pyedmd.errors.InputError` (a
     ValueError) carrying its message, e.g. :class:`~pyedmd.errors.OverlapError`.
 
-    A Gas is not thread-safe: use one gas from one thread at a time. Separate gases may run
-    at the same time in separate threads (the GIL is released during :meth:`run`).
+    Threads: while :meth:`run` is in progress in one thread, every method and property called
+    on the same gas from another thread raises RuntimeError (as a second run() does), except
+    :meth:`interrupt`, :attr:`n` and ``len()``; ``on_sample``, called in the running thread,
+    may use the gas. At other times calls from several threads take turns (each waits for the
+    call in progress to finish), so each sees a whole state. Separate gases may run at the
+    same time in separate threads (the GIL is released during :meth:`run`).
     """
 
     def __init__(
@@ -458,8 +542,7 @@ class Gas:
         # garbage collector how much memory the handle holds.
         self._sim = ffi.gc(ptr, lib.edmd_free, size=int(lib.edmd_memory_usage(ptr)))
         self._n = n
-        self._run_lock = threading.Lock()
-        self._interrupted = False
+        self._guard = _Guard()
 
     # -----------------------------------------------------------------------------------------
     # identity
@@ -796,67 +879,65 @@ class Gas:
     def interrupt(self) -> None:
         """Ask a running :meth:`run` on this gas (in another thread) to stop at its next check
         (every few thousand events); it then returns with reason ``'interrupted'``. Safe to
-        call from any thread. It has no effect on a run that starts later (each run clears
-        the request when it starts); a sampled run stops at its current chunk or, between
-        two chunks, before the next one."""
-        self._interrupted = True
+        call from any thread. It stops every run that is in progress when it is called
+        (one that other calls are refused for), and has no effect on a run that starts
+        later; a sampled run stops at its current chunk or, between two chunks, before the
+        next one."""
+        self._guard.interrupted = True
         lib.edmd_interrupt(self._sim)
 
     def _run_c(self, stop):
         """One edmd_run call; the stop reason as a string.
 
-        cffi releases the GIL during the call. In the main thread the call is made from a
-        helper thread while the main thread waits: a Ctrl-C (KeyboardInterrupt) can then be
+        cffi releases the GIL during the call. The call is made from a helper thread while
+        the calling thread waits: in the main thread a Ctrl-C (KeyboardInterrupt) can then be
         delivered, and it asks the library to stop (edmd_interrupt) before it propagates,
-        leaving the gas valid at its last event.
+        leaving the gas valid at its last event; in any thread the waiting loop repeats a
+        request of :meth:`interrupt` that came before the library began (edmd_run clears
+        the request when it starts).
         """
         why = ffi.new("edmd_stop_reason *")
         sim = self._sim
-        if threading.current_thread() is threading.main_thread():
-            box = []
-            done = threading.Event()
+        guard = self._guard
+        box = []
+        done = threading.Event()
 
-            def target():
-                try:
-                    box.append(lib.edmd_run(sim, stop, why))
-                finally:
-                    done.set()
-
-            worker = threading.Thread(target=target, name="pyedmd-run", daemon=True)
-            # Wait on an Event, not on worker.join(): a KeyboardInterrupt inside join() can
-            # mark a still-running thread as stopped (CPython's bpo-45274 handling), and the
-            # gas must never be touched while the library runs on it.
-            interrupted = started = False
+        def target():
             try:
-                # a Ctrl-C inside start() would otherwise leave the thread running on the gas
-                # unwaited-for (seen: a checkpoint saved mid-run, refused when loaded), and
-                # one before it must not be waited on forever (no thread to set `done`)
-                with _sigint.held():
-                    worker.start()
-                    started = True
-                while True:
-                    try:
-                        while not done.wait(0.25):
-                            if interrupted:
-                                # edmd_run clears the request when it starts: a Ctrl-C that
-                                # came before the worker entered the library is repeated
-                                lib.edmd_interrupt(sim)
-                        break
-                    except KeyboardInterrupt:
-                        interrupted = True
-                        lib.edmd_interrupt(sim)
+                box.append(lib.edmd_run(sim, stop, why))
             finally:
-                while started and not done.is_set():  # only if leaving by an exception
+                done.set()
+
+        worker = threading.Thread(target=target, name="pyedmd-run", daemon=True)
+        # Wait on an Event, not on worker.join(): a KeyboardInterrupt inside join() can
+        # mark a still-running thread as stopped (CPython's bpo-45274 handling), and the
+        # gas must never be touched while the library runs on it.
+        interrupted = started = False
+        try:
+            # a Ctrl-C inside start() would otherwise leave the thread running on the gas
+            # unwaited-for (seen: a checkpoint saved mid-run, refused when loaded), and
+            # one before it must not be waited on forever (no thread to set `done`)
+            with _sigint.held():
+                worker.start()
+                started = True
+            while True:
+                try:
+                    while not done.wait(0.25):
+                        if interrupted or guard.interrupted:
+                            lib.edmd_interrupt(sim)
+                    break
+                except KeyboardInterrupt:
+                    interrupted = True
                     lib.edmd_interrupt(sim)
-                    done.wait(0.05)
-            if interrupted:
-                raise KeyboardInterrupt
-            if not box:  # pragma: no cover - the C call itself cannot raise
-                raise RuntimeError("edmd_run did not return")
-            code = box[0]
-        else:
-            code = lib.edmd_run(sim, stop, why)
-        check_sim(code, sim)
+        finally:
+            while started and not done.is_set():  # only if leaving by an exception
+                lib.edmd_interrupt(sim)
+                done.wait(0.05)
+        if interrupted:
+            raise KeyboardInterrupt
+        if not box:  # pragma: no cover - the C call itself cannot raise
+            raise RuntimeError("edmd_run did not return")
+        check_sim(box[0], sim)
         return _REASONS.get(int(why[0]), "none")
 
     @staticmethod
@@ -970,13 +1051,9 @@ class Gas:
                 raise TypeError(f"on_sample must be callable, got {on_sample!r}")
             dt = _opt_float("sample_every", sample_every)
 
-        if not self._run_lock.acquire(blocking=False):
-            raise RuntimeError(
-                "this gas is already running (run() called from on_sample, or from two threads)"
-            )
+        self._guard.enter_run()
         try:
             start = _time.perf_counter()
-            self._interrupted = False
             st0 = self._counters()
             c0, w0, e0 = int(st0.n_collisions), int(st0.n_wall_collisions), int(st0.n_events)
             n_samples = 0
@@ -1005,7 +1082,7 @@ class Gas:
                         if not first and left_e is not None and left_e <= 0:
                             reason = "events"
                             break
-                    if not first and self._interrupted:
+                    if not first and self._guard.interrupted:
                         reason = "interrupted"
                         break
                     first = False
@@ -1030,7 +1107,7 @@ class Gas:
                 elapsed=_time.perf_counter() - start,
             )
         finally:
-            self._run_lock.release()
+            self._guard.leave_run()
 
     def sample(self, times):
         """Generator: run to each of ``times`` in turn (non-decreasing, none before the
@@ -1101,3 +1178,8 @@ class Gas:
         atoms.info["kinetic_energy"] = float(st.kinetic_energy)
         atoms.info["dissipated_energy"] = float(st.dissipated_energy)
         return atoms
+
+
+# run() marks the gas as running itself; interrupt() is meant for other threads; n is Python's;
+# sample() is a generator whose steps (time, run) are guarded each
+_guard_methods(Gas, unguarded=("run", "interrupt", "n", "sample"))

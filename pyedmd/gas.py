@@ -343,6 +343,8 @@ class _Guard:
     (``runner``, the thread's id) for its whole duration instead, so that its own thread
     (``on_sample``) can use the gas between two chunks, and a call from any other thread
     meanwhile raises RuntimeError rather than wait for a run that may last hours.
+    ``interrupted`` keeps an interrupt() request for the run in progress: edmd_run clears
+    its own request when it starts, which may be after the request came.
     """
 
     __slots__ = ("lock", "runner", "interrupted")

@@ -118,6 +118,15 @@ def public_names():
     return names
 
 
+def run_beside(here, there):
+    """Start ``there()`` in a new thread, then call ``here()`` in this one; return the other
+    thread (not joined)."""
+    other = threading.Thread(target=there)
+    other.start()
+    here()
+    return other
+
+
 def main(mode, seconds):
     gas = make_gas()
     tmp = tempfile.mkdtemp(prefix="gas_hammer_")
@@ -173,13 +182,9 @@ def main(mode, seconds):
             done.set()
 
     if mode == "worker":
-        other = threading.Thread(target=runner)
-        other.start()
-        hammer()
+        other = run_beside(hammer, runner)
     else:
-        other = threading.Thread(target=hammer)
-        other.start()
-        runner()
+        other = run_beside(runner, hammer)
     other.join()
     # with no run in progress every call works, and the gas is whole and runs on
     if not failures:

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import pyedmd
+from gas_hammer import run_beside
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 # names that need no guard: pure Python, or meant for other threads (interrupt)
@@ -103,14 +104,7 @@ def test_interrupt_stops_a_run_as_soon_as_it_is_seen_running(runner):
             _wait_until_running(gas)
             gas.interrupt()
 
-        if runner == "worker":
-            th = threading.Thread(target=run)
-            th.start()
-            stop()
-        else:
-            th = threading.Thread(target=stop)
-            th.start()
-            run()
+        th = run_beside(stop, run) if runner == "worker" else run_beside(run, stop)
         th.join(timeout=20)
         try:
             assert not th.is_alive() and result["r"].reason == "interrupted"

@@ -10,12 +10,15 @@ mass * length^2 / time^2, momenta mass * length / time. Time is 0 when a gas is 
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
 import operator
 import os
 import threading
 import time as _time
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
@@ -101,13 +104,26 @@ class Stats:
 # argument conversion (shapes and types only: the physics is validated in C)
 
 
+def _to_double(value):
+    """``float(value)``, a number too large for a double becoming +-inf: the library then
+    refuses it as it refuses any other infinite value, with that value's error class."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
 def _float_array(name, value):
     try:
         arr = np.asarray(value)
         if np.iscomplexobj(arr):
             raise ValueError("complex values are not accepted (the imaginary parts would be "
                              "dropped)")
-        arr = np.asarray(arr, dtype=np.float64)
+        try:
+            arr = np.asarray(arr, dtype=np.float64)
+        except OverflowError:  # Python ints beyond the double range (an object array)
+            arr = np.array([_to_double(x) for x in arr.ravel()], dtype=np.float64).reshape(
+                arr.shape)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: cannot convert to an array of floats ({exc})") from None
     # (np.ascontiguousarray alone would turn a scalar into shape (1,))
@@ -220,54 +236,189 @@ def _opt_float(name, value):
     if value is None:
         return None
     try:
-        return float(value)
+        return _to_double(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a number, got {value!r}") from None
 
 
+def _c_path(path) -> bytes:
+    """A path as the bytes the library opens. The C string would end at an embedded NUL and
+    name another file: refused, as open() refuses it."""
+    raw = os.fsencode(path)
+    if b"\0" in raw:
+        raise errors.InvalidArgumentError(f"path {path!r}: embedded null byte", lib.EDMD_EINVAL)
+    return raw
+
+
+# ---------------------------------------------------------------------------------------------
+# the sample clock of run(sample_every=dt): the one place that says which times are samples
+
+#: A time within this fraction of k*dt (and within dt/4) is the k-th sample time: room for the
+#: round-off of a typed or summed end time (3 * 0.1 is 0.30000000000000004, not 0.3).
+SAMPLE_RTOL = 1e-12
+
+
+def _sample_product(k, dt) -> float:
+    """k*dt rounded once (exactly, whatever the size of k); +inf beyond the doubles."""
+    try:
+        return float(k * Fraction(dt))
+    except OverflowError:
+        return math.inf
+
+
+def sample_index(t, dt):
+    """The k >= 1 for which time ``t`` is the k-th sample time of ``sample_every=dt``, or None.
+
+    ``t`` is the k-th sample time when it equals k*dt rounded once, or lies within round-off
+    of the exact k*dt: within SAMPLE_RTOL * k*dt and within dt/4 (so that no two k qualify).
+    The arithmetic is exact (rationals), so the answer holds for any k.
+    """
+    if not (math.isfinite(t) and math.isfinite(dt) and dt > 0):
+        return None
+    exact_t, exact_dt = Fraction(t), Fraction(dt)
+    k = round(exact_t / exact_dt)
+    if k < 1:
+        return None
+    if _sample_product(k, dt) == t:
+        return k
+    off = abs(exact_t - k * exact_dt)
+    return k if off <= min(SAMPLE_RTOL * k * exact_dt, exact_dt / 4) else None
+
+
+def _check_sample_interval(dt, t):
+    """Refuse an interval at which sample times near time ``t`` cannot be told apart."""
+    if not (math.isfinite(dt) and dt > 0):
+        raise errors.InvalidArgumentError(
+            f"sample_every must be a positive finite time, got {dt!r}", lib.EDMD_EINVAL)
+    if dt < math.ulp(t):
+        raise errors.InvalidArgumentError(
+            f"sample_every = {dt!r} is below the time resolution at time {t!r} (doubles "
+            f"there are {math.ulp(t)!r} apart): consecutive sample times would coincide",
+            lib.EDMD_EINVAL)
+
+
 class _SampleClock:
-    """The sample times of a run with ``sample_every=dt``, starting after time ``t0``.
+    """The sample times of a run with ``sample_every=dt`` that starts at time ``t0``.
 
-    The sample times are the multiples k*dt (k integer, the product rounded once) that lie
-    strictly after the current time ``t0`` and not after the end time ``until``. "A multiple"
-    is judged to within round-off, |t/dt - k| <= 1e-12 max(1, k):
+    The sample times are k*dt, k >= 1, the product rounded once; when the end time ``until``
+    is the K-th sample time (:func:`sample_index`), the K-th sample is taken at ``until``
+    itself, so the run's final state is its last sample (until=0.3, dt=0.1: the third sample
+    is at 0.3, not at 0.30000000000000004). The run samples those after ``t0`` up to
+    ``until``; when ``t0`` itself is a sample time (the previous run's last sample, perhaps an
+    end time such as 0.3), it counts as done. Consecutive runs with the same dt therefore
+    sample every multiple exactly once. The first index is found in closed form.
 
-    * when ``until`` is a multiple K*dt, the K-th sample is taken at ``until`` exactly, so the
-      run's final state is the last sample (until=0.3, dt=0.1: 3*0.1 is 0.30000000000000004
-      in floating point, yet the third sample is at 0.3);
-    * when ``t0`` is a multiple k*dt, that multiple counts as done (the previous run sampled
-      it), even if k*dt rounds to slightly more than t0.
-
-    The starting state is never sampled: consecutive runs with the same dt therefore sample
-    every multiple exactly once.
+    An interval below the spacing of doubles at the start or the end time is refused
+    (InvalidArgumentError); so is one that becomes so as an unbounded run goes on.
     """
 
     def __init__(self, t0, dt, until):
+        _check_sample_interval(dt, t0 if until is None else max(t0, until))
         self.dt = dt
         self.until = until
-        self.k_end = None
-        if until is not None:
-            q = until / dt
-            kq = round(q)
-            if abs(q - kq) <= 1e-12 * max(1.0, abs(q)) and kq >= 1:
-                self.k_end = int(kq)
-        k = max(1, int(math.floor(t0 / dt)) - 1)
-        q0 = t0 / dt
-        while self.time(k) <= t0 or abs(q0 - k) <= 1e-12 * max(1.0, k):
-            k += 1
-        self.k = k
+        self.k_end = None if until is None else sample_index(until, dt)
+        done = sample_index(t0, dt)
+        # the first k with k*dt > t0 exactly; its rounded product is > t0 too, or t0 would
+        # be that sample time (found above)
+        self.k = (done if done is not None else math.floor(Fraction(t0) / Fraction(dt))) + 1
+        if self.time(self.k) <= t0:  # only a tie in the rounding of k*dt can land on t0
+            self.k += 1
 
     def time(self, k):
         if self.k_end is not None and k == self.k_end:
             return self.until
-        return k * self.dt
+        return _sample_product(k, self.dt)
 
     def next_time(self):
         """The next sample time, or None when it would lie after the end time."""
         t = self.time(self.k)
-        if self.until is not None and t > self.until:
+        if t == math.inf or (self.until is not None and t > self.until):
             return None
+        _check_sample_interval(self.dt, t)
         return t
+
+    def advance(self):
+        self.k += 1
+
+
+# ---------------------------------------------------------------------------------------------
+# one handle, several threads
+
+
+class _Guard:
+    """Who may call the library on one handle, and when.
+
+    Calls on one handle must not overlap: a copy, a snapshot or a read made while edmd_run
+    moves the discs sees a torn state (and a torn copy overruns its buffers later). Every
+    public method holds ``lock`` (reentrant) over its calls, so calls from several threads
+    take turns. A run does not hold it while the library runs; it marks the gas as running
+    (``runner``, the thread's id) for its whole duration instead, so that its own thread
+    (``on_sample``) can use the gas between two chunks, and a call from any other thread
+    meanwhile raises RuntimeError rather than wait for a run that may last hours.
+    ``interrupted`` keeps an interrupt() request for the run in progress: edmd_run clears
+    its own request when it starts, which may be after the request came.
+    """
+
+    __slots__ = ("lock", "runner", "interrupted")
+
+    def __init__(self):
+        self.lock = threading.RLock()
+        self.runner = None
+        self.interrupted = False  # interrupt() was called during the current run
+
+    def check(self):
+        """With ``lock`` held: refuse a call from a thread other than the running one."""
+        if self.runner is not None and self.runner != threading.get_ident():
+            raise RuntimeError(
+                "this gas is already running in another thread: call it once run() has "
+                "returned (interrupt() stops the run early)"
+            )
+
+    def enter_run(self):
+        with self.lock:
+            if self.runner is not None:
+                raise RuntimeError(
+                    "this gas is already running (run() called from on_sample, or from two "
+                    "threads)"
+                )
+            self.runner = threading.get_ident()
+            self.interrupted = False
+
+    def leave_run(self):
+        with self.lock:
+            self.runner = None
+
+
+def _exclusive(func):
+    """``func`` (a method of Gas) holding its gas's guard (see :class:`_Guard`)."""
+
+    @functools.wraps(func)
+    def guarded(self, *args, **kwargs):
+        guard = self._guard
+        with guard.lock:
+            guard.check()
+            return func(self, *args, **kwargs)
+
+    return guarded
+
+
+def _guard_methods(cls, unguarded):
+    """Wrap every public method and property of ``cls`` (and the dunders that read the
+    state) in :func:`_exclusive`, except the names in ``unguarded``; a method added later is
+    covered without anyone having to remember it."""
+    for name, attr in list(vars(cls).items()):
+        if name in unguarded or (name.startswith("_") and name not in _GUARDED_DUNDERS):
+            continue
+        if isinstance(attr, property):
+            setattr(cls, name, property(
+                attr.fget and _exclusive(attr.fget), attr.fset and _exclusive(attr.fset),
+                attr.fdel, attr.__doc__))
+        elif inspect.isfunction(attr):
+            setattr(cls, name, _exclusive(attr))
+    return cls
+
+
+_GUARDED_DUNDERS = ("__repr__", "__copy__", "__deepcopy__", "__reduce__")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -320,8 +471,12 @@ class Gas:
     library, whose errors are raised as subclasses of :class:`pyedmd.errors.InputError` (a
     ValueError) carrying its message, e.g. :class:`~pyedmd.errors.OverlapError`.
 
-    A Gas is not thread-safe: use one gas from one thread at a time. Separate gases may run
-    at the same time in separate threads (the GIL is released during :meth:`run`).
+    Threads: while :meth:`run` is in progress in one thread, every method and property called
+    on the same gas from another thread raises RuntimeError (as a second run() does), except
+    :meth:`interrupt`, :attr:`n` and ``len()``; ``on_sample``, called in the running thread,
+    may use the gas. At other times calls from several threads take turns (each waits for the
+    call in progress to finish), so each sees a whole state. Separate gases may run at the
+    same time in separate threads (the GIL is released during :meth:`run`).
     """
 
     def __init__(
@@ -411,8 +566,7 @@ class Gas:
         # garbage collector how much memory the handle holds.
         self._sim = ffi.gc(ptr, lib.edmd_free, size=int(lib.edmd_memory_usage(ptr)))
         self._n = n
-        self._run_lock = threading.Lock()
-        self._interrupted = False
+        self._guard = _Guard()
 
     # -----------------------------------------------------------------------------------------
     # identity
@@ -480,7 +634,7 @@ class Gas:
     def save(self, path) -> None:
         """Write a snapshot to the file ``path`` (``edmd_save_file``); :meth:`load` restores
         it. Raises :class:`~pyedmd.errors.FileError` (an OSError) if it cannot be written."""
-        check_sim(lib.edmd_save_file(self._sim, os.fsencode(path)), self._sim)
+        check_sim(lib.edmd_save_file(self._sim, _c_path(path)), self._sim)
 
     @classmethod
     def load(cls, path) -> "Gas":
@@ -488,7 +642,7 @@ class Gas:
         continues bitwise identically to the gas that was saved."""
         out = ffi.new("edmd_sim **")
         msg = new_msg()
-        check(lib.edmd_load_file(os.fsencode(path), out, msg, MSG_SIZE), msg)
+        check(lib.edmd_load_file(_c_path(path), out, msg, MSG_SIZE), msg)
         return cls._from_handle(out[0])
 
     @classmethod
@@ -781,67 +935,65 @@ class Gas:
     def interrupt(self) -> None:
         """Ask a running :meth:`run` on this gas (in another thread) to stop at its next check
         (every few thousand events); it then returns with reason ``'interrupted'``. Safe to
-        call from any thread. It has no effect on a run that starts later (each run clears
-        the request when it starts); a sampled run stops at its current chunk or, between
-        two chunks, before the next one."""
-        self._interrupted = True
+        call from any thread. It stops every run that is in progress when it is called
+        (one that other calls are refused for), and has no effect on a run that starts
+        later; a sampled run stops at its current chunk or, between two chunks, before the
+        next one."""
+        self._guard.interrupted = True
         lib.edmd_interrupt(self._sim)
 
     def _run_c(self, stop):
         """One edmd_run call; the stop reason as a string.
 
-        cffi releases the GIL during the call. In the main thread the call is made from a
-        helper thread while the main thread waits: a Ctrl-C (KeyboardInterrupt) can then be
+        cffi releases the GIL during the call. The call is made from a helper thread while
+        the calling thread waits: in the main thread a Ctrl-C (KeyboardInterrupt) can then be
         delivered, and it asks the library to stop (edmd_interrupt) before it propagates,
-        leaving the gas valid at its last event.
+        leaving the gas valid at its last event; in any thread the waiting loop repeats a
+        request of :meth:`interrupt` that came before the library began (edmd_run clears
+        the request when it starts).
         """
         why = ffi.new("edmd_stop_reason *")
         sim = self._sim
-        if threading.current_thread() is threading.main_thread():
-            box = []
-            done = threading.Event()
+        guard = self._guard
+        box = []
+        done = threading.Event()
 
-            def target():
-                try:
-                    box.append(lib.edmd_run(sim, stop, why))
-                finally:
-                    done.set()
-
-            worker = threading.Thread(target=target, name="pyedmd-run", daemon=True)
-            # Wait on an Event, not on worker.join(): a KeyboardInterrupt inside join() can
-            # mark a still-running thread as stopped (CPython's bpo-45274 handling), and the
-            # gas must never be touched while the library runs on it.
-            interrupted = started = False
+        def target():
             try:
-                # a Ctrl-C inside start() would otherwise leave the thread running on the gas
-                # unwaited-for (seen: a checkpoint saved mid-run, refused when loaded), and
-                # one before it must not be waited on forever (no thread to set `done`)
-                with _sigint.held():
-                    worker.start()
-                    started = True
-                while True:
-                    try:
-                        while not done.wait(0.25):
-                            if interrupted:
-                                # edmd_run clears the request when it starts: a Ctrl-C that
-                                # came before the worker entered the library is repeated
-                                lib.edmd_interrupt(sim)
-                        break
-                    except KeyboardInterrupt:
-                        interrupted = True
-                        lib.edmd_interrupt(sim)
+                box.append(lib.edmd_run(sim, stop, why))
             finally:
-                while started and not done.is_set():  # only if leaving by an exception
+                done.set()
+
+        worker = threading.Thread(target=target, name="pyedmd-run", daemon=True)
+        # Wait on an Event, not on worker.join(): a KeyboardInterrupt inside join() can
+        # mark a still-running thread as stopped (CPython's bpo-45274 handling), and the
+        # gas must never be touched while the library runs on it.
+        interrupted = started = False
+        try:
+            # a Ctrl-C inside start() would otherwise leave the thread running on the gas
+            # unwaited-for (seen: a checkpoint saved mid-run, refused when loaded), and
+            # one before it must not be waited on forever (no thread to set `done`)
+            with _sigint.held():
+                worker.start()
+                started = True
+            while True:
+                try:
+                    while not done.wait(0.25):
+                        if interrupted or guard.interrupted:
+                            lib.edmd_interrupt(sim)
+                    break
+                except KeyboardInterrupt:
+                    interrupted = True
                     lib.edmd_interrupt(sim)
-                    done.wait(0.05)
-            if interrupted:
-                raise KeyboardInterrupt
-            if not box:  # pragma: no cover - the C call itself cannot raise
-                raise RuntimeError("edmd_run did not return")
-            code = box[0]
-        else:
-            code = lib.edmd_run(sim, stop, why)
-        check_sim(code, sim)
+        finally:
+            while started and not done.is_set():  # only if leaving by an exception
+                lib.edmd_interrupt(sim)
+                done.wait(0.05)
+        if interrupted:
+            raise KeyboardInterrupt
+        if not box:  # pragma: no cover - the C call itself cannot raise
+            raise RuntimeError("edmd_run did not return")
+        check_sim(box[0], sim)
         return _REASONS.get(int(why[0]), "none")
 
     def _from_call(self, until, collisions, events, total_collisions=None, total_events=None,
@@ -884,6 +1036,15 @@ class Gas:
             stop.use_events = 1
             stop.events = events
         return stop
+
+    def _check_stop(self, stop):
+        """Raise what edmd_run would raise for ``stop``, executing no event (a run of 0
+        events: the library validates the criteria before it moves anything)."""
+        probe = ffi.new("edmd_stop *")
+        probe[0] = stop[0]
+        probe.use_events = 1
+        probe.events = 0
+        check_sim(lib.edmd_run(self._sim, probe, ffi.NULL), self._sim)
 
     def run(
         self,
@@ -943,15 +1104,20 @@ class Gas:
             latest (the same stop as ``until`` there, with every disc synchronised).
         sample_every : float
             Sampling interval dt (time), > 0; needs ``on_sample``. Not a stop criterion.
+            An interval below the time resolution (the spacing of doubles) at the starting
+            time or at ``until``, where consecutive sample times could not be told apart,
+            raises :class:`~pyedmd.errors.InvalidArgumentError` (a ValueError), as does a
+            non-positive or non-finite one.
         on_sample : callable
             ``on_sample(gas)`` is called with this gas at every multiple k*dt of
             ``sample_every`` strictly after the starting time and up to the end of the run,
             with every disc synchronised to exactly that time (the gas's time is then that
             time). The end time ``until`` is sampled when it is a multiple of dt (to within
             round-off: the sample is then taken at ``until`` itself); the starting state is
-            not sampled, so consecutive runs with the same dt sample each multiple once. The
-            callback may read the gas, copy it or change its parameters, but must not run
-            it. An exception raised by it propagates, leaving the gas at that sample.
+            not sampled (nor a multiple within round-off of it), so consecutive runs with
+            the same dt sample each multiple once. The callback may read the gas, copy it or
+            change its parameters, but must not run it. An exception raised by it
+            propagates, leaving the gas at that sample.
 
         Notes
         -----
@@ -959,8 +1125,9 @@ class Gas:
         ``mean_collisions``, ``dissipated``, ``events`` is needed
         (:class:`~pyedmd.errors.NoStopError`, a ValueError, otherwise). Criteria that the
         library finds contradictory (e.g. ``until`` before the current time) raise
-        :class:`~pyedmd.errors.StopCriterionError`. A failed run (e.g.
-        :class:`~pyedmd.errors.CollapseError`) leaves the gas valid at its last good event.
+        :class:`~pyedmd.errors.StopCriterionError`, with or without sampling. A failed run
+        (e.g. :class:`~pyedmd.errors.CollapseError`) leaves the gas valid at its last good
+        event.
 
         The GIL is released while the library runs. Sampling runs the library in chunks,
         stopping at each sample time (its cost is O(N) per sample and nothing per event).
@@ -984,31 +1151,28 @@ class Gas:
         dt = None
         if sample_every is not None or on_sample is not None:
             if sample_every is None:
-                raise ValueError("on_sample needs sample_every (the sampling interval)")
+                raise errors.InvalidArgumentError(
+                    "on_sample needs sample_every (the sampling interval)", lib.EDMD_EINVAL)
             if on_sample is None:
-                raise ValueError("sample_every needs on_sample (the function to call)")
+                raise errors.InvalidArgumentError(
+                    "sample_every needs on_sample (the function to call)", lib.EDMD_EINVAL)
             if not callable(on_sample):
                 raise TypeError(f"on_sample must be callable, got {on_sample!r}")
             dt = _opt_float("sample_every", sample_every)
-            if not (math.isfinite(dt) and dt > 0):
-                raise ValueError(
-                    f"sample_every must be a positive finite time, got {sample_every!r}"
-                )
 
-        if not self._run_lock.acquire(blocking=False):
-            raise RuntimeError(
-                "this gas is already running (run() called from on_sample, or from two threads)"
-            )
+        self._guard.enter_run()
         try:
             start = _time.perf_counter()
-            self._interrupted = False
             st0 = self._counters()
             c0, w0, e0 = int(st0.n_collisions), int(st0.n_wall_collisions), int(st0.n_events)
             n_samples = 0
+            stop = self._stop(until, collisions, mean_collisions, dissipated, events)
             if dt is None:
-                stop = self._stop(until, collisions, mean_collisions, dissipated, events)
                 reason = self._run_c(stop)
             else:
+                # the criteria are judged as in a run without sampling, before the clock
+                # looks at them (the chunks below replace `until` by the sample times)
+                self._check_stop(stop)
                 clock = _SampleClock(float(st0.time), dt, until)
                 first = True
                 while True:
@@ -1027,7 +1191,7 @@ class Gas:
                         if not first and left_e is not None and left_e <= 0:
                             reason = "events"
                             break
-                    if not first and self._interrupted:
+                    if not first and self._guard.interrupted:
                         reason = "interrupted"
                         break
                     first = False
@@ -1040,7 +1204,7 @@ class Gas:
                     on_sample(self)
                     if until is not None and t_sample == until:
                         break
-                    clock.k += 1
+                    clock.advance()
             st1 = self._counters()
             return RunResult(
                 reason=reason,
@@ -1052,7 +1216,7 @@ class Gas:
                 elapsed=_time.perf_counter() - start,
             )
         finally:
-            self._run_lock.release()
+            self._guard.leave_run()
 
     def sample(self, times):
         """Generator: run to each of ``times`` in turn (non-decreasing, none before the
@@ -1192,3 +1356,7 @@ class Gas:
                    box=(float(cell[0, 0]), float(cell[1, 1])),
                    periodic=(bool(pbc[0]), bool(pbc[1])), species=species, images=images,
                    **params)
+
+# run() marks the gas as running itself; interrupt() is meant for other threads; n is Python's;
+# sample() is a generator whose steps (time, run) are guarded each
+_guard_methods(Gas, unguarded=("run", "interrupt", "n", "sample"))

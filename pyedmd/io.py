@@ -99,7 +99,7 @@ _ROW = "X %r %r 0 %r %r 0 %r %r 0 %r %r %d %d %d %d %d %d 0\n"
 
 def format_of(path) -> str:
     """``'gsd'`` for a path ending in ``.gsd`` (any case), ``'extxyz'`` otherwise."""
-    return "gsd" if os.fspath(path).lower().endswith(".gsd") else "extxyz"
+    return "gsd" if os.fsdecode(os.fspath(path)).lower().endswith(".gsd") else "extxyz"
 
 
 def _tf(flag):

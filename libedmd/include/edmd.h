@@ -5,6 +5,11 @@
  * Conventions
  *  - Units are the caller's: lengths, times and masses in any consistent units; energies are
  *    mass * length^2 / time^2. Nothing assumes a radius or a mass of 1. Time is 0 at creation.
+ *    They must keep the system inside the safe range of double precision that edmd_create
+ *    checks (EDMD_ERANGE): box sides, radii and masses in [1e-100, 1e100]; with V the largest
+ *    velocity component (in magnitude), V * max(Lx, Ly) <= 1e100 and, unless every disc is at
+ *    rest, V * (smallest radius) >= 1e-100; the kinetic energy in [1e-250, 1e250] (or 0).
+ *    Inside it a system runs as its rescaled copy at unit scale does.
  *  - Functions return an `int` status: EDMD_OK (0) on success, an EDMD_E* code otherwise.
  *    edmd_strerror() names a code; edmd_last_error() gives the handle's message for the last
  *    failure; functions without a handle take an optional message buffer (msg, msg_size).
@@ -12,6 +17,12 @@
  *    (gsl_set_error_handler_off) before its first GSL call, unless the host installed its own.
  *  - Arrays of 2-vectors are interleaved: x0, y0, x1, y1, ...
  *  - Walls are numbered left (x = 0), right (x = Lx), bottom (y = 0), top (y = Ly).
+ *  - Every function taking a handle requires a valid one (from edmd_create, edmd_clone or
+ *    edmd_load, not yet freed) and, for an output array, one of the size it names. A NULL
+ *    handle or NULL required output is refused, never dereferenced: a function returning a
+ *    status returns EDMD_EINVAL; a void function does nothing (its outputs are left
+ *    untouched); edmd_count and edmd_memory_usage return 0, edmd_time NaN, edmd_state_hash 0
+ *    and edmd_last_error "NULL handle".
  *
  * Copyright (C) 2026 the edmd developers. SPDX-License-Identifier: GPL-3.0-or-later
  */
@@ -61,7 +72,11 @@ enum {
     EDMD_ECORRUPT = 18,    /* snapshot truncated or checksum mismatch */
     EDMD_EVERSION = 19,    /* snapshot of an incompatible format version */
     EDMD_EINTERRUPTED = 20,/* unused as a failure; reserved */
-    EDMD_EIO = 21          /* a file could not be opened, read or written */
+    EDMD_EIO = 21,         /* a file could not be opened, read or written */
+    EDMD_EJAMMED = 22,     /* no progress: many events while the time stands still (jammed
+                              discs, a Zeno squeeze); the message names the discs */
+    EDMD_ERANGE = 23       /* lengths, speeds, masses or energy outside the safe range (see
+                              edmd_create) */
 };
 
 /* Periodic axes (bit mask). */
@@ -151,7 +166,8 @@ EDMD_API edmd_def edmd_default_def(void);
 EDMD_API edmd_stop edmd_default_stop(void);
 
 /* Create a system from `def`, validating every disc (finite values, radius and mass > 0,
- * inside the box, no two overlapping beyond round-off: 1e-9 of the contact distance).
+ * inside the box, no two overlapping beyond round-off: 1e-9 of the contact distance) and the
+ * safe range of the units (see the conventions at the top; EDMD_ERANGE outside it).
  * Periodic coordinates are wrapped into the box. On success stores a new handle in *out and
  * returns EDMD_OK; on failure stores NULL, returns a code and, if msg is not NULL, writes a
  * message naming the offending disc and value into msg (at most msg_size bytes, terminated).
@@ -172,7 +188,15 @@ EDMD_API const char *edmd_last_error(const edmd_sim *sim);
 /* Advance the system until the first of the criteria in `stop` is met.
  * On success returns EDMD_OK and, if `why` is not NULL, stores which criterion stopped it.
  * On failure returns a status code; edmd_last_error(sim) then describes it, and the system is
- * left at its last valid event, still usable. `stop` is only read. */
+ * left at its last valid event, still usable. `stop` is only read.
+ * Refused before the run (EDMD_ESTOP, naming the criterion): criteria that can never be met,
+ * e.g. collisions or mean_collisions above the current count for a single disc, dissipated
+ * > 0 when nothing can dissipate (elastic discs, or a single disc, and elastic walls or a
+ * fully periodic box). A run that cannot progress ends with an error naming the discs
+ * involved: EDMD_ECOLLAPSE for inelastic collapse (collisions at vanishing intervals while
+ * dissipating), EDMD_EJAMMED when a window of max(131072, 64 N) events advances the time by
+ * less than 1e-8 of the kinetic time scale (mean radius over rms speed) without dissipating:
+ * discs touching in a closed chain, a Zeno squeeze. */
 EDMD_API int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why);
 
 /* Ask a running edmd_run() on this handle to stop at its next check (every few thousand

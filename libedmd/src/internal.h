@@ -101,6 +101,11 @@ int edmd__message(char *msg, size_t msg_size, int code, const char *fmt, ...)
 #endif
     ;
 
+/* Check that the box, the radii, masses and velocities and the kinetic energy of `sim` lie in
+ * the safe range edmd.h states for edmd_create; EDMD_ERANGE with a message naming the
+ * quantity (and the disc) otherwise. Lengths, masses and velocities must be finite. */
+int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
+
 /* Allocate a handle and every per-disc array for n discs (not the queue or the grid);
  * NULL when memory runs out. */
 edmd_sim *edmd__alloc_sim(size_t n);

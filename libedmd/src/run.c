@@ -13,6 +13,7 @@
 #include "reorder.h"
 
 #include <math.h>
+#include <stdio.h>
 
 /* A disc whose collisions follow each other at intervals below this fraction of the mean
  * free time, this many times in a row, is in inelastic collapse (McNamara & Young, Phys.
@@ -22,6 +23,23 @@
 /* Internal times are rebased once they exceed this many mean free times: the collision
  * times then keep about 12 more significant bits than at 10^6 mean free times. */
 #define REBASE_AFTER 1024.0
+/* ... or this many times the time the fastest disc takes to move the smallest radius, which
+ * exists before the first collision and through long quiet stretches: at internal time t a
+ * position is known to V ulp(t), 2^-52 V t, so this keeps it below 2^-32 of a radius. In a
+ * gas the mean free time criterion comes first, by far (it is the same or shorter). */
+#define REBASE_AFTER_CROSSING 1048576.0
+/* No-progress guard: a run whose internal time advances by less than this fraction of the
+ * kinetic time scale (mean radius over the rms speed) while it executes a window of
+ * max(STALL_MIN_EVENTS, STALL_EVENTS_PER_DISC * N) events is stuck: jammed discs (touching in
+ * a chain that closes on walls or itself), a Zeno squeeze or inelastic collapse. A
+ * legitimate gas, even at packing 0.89, advances by some 0.1 of that scale per window. */
+#ifndef STALL_FRACTION
+#define STALL_FRACTION 1e-8
+#endif
+#define STALL_MIN_EVENTS 131072u
+#define STALL_EVENTS_PER_DISC 64u
+/* How many of the discs of a stuck window a message names. */
+#define STALL_NAMED 8
 /* How often (in events) a run looks at edmd_interrupt(). */
 #define INTERRUPT_EVERY 4096u
 
@@ -52,7 +70,9 @@ static int note_collision(edmd_sim *sim, int32_t i, double tiny, int elastic)
 {
     double interval = sim->time - sim->tally[i].t_last;
     sim->tally[i].t_last = sim->time;
-    if (!elastic && interval < tiny) {
+    /* (<=: before the time has moved off 0 the threshold is 0, and collisions at one instant
+     * are the collapse) */
+    if (!elastic && interval <= tiny) {
         if (++sim->tally[i].tiny_streak >= COLLAPSE_STREAK)
             return 1;
     } else {
@@ -73,6 +93,73 @@ static int collapse_error(edmd_sim *sim, int32_t i)
                       "collision time) so that rapid repeated collisions become elastic",
                       edmd__now(sim), (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL,
                       sim->restitution, sim->tc);
+}
+
+/* The time scales of a run's housekeeping, from one pass over the discs. */
+typedef struct motion {
+    double crossing; /* smallest radius over the largest speed component (+inf at rest) */
+    double kinetic;  /* mean radius over the mass-weighted rms speed (+inf at rest) */
+} motion;
+
+static motion motion_scales(const edmd_sim *sim)
+{
+    double r_min = INFINITY, r_sum = 0.0, v_max = 0.0, m_sum = 0.0, mv2 = 0.0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double m = sim->tally[i].mass, ax = fabs(d->vx), ay = fabs(d->vy);
+        r_min = d->r < r_min ? d->r : r_min;
+        r_sum += d->r;
+        v_max = ax > v_max ? ax : v_max;
+        v_max = ay > v_max ? ay : v_max;
+        m_sum += m;
+        mv2 += m * (d->vx * d->vx + d->vy * d->vy);
+    }
+    motion out;
+    out.crossing = v_max > 0.0 ? r_min / v_max : INFINITY;
+    out.kinetic = mv2 > 0.0 ? r_sum / (double)sim->n * sqrt(m_sum / mv2) : INFINITY;
+    return out;
+}
+
+/* A window of `events` events that began at internal time t0 advanced the time by less than
+ * STALL_FRACTION of `scale`: name the discs that collided in it (their last collision is at
+ * or after t0) and fail with EDMD_ECOLLAPSE when it dissipated energy, else EDMD_EJAMMED. */
+static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, int dissipated)
+{
+    char list[STALL_NAMED * 14 + 16]; /* ids < 2^31: at most 10 digits and ", " each */
+    size_t involved = 0, used = 0;
+    list[0] = '\0';
+    for (size_t k = 0; k < sim->n; ++k) {
+        sim->tally[k].tiny_streak = 0; /* the next run starts counting afresh */
+        if (!(sim->tally[k].t_last >= t0))
+            continue;
+        if (involved < STALL_NAMED)
+            used += (size_t)snprintf(list + used, sizeof list - used, "%s%d", involved ? ", " : "",
+                                     (int)sim->id[k]);
+        else if (involved == STALL_NAMED)
+            used += (size_t)snprintf(list + used, sizeof list - used, ", ...");
+        involved++;
+    }
+    double advance = sim->time - t0;
+    if (dissipated)
+        return edmd__fail(sim, EDMD_ECOLLAPSE,
+                          "inelastic collapse at t = %.17g: %llu events advanced the time by "
+                          "%.3g, less than %.3g of the time scale %.3g (mean radius over rms "
+                          "speed), while dissipating energy; %zu discs collided (discs %s; "
+                          "restitution %.17g, wall restitution %.17g, t_c = %.17g); set a "
+                          "TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of the mean collision time) so "
+                          "that rapid repeated collisions become elastic",
+                          edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION,
+                          scale, involved, list, sim->restitution, sim->wall_restitution, sim->tc);
+    return edmd__fail(sim, EDMD_EJAMMED,
+                      "no progress at t = %.17g: %llu events advanced the time by %.3g, less "
+                      "than %.3g of the time scale %.3g (mean radius over rms speed); %zu discs "
+                      "collided (discs %s): they are jammed, touching each other or the walls in "
+                      "a chain along which collisions repeat without end, or a light disc is "
+                      "squeezed between a wall and a heavy one (a Zeno sequence); leave gaps "
+                      "between the discs and the walls (e.g. a radius a little below the "
+                      "touching one) and avoid such mass ratios",
+                      edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION, scale,
+                      involved, list);
 }
 
 static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
@@ -228,6 +315,18 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
         return edmd__fail(sim, EDMD_ESTOP,
                           "edmd_run: mean_collisions = %.17g must be a finite number >= 0",
                           stop->mean_collisions);
+    /* A single disc never collides with another: counting disc-disc collisions would spin on
+     * its wall and cell events for ever. (A criterion already met is allowed: it stops at once.) */
+    if (sim->n == 1 && stop->use_collisions && stop->collisions > 0)
+        return edmd__fail(sim, EDMD_ESTOP,
+                          "edmd_run: collisions = %llu is never reached: a single disc has no "
+                          "partner to collide with",
+                          (unsigned long long)stop->collisions);
+    if (sim->n == 1 && stop->use_mean_collisions && stop->mean_collisions > 0.0)
+        return edmd__fail(sim, EDMD_ESTOP,
+                          "edmd_run: mean_collisions = %.17g is never reached: a single disc has "
+                          "no partner to collide with",
+                          stop->mean_collisions);
     if (stop->use_dissipated) {
         if (!(stop->dissipated >= 0.0 && stop->dissipated <= 1.0))
             return edmd__fail(sim, EDMD_ESTOP,
@@ -236,12 +335,21 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
         if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = 1 is never reached with restitution > 0");
-        if (stop->dissipated > 0.0 && sim->restitution == 1.0 && sim->wall_restitution == 1.0 &&
-            sim->wall_tangential == 1.0)
+        /* Discs dissipate only with a partner, walls only where the box has some. */
+        int discs_dissipate = sim->n >= 2 && sim->restitution != 1.0;
+        int walls_dissipate = sim->periodic != (EDMD_PERIODIC_X | EDMD_PERIODIC_Y) &&
+                              (sim->wall_restitution != 1.0 || sim->wall_tangential != 1.0);
+        if (stop->dissipated > 0.0 && !discs_dissipate && !walls_dissipate)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = %.17g is never reached: every collision "
-                              "is elastic",
-                              stop->dissipated);
+                              "is elastic (restitution %.17g%s; wall restitution %.17g and "
+                              "tangential factor %.17g%s)",
+                              stop->dissipated, sim->restitution,
+                              sim->n == 1 ? ", but a single disc has no partner" : "",
+                              sim->wall_restitution, sim->wall_tangential,
+                              sim->periodic == (EDMD_PERIODIC_X | EDMD_PERIODIC_Y)
+                                  ? ", but a fully periodic box has no walls"
+                                  : "");
     }
     return EDMD_OK;
 }
@@ -265,6 +373,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     const uint64_t events0 = sim->ledger.n_events;
     double tiny = collapse_threshold(sim);
     uint64_t next_refresh = sim->ledger.n_collisions + sim->n;
+    /* the no-progress window: it opens at the first housekeeping point of the run */
+    const uint64_t stall_window = sim->n > STALL_MIN_EVENTS / STALL_EVENTS_PER_DISC
+                                      ? (uint64_t)sim->n * STALL_EVENTS_PER_DISC
+                                      : STALL_MIN_EVENTS;
+    int stall_open = 0;
+    uint64_t stall_events = 0;
+    double stall_t0 = 0.0, stall_scale = INFINITY, stall_dissipated = 0.0;
 
     if (check_stop(sim, stop, coll0, &reason))
         goto done;
@@ -281,8 +396,26 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         if (sim->ledger.n_events >= sim->next_reorder) {
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);
-            if (sim->time > REBASE_AFTER * mean_free_time(sim)) {
+            motion scales = motion_scales(sim);
+            double dissipated = edmd__sum_value(&sim->ledger.dissipated);
+            if (!stall_open || sim->ledger.n_events - stall_events >= stall_window) {
+                if (stall_open && sim->time - stall_t0 < STALL_FRACTION * stall_scale) {
+                    status = stall_error(sim, stall_t0, sim->ledger.n_events - stall_events,
+                                         stall_scale, dissipated > stall_dissipated);
+                    goto done;
+                }
+                /* the scale at the window's start: dissipation only lengthens it later */
+                stall_open = isfinite(scales.kinetic);
+                stall_events = sim->ledger.n_events;
+                stall_t0 = sim->time;
+                stall_scale = scales.kinetic;
+                stall_dissipated = dissipated;
+            }
+            if (sim->time > REBASE_AFTER * mean_free_time(sim) ||
+                sim->time > REBASE_AFTER_CROSSING * scales.crossing) {
+                double origin = sim->origin;
                 edmd__rebase(sim);
+                stall_t0 -= sim->origin - origin;
                 if (stop->use_until)
                     until = stop->until - sim->origin;
             }

@@ -40,6 +40,8 @@ static const char *const status_text[] = {
     "snapshot of an incompatible version",
     "interrupted",
     "input/output error",
+    "no progress: the discs are jammed (many events, no time)",
+    "a length, speed, mass or energy is outside the safe range of double precision",
 };
 
 const char *edmd_version(void) { return "0.1.0"; }
@@ -225,6 +227,80 @@ static int check_disc(const edmd_def *def, size_t i, edmd__disc *d, double m, ch
     return EDMD_OK;
 }
 
+/* The safe range (edmd.h, edmd_create): the pair test squares lengths times speeds and the
+ * energy squares speeds, so these bounds keep every such product a normal double with a
+ * wide margin, where floating point is exact up to scale and a run at any scale inside them
+ * is the unit-scale run, rescaled. */
+#define RANGE_MIN 1e-100
+#define RANGE_MAX 1e100
+#define RANGE_ENERGY_LOG10 250.0
+
+int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size)
+{
+    static const char axis_name[2] = {'x', 'y'};
+    for (int a = 0; a < 2; ++a)
+        if (!(sim->box[a] >= RANGE_MIN && sim->box[a] <= RANGE_MAX))
+            return edmd__message(msg, msg_size, EDMD_ERANGE,
+                                 "box side L%c = %.17g is outside the safe range [%g, %g] of "
+                                 "lengths; choose units nearer the size of the system",
+                                 axis_name[a], sim->box[a], RANGE_MIN, RANGE_MAX);
+    double length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
+    double r_min = INFINITY, v_max = 0.0;
+    size_t i_r = 0, i_v = 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double m = sim->tally[i].mass, v = fabs(d->vx) > fabs(d->vy) ? fabs(d->vx) : fabs(d->vy);
+        if (!(d->r >= RANGE_MIN && d->r <= RANGE_MAX))
+            return edmd__message(msg, msg_size, EDMD_ERANGE,
+                                 "disc %d: radius %.17g is outside the safe range [%g, %g] of "
+                                 "lengths; choose units nearer the size of the discs",
+                                 (int)sim->id[i], d->r, RANGE_MIN, RANGE_MAX);
+        if (!(m >= RANGE_MIN && m <= RANGE_MAX))
+            return edmd__message(msg, msg_size, EDMD_ERANGE,
+                                 "disc %d: mass %.17g is outside the safe range [%g, %g] of "
+                                 "masses; choose a mass unit nearer the discs' masses",
+                                 (int)sim->id[i], m, RANGE_MIN, RANGE_MAX);
+        if (d->r < r_min) {
+            r_min = d->r;
+            i_r = i;
+        }
+        if (v > v_max) {
+            v_max = v;
+            i_v = i;
+        }
+    }
+    if (v_max == 0.0)
+        return EDMD_OK; /* at rest: no products of speeds */
+    if (!(v_max * length <= RANGE_MAX))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "disc %d: speed %.17g times the box side %.17g is %.3g, above the "
+                             "safe %g (the collision test squares length x speed); choose a time "
+                             "unit nearer the time the discs take to cross the box",
+                             (int)sim->id[i_v], v_max, length, v_max * length, RANGE_MAX);
+    if (!(v_max * r_min >= RANGE_MIN))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "the largest speed %.17g (disc %d) times the smallest radius %.17g "
+                             "(disc %d) is %.3g, below the safe %g (the collision test squares "
+                             "length x speed); choose a time unit nearer the time a disc takes "
+                             "to move its radius",
+                             v_max, (int)sim->id[i_v], r_min, (int)sim->id[i_r], v_max * r_min,
+                             RANGE_MIN);
+    /* the energy in units of v_max^2, which cannot overflow, then its decimal exponent */
+    double scaled = 0.0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        double ux = sim->disc[i].vx / v_max, uy = sim->disc[i].vy / v_max;
+        scaled += 0.5 * sim->tally[i].mass * (ux * ux + uy * uy);
+    }
+    double exponent = log10(scaled) + 2.0 * log10(v_max);
+    if (!(fabs(exponent) <= RANGE_ENERGY_LOG10))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "the kinetic energy, about 1e%.0f, is outside the safe range "
+                             "[1e-%.0f, 1e%.0f]; choose units of mass, length or time nearer the "
+                             "system's",
+                             exponent, RANGE_ENERGY_LOG10, RANGE_ENERGY_LOG10);
+    return EDMD_OK;
+}
+
 /* Put every disc into the cell of its centre. */
 static void fill_grid(edmd_sim *sim)
 {
@@ -317,6 +393,9 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         edmd__sum_add(&energy, 0.5 * sim->tally[i].mass * (d->vx * d->vx + d->vy * d->vy));
     }
     sim->ledger.initial_kinetic_energy = edmd__sum_value(&energy);
+    status = edmd__check_range(sim, msg, msg_size);
+    if (status != EDMD_OK)
+        goto fail;
 
     int g = edmd__grid_init(&sim->grid, n, radii, sim->box, sim->periodic, &sim->disc[0].cell,
                             sizeof *sim->disc, msg, msg_size);
@@ -403,9 +482,9 @@ void edmd__sync_all(edmd_sim *sim, double t)
     sim->time = t;
 }
 
-size_t edmd_count(const edmd_sim *sim) { return sim->n; }
+size_t edmd_count(const edmd_sim *sim) { return sim ? sim->n : 0; }
 
-double edmd_time(const edmd_sim *sim) { return edmd__now(sim); }
+double edmd_time(const edmd_sim *sim) { return sim ? edmd__now(sim) : NAN; }
 
 /* Below this many discs the pipeline and the deferred inserts cost more than they save: the
  * hot data (~175 bytes per disc) sits in the caches and the TLB reach. Same-run A/B at 0.60
@@ -567,6 +646,8 @@ void edmd__rebase(edmd_sim *sim)
 
 void edmd_get_box(const edmd_sim *sim, double box[2], unsigned *periodic)
 {
+    if (!sim)
+        return;
     if (box) {
         box[0] = sim->box[0];
         box[1] = sim->box[1];
@@ -589,6 +670,8 @@ static inline double wrap(double x, double L)
 
 void edmd_get_positions(const edmd_sim *sim, double *out)
 {
+    if (!sim || !out)
+        return;
     const double t = sim->time;
     const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     for (size_t i = 0; i < sim->n; ++i) {
@@ -603,6 +686,8 @@ void edmd_get_positions(const edmd_sim *sim, double *out)
 
 void edmd_get_velocities(const edmd_sim *sim, double *out)
 {
+    if (!sim || !out)
+        return;
     for (size_t i = 0; i < sim->n; ++i) {
         size_t k = (size_t)sim->id[i];
         out[2 * k] = sim->disc[i].vx;
@@ -612,36 +697,48 @@ void edmd_get_velocities(const edmd_sim *sim, double *out)
 
 void edmd_get_radii(const edmd_sim *sim, double *out)
 {
+    if (!sim || !out)
+        return;
     for (size_t i = 0; i < sim->n; ++i)
         out[sim->id[i]] = sim->disc[i].r;
 }
 
 void edmd_get_masses(const edmd_sim *sim, double *out)
 {
+    if (!sim || !out)
+        return;
     for (size_t i = 0; i < sim->n; ++i)
         out[sim->id[i]] = sim->tally[i].mass;
 }
 
 void edmd_get_species(const edmd_sim *sim, int32_t *out)
 {
+    if (!sim || !out)
+        return;
     for (size_t i = 0; i < sim->n; ++i)
         out[sim->id[i]] = sim->species[i];
 }
 
 void edmd_get_collision_counts(const edmd_sim *sim, uint64_t *out)
 {
+    if (!sim || !out)
+        return;
     for (size_t i = 0; i < sim->n; ++i)
         out[sim->id[i]] = sim->tally[i].n_coll;
 }
 
 void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
 {
+    if (!sim || !out)
+        return;
     for (size_t i = 0; i < sim->n; ++i)
         out[sim->id[i]] = sim->n_wall[i];
 }
 
 void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
 {
+    if (!sim || !out)
+        return;
     const edmd__ledger *l = &sim->ledger;
     memset(out, 0, sizeof *out);
     out->time = edmd__now(sim);
@@ -664,6 +761,8 @@ void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
 
 void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
 {
+    if (!sim || !out)
+        return;
     edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
     for (size_t i = 0; i < sim->n; ++i) {
         const edmd__disc *d = &sim->disc[i];
@@ -680,6 +779,8 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
 
 int edmd_set_restitution(edmd_sim *sim, double restitution)
 {
+    if (!sim)
+        return EDMD_EINVAL;
     int s = check_params(restitution, 1.0, 1.0, 0.0, sim->err, sizeof sim->err);
     if (s == EDMD_OK)
         sim->restitution = restitution;
@@ -688,6 +789,8 @@ int edmd_set_restitution(edmd_sim *sim, double restitution)
 
 int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
 {
+    if (!sim)
+        return EDMD_EINVAL;
     int s = check_params(1.0, normal, tangential, 0.0, sim->err, sizeof sim->err);
     if (s == EDMD_OK) {
         sim->wall_restitution = normal;
@@ -698,6 +801,8 @@ int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
 
 int edmd_set_tc(edmd_sim *sim, double tc)
 {
+    if (!sim)
+        return EDMD_EINVAL;
     int s = check_params(1.0, 1.0, 1.0, tc, sim->err, sizeof sim->err);
     if (s == EDMD_OK)
         sim->tc = tc;
@@ -707,6 +812,8 @@ int edmd_set_tc(edmd_sim *sim, double tc)
 void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
                      double *wall_tangential, double *tc)
 {
+    if (!sim)
+        return;
     if (restitution)
         *restitution = sim->restitution;
     if (wall_restitution)
@@ -730,6 +837,8 @@ static uint64_t fnv(uint64_t h, const void *data, size_t size)
 
 uint64_t edmd_state_hash(const edmd_sim *sim)
 {
+    if (!sim)
+        return 0;
     /* Each disc hashed with its caller index, combined by addition, so the result does not
      * depend on the internal (spatial) order of the discs. */
     uint64_t discs = 0;
@@ -755,6 +864,8 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
 
 size_t edmd_memory_usage(const edmd_sim *sim)
 {
+    if (!sim)
+        return 0;
     size_t n = sim->n;
     size_t per_disc = sizeof *sim->disc + sizeof *sim->tally + sizeof *sim->species +
                       sizeof *sim->id +

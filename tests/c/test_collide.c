@@ -258,8 +258,8 @@ static void wall_restitution_zero(void)
     sim = make(&s);
     if (sim) {
         edmd_stop stop = edmd_default_stop();
-        stop.use_mean_collisions = 1; /* never reached: one disc, no disc-disc collisions */
-        stop.mean_collisions = 1.0;
+        stop.use_events = 1; /* far more than the few wall hits before the disc stops */
+        stop.events = 1000000;
         edmd_stop_reason why = EDMD_STOP_NONE;
         CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_OK);
         CHECK_INT_EQ(why, EDMD_STOP_NO_EVENTS);

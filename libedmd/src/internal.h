@@ -43,7 +43,8 @@ enum {
     EDMD__EV_NONE = 0, /* nothing ahead: time is +inf */
     EDMD__EV_PAIR,     /* collision with `partner` */
     EDMD__EV_WALL,     /* collision with wall `sub` (0 left, 1 right, 2 bottom, 3 top) */
-    EDMD__EV_CROSS     /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
+    EDMD__EV_CROSS,    /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
+    EDMD__EV_RECHECK   /* predict again, nearer a collision that was found from far away */
 };
 
 /* A disc's scheduled event (its time is its key in the queue). 12 bytes. */

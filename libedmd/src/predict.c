@@ -15,6 +15,11 @@
 #define EDMD__SSE2 1
 #endif
 
+/* See find(): the longest travel, in radii, a prediction looks ahead. A contact found from
+ * distance D has its time from b^2 - v^2 c, which keeps v^2 R^2 to some 2^-52 (D / R)^2 of
+ * itself: at D <= 2 * 64 r + R that is below 1e-11. */
+#define FAR_RADII 64.0
+
 typedef struct best_event {
     double pair_dt;   /* earliest disc-disc collision, time from now */
     int32_t pair_partner;
@@ -311,6 +316,19 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
         ev->pair_partner = b.pair_partner;
         ev->pair_version = sim->disc[b.pair_partner].version;
     } else {
+        ev->pair_partner = -1;
+        ev->pair_version = 0;
+    }
+    /* Nothing is scheduled further ahead than the disc's travel of FAR_RADII radii: found
+     * from much further (only in a grid whose cells the memory cap made far larger than the
+     * discs) a contact is off by round-off growing with the square of the distance, or missed;
+     * the disc looks again on the way. (A faster partner looks as often by its own travel.) */
+    const edmd__disc *di = &sim->disc[i];
+    double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
+    if (dt * speed > FAR_RADII * di->r) {
+        dt = FAR_RADII * di->r / speed;
+        kind = EDMD__EV_RECHECK;
+        sub = 0;
         ev->pair_partner = -1;
         ev->pair_version = 0;
     }

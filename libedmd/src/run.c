@@ -120,6 +120,24 @@ static motion motion_scales(const edmd_sim *sim)
     return out;
 }
 
+/* The internal time beyond which positions lose precision: REBASE_AFTER_CROSSING crossing
+ * times, or, when the caller's time is so large that a rebase cannot bring the internal time
+ * that low (the origin keeps 20 bits of it, edmd__rebase), 2^-18 of the caller's time, so that
+ * every rebase at least quarters the internal time. */
+static double rebase_time(const edmd_sim *sim, double crossing)
+{
+    double at = REBASE_AFTER_CROSSING * crossing, floor = ldexp(edmd__now(sim), -18);
+    return at > floor ? at : floor;
+}
+
+/* edmd__rebase, keeping the internal time *t0 of the stall window where it was. */
+static void rebase(edmd_sim *sim, double *t0)
+{
+    double origin = sim->origin;
+    edmd__rebase(sim);
+    *t0 -= sim->origin - origin;
+}
+
 /* A window of `events` events that began at internal time t0 advanced the time by less than
  * STALL_FRACTION of `scale`: name the discs that collided in it (their last collision is at
  * or after t0) and fail with EDMD_ECOLLAPSE when it dissipated energy, else EDMD_EJAMMED. */
@@ -368,7 +386,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     sim->interrupt = 0;
 
     /* exact: the origin has few significant bits (see edmd__rebase) */
-    double until = stop->use_until ? stop->until - sim->origin : 0.0;
+    double until = stop->use_until ? stop->until - sim->origin : INFINITY;
     const uint64_t coll0 = sim->ledger.n_collisions;
     const uint64_t events0 = sim->ledger.n_events;
     double tiny = collapse_threshold(sim);
@@ -380,6 +398,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     int stall_open = 0;
     uint64_t stall_events = 0;
     double stall_t0 = 0.0, stall_scale = INFINITY, stall_dissipated = 0.0;
+    /* events beyond `horizon` (internal time) are the end time's or need a rebase first */
+    double crossing = motion_scales(sim).crossing;
+    double rebase_at = rebase_time(sim, crossing);
+    double horizon = rebase_at < until ? rebase_at : until;
 
     if (check_stop(sim, stop, coll0, &reason))
         goto done;
@@ -411,14 +433,14 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                 stall_scale = scales.kinetic;
                 stall_dissipated = dissipated;
             }
-            if (sim->time > REBASE_AFTER * mean_free_time(sim) ||
-                sim->time > REBASE_AFTER_CROSSING * scales.crossing) {
-                double origin = sim->origin;
-                edmd__rebase(sim);
-                stall_t0 -= sim->origin - origin;
+            if (sim->time > REBASE_AFTER * mean_free_time(sim)) {
+                rebase(sim, &stall_t0);
                 if (stop->use_until)
                     until = stop->until - sim->origin;
             }
+            crossing = scales.crossing;
+            rebase_at = rebase_time(sim, crossing);
+            horizon = rebase_at < until ? rebase_at : until;
             sim->next_reorder = sim->ledger.n_events + (uint64_t)sim->n * EDMD__REORDER_EVERY;
         }
         int32_t i = edmd__queue_top(&sim->queue);
@@ -427,10 +449,26 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             edmd__prefetch_step(sim);
 #endif
         double t = edmd__queue_key(&sim->queue, i);
-        if (stop->use_until && t > until) {
-            edmd__sync_all(sim, until);
-            reason = EDMD_STOP_UNTIL;
-            break;
+        if (t > horizon) {
+            if (stop->use_until && t > until) {
+                edmd__sync_all(sim, until);
+                reason = EDMD_STOP_UNTIL;
+                break;
+            }
+            if (t < INFINITY) {
+                /* The event lies beyond the time at which positions lose precision: move the
+                 * origin up to it (nothing happens before it) before its predictions are
+                 * made, then take it again with its shifted key. */
+                sim->time = t;
+                rebase(sim, &stall_t0);
+                if (stop->use_until)
+                    until = stop->until - sim->origin;
+                rebase_at = rebase_time(sim, crossing);
+                t = edmd__queue_key(&sim->queue, edmd__queue_top(&sim->queue));
+                rebase_at = rebase_at > t ? rebase_at : t; /* (the origin moved as far as it can) */
+                horizon = rebase_at < until ? rebase_at : until;
+                continue;
+            }
         }
         if (t == INFINITY) {
             reason = EDMD_STOP_NO_EVENTS;
@@ -466,6 +504,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             break;
         case EDMD__EV_CROSS:
             cross_event(sim, i, ev.sub);
+            break;
+        case EDMD__EV_RECHECK:
+            edmd__advance(&sim->disc[i], t);
+            edmd__predict(sim, i);
             break;
         default: /* EDMD__EV_NONE has time +inf and is handled above */
             break;

@@ -193,7 +193,7 @@ static const char *check_structure(const edmd_sim *sim)
             FAULT("cell chain link out of range");
         if (e->pair_partner != -1 && !IN(e->pair_partner))
             FAULT("event partner out of range");
-        if (e->kind > EDMD__EV_CROSS || e->sub > 3 || (e->kind == EDMD__EV_PAIR && e->pair_partner < 0))
+        if (e->kind > EDMD__EV_RECHECK || e->sub > 3 || (e->kind == EDMD__EV_PAIR && e->pair_partner < 0))
             FAULT("event kind out of range");
         if (g->is_big[i] > 1)
             FAULT("big-disc flag out of range");

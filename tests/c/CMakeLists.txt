@@ -4,7 +4,7 @@
 # modules can be tested directly. No framework: the assertion macros are in check.h, and a
 # test exits nonzero when any check failed.
 
-set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism prefetch)
+set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism prefetch guard)
 
 function(edmd_c_test target source library)
   add_executable(${target} ${source})
@@ -25,10 +25,19 @@ if(EDMD_SANITIZE)
 else()
   set(EDMD_TEST_LEDGER_COLLISIONS 10000000)
 endif()
+# test_guard's dense gases: 10^6 collisions each (10^5 under the sanitizers); the long check
+# of the no-progress guard is `test_guard 100000000`, run by hand.
+if(EDMD_SANITIZE)
+  set(EDMD_TEST_GUARD_COLLISIONS 100000)
+else()
+  set(EDMD_TEST_GUARD_COLLISIONS 1000000)
+endif()
 
 foreach(name ${EDMD_C_TESTS})
   if(name STREQUAL "ledger")
     add_test(NAME c_${name} COMMAND test_${name} ${EDMD_TEST_LEDGER_COLLISIONS})
+  elseif(name STREQUAL "guard")
+    add_test(NAME c_${name} COMMAND test_${name} ${EDMD_TEST_GUARD_COLLISIONS})
   else()
     add_test(NAME c_${name} COMMAND test_${name})
   endif()

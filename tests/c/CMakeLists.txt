@@ -4,7 +4,7 @@
 # modules can be tested directly. No framework: the assertion macros are in check.h, and a
 # test exits nonzero when any check failed.
 
-set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism prefetch guard)
+set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism prefetch guard null range)
 
 function(edmd_c_test target source library)
   add_executable(${target} ${source})

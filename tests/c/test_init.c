@@ -19,9 +19,14 @@
  * Velocity generators are reproducible from their seed as well. And 1600 small random cases
  * of both placements (regions anywhere, any periodic mask, mono-, poly- and bidisperse):
  * whatever is placed is overlap-free and inside.
+ *  - Seeds: every seed gives its own stream: 0, 1, 4357, 2^32 - 1, 2^32, 2^32 + 1,
+ *    2^32 + 4357, 2^63, 2^64 - 1 and their pairs differing in one high bit give pairwise
+ *    different velocities and placements (before, 1 and 2^32 + 1, 0 and 4357 coincided);
+ *    seeds in [1, 2^32) keep GSL's mt19937 stream (gsl_rng_set) exactly.
  */
 #include "check.h"
 
+#include <gsl/gsl_rng.h>
 #include <stdlib.h>
 
 static double eq3(double n) { return (sqrt(n * CHECK_PI) - 1.0) / (2.0 * (n * CHECK_PI - 1.0)); }
@@ -433,9 +438,58 @@ static void velocities(void)
     free(m);
 }
 
+static void seeds(void)
+{
+    enum { NV = 8, NS = 12 };
+    const uint64_t seed[NS] = {0u,
+                               1u,
+                               4357u,
+                               0xffffffffu,
+                               (uint64_t)1 << 32,
+                               ((uint64_t)1 << 32) + 1,
+                               ((uint64_t)1 << 32) + 4357,
+                               (uint64_t)1 << 63,
+                               ((uint64_t)1 << 63) + 1,
+                               ~(uint64_t)0,
+                               ~(uint64_t)0 ^ ((uint64_t)1 << 40),
+                               0x123456789abcdefull};
+    double v[NS][2 * NV], p[NS][2 * NV];
+    double region[4] = {0.0, 1.0, 0.0, 1.0};
+    for (int a = 0; a < NS; ++a) {
+        CHECK(edmd_velocities_isotropic(NV, 1.0, seed[a], v[a], NULL, 0) == EDMD_OK);
+        CHECK(edmd_place_random(NV, NULL, 0.01, region, 0, seed[a], p[a], NULL, 0) == EDMD_OK);
+    }
+    for (int a = 0; a < NS; ++a)
+        for (int b = a + 1; b < NS; ++b) {
+            CHECK_MSG(memcmp(v[a], v[b], sizeof v[a]) != 0, "seeds %llu and %llu: same velocities",
+                      (unsigned long long)seed[a], (unsigned long long)seed[b]);
+            CHECK_MSG(memcmp(p[a], p[b], sizeof p[a]) != 0, "seeds %llu and %llu: same positions",
+                      (unsigned long long)seed[a], (unsigned long long)seed[b]);
+        }
+    /* the same seed, the same stream */
+    double again[2 * NV];
+    CHECK(edmd_velocities_isotropic(NV, 1.0, seed[NS - 1], again, NULL, 0) == EDMD_OK);
+    CHECK(memcmp(again, v[NS - 1], sizeof again) == 0);
+    /* 32-bit seeds: GSL's own stream, unchanged (theta = 2 pi u) */
+    const uint64_t small[3] = {1u, 4357u, 0xffffffffu};
+    for (int k = 0; k < 3; ++k) {
+        gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+        gsl_rng_set(rng, (unsigned long)small[k]);
+        double w[2 * NV];
+        CHECK(edmd_velocities_isotropic(NV, 1.0, small[k], w, NULL, 0) == EDMD_OK);
+        for (int i = 0; i < NV; ++i) {
+            double theta = 2.0 * CHECK_PI * gsl_rng_uniform(rng);
+            CHECK_DBL_EQ(w[2 * i], cos(theta));
+            CHECK_DBL_EQ(w[2 * i + 1], sin(theta));
+        }
+        gsl_rng_free(rng);
+    }
+}
+
 int main(void)
 {
     double t0 = check_seconds();
+    seeds();
     packing_radius();
     random_placement();
     many_discs();

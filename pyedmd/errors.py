@@ -23,10 +23,12 @@ Hierarchy::
     |   +-- NoStopError                         EDMD_ENOSTOP
     |   +-- StopCriterionError                  EDMD_ESTOP
     |   +-- BufferSizeError                     EDMD_EBUFFER
+    |   +-- OutOfRangeError                     EDMD_ERANGE: units outside the safe range
     +-- SnapshotError(EdmdError, ValueError)
     |   +-- CorruptSnapshotError                EDMD_ECORRUPT
     |   +-- SnapshotVersionError                EDMD_EVERSION
     +-- CollapseError(EdmdError, RuntimeError)  EDMD_ECOLLAPSE: set a t_c > 0
+    +-- JammedError(EdmdError, RuntimeError)    EDMD_EJAMMED: no progress (jammed discs)
     +-- OutOfMemoryError(EdmdError, MemoryError)  EDMD_ENOMEM
     +-- FileError(EdmdError, OSError)           EDMD_EIO
 
@@ -55,10 +57,12 @@ __all__ = [
     "NoStopError",
     "StopCriterionError",
     "BufferSizeError",
+    "OutOfRangeError",
     "SnapshotError",
     "CorruptSnapshotError",
     "SnapshotVersionError",
     "CollapseError",
+    "JammedError",
     "OutOfMemoryError",
     "FileError",
     "strerror",
@@ -171,6 +175,12 @@ class BufferSizeError(InputError):
     """EDMD_EBUFFER: a caller buffer too small."""
 
 
+class OutOfRangeError(InputError):
+    """EDMD_ERANGE: box, radii, masses, speeds or the energy outside the safe range of double
+    precision that ``edmd.h`` states (e.g. box sides and radii in [1e-100, 1e100], largest
+    speed times the box side <= 1e100): choose units nearer the system's."""
+
+
 class SnapshotError(EdmdError, ValueError):
     """A snapshot that cannot be read."""
 
@@ -187,6 +197,13 @@ class CollapseError(EdmdError, RuntimeError):
     """EDMD_ECOLLAPSE: inelastic collapse detected; a t_c > 0 (``gas.tc = ...``) prevents it.
 
     The gas is left valid at its last good event.
+    """
+
+
+class JammedError(EdmdError, RuntimeError):
+    """EDMD_EJAMMED: a run made no progress: many events while the time stood still (discs
+    touching in a closed chain, a light disc squeezed by a heavy one). The message names the
+    discs; leave gaps between them. The gas is left valid at its last good event.
     """
 
 
@@ -221,6 +238,8 @@ _CODE_NAMES = (
     "EDMD_EVERSION",
     "EDMD_EINTERRUPTED",
     "EDMD_EIO",
+    "EDMD_EJAMMED",
+    "EDMD_ERANGE",
 )
 
 _CLASS_BY_NAME = {
@@ -244,6 +263,8 @@ _CLASS_BY_NAME = {
     "EDMD_ECORRUPT": CorruptSnapshotError,
     "EDMD_EVERSION": SnapshotVersionError,
     "EDMD_EIO": FileError,
+    "EDMD_EJAMMED": JammedError,
+    "EDMD_ERANGE": OutOfRangeError,
 }
 
 #: C status code -> exception class.

@@ -69,8 +69,12 @@ def grid(**axes) -> list:
 
 def derive_seed(base_seed, index) -> int:
     """A 63-bit seed for run ``index`` from ``base_seed`` (numpy SeedSequence: independent
-    streams for different indices, the same number on every machine)."""
-    ss = np.random.SeedSequence([int(base_seed), int(index)])
+    streams for different indices, the same number on every machine).
+
+    The index is the sequence's spawn key, not more entropy: an entropy list is read as one
+    long number with trailing zero words dropped, so ``[b, k]`` made ``(2**32 * 5 + 3, 0)`` and
+    ``(3, 5)``, or ``(7, 0)`` and ``[7]``, the same seed; the spawn key is kept apart."""
+    ss = np.random.SeedSequence(int(base_seed), spawn_key=(int(index),))
     return int(ss.generate_state(1, dtype=np.uint64)[0]) & (2**63 - 1)
 
 

@@ -247,8 +247,9 @@ def block_average(values, nblocks):
 
 
 def derive_seeds(seed, count, salt=0):
-    """``count`` independent 63-bit seeds from a base seed and a salt (numpy SeedSequence)."""
-    ss = np.random.SeedSequence([int(seed), int(salt)])
+    """``count`` independent 63-bit seeds from a base seed and a salt (numpy SeedSequence,
+    the salt as its spawn key: see pyedmd.scan.derive_seed for why not as entropy)."""
+    ss = np.random.SeedSequence(int(seed), spawn_key=(int(salt),))
     return [int(s) & (2**63 - 1) for s in ss.generate_state(count, dtype=np.uint64)]
 
 

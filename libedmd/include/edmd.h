@@ -284,7 +284,11 @@ EDMD_API int edmd_save_file(edmd_sim *sim, const char *path);
 /* edmd_load from a file at `path`. */
 EDMD_API int edmd_load_file(const char *path, edmd_sim **out, char *msg, size_t msg_size);
 
-/* ---- Initial conditions (GSL's MT19937 generator; the same seed gives the same numbers). */
+/* ---- Initial conditions (GSL's MT19937 generator; the same seed gives the same numbers).
+ * Every seed in [0, 2^64) has its own stream: seeds 1 .. 2^32 - 1 are gsl_rng_set's (GSL
+ * keeps 32 bits and maps 0 to 4357), seed 0 and seeds from 2^32 up fill the generator with
+ * the reference init_by_array (Matsumoto & Nishimura, mt19937ar.c) on the key {low 32 bits,
+ * high 32 bits}. */
 
 /* Random non-overlapping placement (the report's Algorithm 2, in O(N) expected time through a
  * cell grid): discs of radii[i] (or `radius` if radii is NULL) at uniform random centres, each

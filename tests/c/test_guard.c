@@ -25,6 +25,17 @@
 
 #include <stdlib.h>
 
+/* A definition of n discs of radius r (walls, unit box unless changed). */
+static edmd_def discs(size_t n, const double *p, const double *v, double r)
+{
+    edmd_def def = edmd_default_def();
+    def.n = n;
+    def.positions = p;
+    def.velocities = v;
+    def.radius = r;
+    return def;
+}
+
 static edmd_sim *create(const edmd_def *def)
 {
     edmd_sim *sim = NULL;
@@ -49,16 +60,26 @@ static uint64_t events(const edmd_sim *sim)
     return st.n_events;
 }
 
+/* run(until = 1) of a run that never gets there, with `limit` events as a safety net
+ * (before the guard, such runs spun for ever); the status, and the reason in *why. */
+static int run_stuck(edmd_sim *sim, uint64_t limit, edmd_stop_reason *why)
+{
+    edmd_stop stop = edmd_default_stop();
+    stop.use_until = 1;
+    stop.until = 1.0;
+    stop.use_events = 1;
+    stop.events = limit;
+    int status = edmd_run(sim, &stop, why);
+    CHECK_MSG(events(sim) < limit, "%llu events", (unsigned long long)events(sim));
+    return status;
+}
+
 /* ---- unreachable criteria */
 
 static void single_disc_criteria(void)
 {
     double p[2] = {0.5, 0.5}, v[2] = {0.3, 0.7};
-    edmd_def def = edmd_default_def();
-    def.n = 1;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = 0.1;
+    edmd_def def = discs(1, p, v, 0.1);
     for (unsigned periodic = 0; periodic <= 3; periodic += 3) {
         def.periodic = periodic;
         edmd_sim *sim = create(&def);
@@ -97,11 +118,7 @@ static void single_disc_criteria(void)
 static edmd_sim *two_free_discs(unsigned periodic, double xi, double xi_wall)
 {
     double p[4] = {0.25, 0.3, 0.75, 0.6}, v[4] = {0.4, 0.1, -0.3, 0.2};
-    edmd_def def = edmd_default_def();
-    def.n = 2;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = 0.05;
+    edmd_def def = discs(2, p, v, 0.05);
     def.periodic = periodic;
     def.restitution = xi;
     def.wall_restitution = xi_wall;
@@ -131,11 +148,7 @@ static void dissipation_criteria(void)
     }
     /* a single inelastic disc between elastic walls has no partner to dissipate with */
     double p[2] = {0.5, 0.5}, v[2] = {0.3, 0.7};
-    edmd_def def = edmd_default_def();
-    def.n = 1;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = 0.1;
+    edmd_def def = discs(1, p, v, 0.1);
     def.restitution = 0.5;
     sim = create(&def);
     if (sim) {
@@ -153,17 +166,11 @@ static void expect_stuck(edmd_sim *sim, int code, int named, uint64_t limit, con
 {
     if (!sim)
         return;
-    edmd_stop stop = edmd_default_stop();
-    stop.use_until = 1;
-    stop.until = 1.0;
-    stop.use_events = 1;
-    stop.events = limit; /* (a safety net: before the guard, these spun for ever) */
     edmd_stop_reason why = EDMD_STOP_NONE;
-    int status = edmd_run(sim, &stop, &why);
+    int status = run_stuck(sim, limit, &why);
     CHECK_MSG(status == code, "%s: status %d (%s), why %d, t = %g: %s", what, status,
               edmd_strerror(status), (int)why, edmd_time(sim), edmd_last_error(sim));
     CHECK_INT_EQ(why, EDMD_STOP_NONE);
-    CHECK_MSG(events(sim) < limit, "%s: %llu events", what, (unsigned long long)events(sim));
     CHECK_MSG(edmd_time(sim) < 1e-6, "%s: t = %g", what, edmd_time(sim));
     const char *msg = edmd_last_error(sim);
     char tok[32];
@@ -187,11 +194,7 @@ static void expect_stuck(edmd_sim *sim, int code, int named, uint64_t limit, con
 static void two_touching(void)
 {
     double p[4] = {0.25, 0.5, 0.75, 0.5}, v[4] = {1.0, 0.0, -1.0, 0.0};
-    edmd_def def = edmd_default_def();
-    def.n = 2;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = 0.25;
+    edmd_def def = discs(2, p, v, 0.25);
     expect_stuck(create(&def), EDMD_EJAMMED, 1, 50000000, "two touching discs");
     /* inelastic, they collide at t = 0 exactly for ever: the collapse streak sees it */
     def.restitution = 0.9;
@@ -214,11 +217,7 @@ static void square_lattice(void)
         v[2 * i] = cos(1.7 * i);
         v[2 * i + 1] = sin(1.7 * i);
     }
-    edmd_def def = edmd_default_def();
-    def.n = N;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = r;
+    edmd_def def = discs(N, p, v, r);
     expect_stuck(create(&def), EDMD_EJAMMED, 3, 50000000, "10 x 10 square lattice");
 }
 
@@ -232,11 +231,7 @@ static void touching_row(void)
         v[2 * i] = cos(1.3 * i);
         v[2 * i + 1] = 0.3 * sin(1.3 * i);
     }
-    edmd_def def = edmd_default_def();
-    def.n = N;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = r;
+    edmd_def def = discs(N, p, v, r);
     expect_stuck(create(&def), EDMD_EJAMMED, 4, 50000000, "touching row");
 }
 
@@ -245,26 +240,15 @@ static void zeno_squeeze(void)
     /* disc 0, light, between the left wall and the heavy disc 1 closing in */
     double p[4] = {0.2, 0.5, 0.5, 0.5}, v[4] = {0.0, 0.0, -1.0, 0.0};
     double m[2] = {1e-100, 1e100};
-    edmd_def def = edmd_default_def();
-    def.n = 2;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = 0.05;
+    edmd_def def = discs(2, p, v, 0.05);
     def.masses = m;
     edmd_sim *sim = create(&def);
     if (!sim)
         return;
-    edmd_stop stop = edmd_default_stop();
-    stop.use_until = 1;
-    stop.until = 1.0;
-    stop.use_events = 1;
-    stop.events = 500000000;
-    int status = edmd_run(sim, &stop, NULL);
-    CHECK_STATUS(status, EDMD_EJAMMED);
+    CHECK_STATUS(run_stuck(sim, 500000000, NULL), EDMD_EJAMMED);
     CHECK_CONTAINS(edmd_last_error(sim), "discs 0, 1");
     /* the squeeze converges on the time the gap closes, (0.5 - 0.05 - 0.1) / 1 */
     CHECK_NEAR(edmd_time(sim), 0.35, 1e-6);
-    CHECK(events(sim) < stop.events);
     edmd_free(sim);
 }
 
@@ -290,24 +274,14 @@ static void collapsing_bed(void)
     double p[2 * N], v[2 * N];
     double r = largest_lattice_radius(N, p);
     CHECK(edmd_velocities_isotropic(N, 1.0, 3, v, NULL, 0) == EDMD_OK);
-    edmd_def def = edmd_default_def();
-    def.n = N;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = r;
+    edmd_def def = discs(N, p, v, r);
     def.restitution = 0.5;
     edmd_sim *sim = create(&def);
     if (!sim)
         return;
-    edmd_stop stop = edmd_default_stop();
-    stop.use_until = 1;
-    stop.until = 1.0;
-    stop.use_events = 1;
-    stop.events = 50000000;
-    int status = edmd_run(sim, &stop, NULL);
+    int status = run_stuck(sim, 50000000, NULL);
     CHECK_MSG(status == EDMD_ECOLLAPSE, "bed: status %d, t = %g: %s", status, edmd_time(sim),
               edmd_last_error(sim));
-    CHECK(events(sim) < stop.events);
     CHECK_CONTAINS(edmd_last_error(sim), "t_c > 0");
     edmd_free(sim);
 }
@@ -340,11 +314,7 @@ static void dense_gas(double phi, unsigned periodic, uint64_t collisions)
               msg);
     CHECK_REL(N * CHECK_PI * r * r / (W * H), phi, 1e-9); /* (not the touching lattice) */
     CHECK(edmd_velocities_maxwell(N, 1.0, NULL, 1.0, 11, v, msg, sizeof msg) == EDMD_OK);
-    edmd_def def = edmd_default_def();
-    def.n = N;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = r;
+    edmd_def def = discs(N, p, v, r);
     def.box[0] = W;
     def.box[1] = H;
     def.periodic = periodic;
@@ -386,11 +356,7 @@ static double late_impact(double height, double *impact)
     p[2 * NB] = 0.5 * NB + 0.3; /* off-centre, between two bed discs */
     p[2 * NB + 1] = 3.0 * r + height;
     v[2 * NB + 1] = -5.0;
-    edmd_def def = edmd_default_def();
-    def.n = N;
-    def.positions = p;
-    def.velocities = v;
-    def.radius = r;
+    edmd_def def = discs(N, p, v, r);
     def.box[0] = NB;
     def.box[1] = p[2 * NB + 1] + 2.0 * r;
     edmd_sim *sim = create(&def);

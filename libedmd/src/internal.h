@@ -79,6 +79,7 @@ struct edmd_sim {
     uint64_t next_reorder;/* event count at which the discs are next renumbered */
     edmd__ledger ledger;
 
+    int recheck;          /* cells may outreach a prediction (edmd__set_recheck) */
     int prefetch;         /* the pipeline is on (edmd__set_prefetch) */
     uint32_t pipe_at;     /* its step count */
     int32_t pipe[EDMD__PIPE]; /* the discs it named at the last steps, -1 for none */

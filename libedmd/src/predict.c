@@ -325,7 +325,7 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
      * the disc looks again on the way. (A faster partner looks as often by its own travel.) */
     const edmd__disc *di = &sim->disc[i];
     double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
-    if (dt * speed > FAR_RADII * di->r) {
+    if (sim->recheck && dt * speed > FAR_RADII * di->r) {
         dt = FAR_RADII * di->r / speed;
         kind = EDMD__EV_RECHECK;
         sub = 0;
@@ -335,6 +335,16 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
     ev->kind = kind;
     ev->sub = sub;
     return dt;
+}
+
+void edmd__set_recheck(edmd_sim *sim)
+{
+    /* the boundary event, which bounds every prediction, lies within a cell's diagonal */
+    double r_min = INFINITY;
+    for (size_t i = 0; i < sim->n; ++i)
+        r_min = sim->disc[i].r < r_min ? sim->disc[i].r : r_min;
+    const edmd__grid *g = &sim->grid;
+    sim->recheck = !(sqrt(g->wx * g->wx + g->wy * g->wy) <= FAR_RADII * r_min);
 }
 
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)

@@ -32,6 +32,11 @@ static inline double edmd__pair_dt(double dx, double dy, double dvx, double dvy,
     return t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
 }
 
+/* Decide whether predictions must cap how far ahead they look (only when a cell's diagonal
+ * exceeds that reach for the smallest disc: see find() in predict.c); O(N). Call before the
+ * first prediction and whenever the handle may come from elsewhere (a snapshot). */
+void edmd__set_recheck(edmd_sim *sim);
+
 /* Find disc i's earliest event from the current time (disc i must be at sim->time), store it
  * in sim->event[i] and reschedule i in the queue. */
 void edmd__predict(edmd_sim *sim, int32_t i);

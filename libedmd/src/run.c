@@ -384,6 +384,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     if (status != EDMD_OK)
         return status;
     sim->interrupt = 0;
+    edmd__set_recheck(sim);
 
     /* exact: the origin has few significant bits (see edmd__rebase) */
     double until = stop->use_until ? stop->until - sim->origin : INFINITY;

@@ -426,6 +426,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     if (n >= EDMD__REORDER_MIN_N)
         edmd__reorder(sim);
     sim->next_reorder = (uint64_t)n * EDMD__REORDER_EVERY;
+    edmd__set_recheck(sim);
     for (size_t i = 0; i < n; ++i)
         edmd__predict(sim, (int32_t)i);
     edmd__set_prefetch(sim);

@@ -178,10 +178,13 @@ def test_every_code_maps_to_its_class():
         "EDMD_ECORRUPT": errors.CorruptSnapshotError,
         "EDMD_EVERSION": errors.SnapshotVersionError,
         "EDMD_EIO": errors.FileError,
+        "EDMD_EJAMMED": errors.JammedError,
+        "EDMD_ERANGE": errors.OutOfRangeError,
     }
     inputs = {"EDMD_EINVAL", "EDMD_ENODISCS", "EDMD_ENONFINITE", "EDMD_ERADIUS", "EDMD_EMASS",
               "EDMD_ERESTITUTION", "EDMD_ETC", "EDMD_EBOX", "EDMD_EGRID", "EDMD_EOUTSIDE",
-              "EDMD_EOVERLAP", "EDMD_EPACKING", "EDMD_ENOSTOP", "EDMD_ESTOP", "EDMD_EBUFFER"}
+              "EDMD_EOVERLAP", "EDMD_EPACKING", "EDMD_ENOSTOP", "EDMD_ESTOP", "EDMD_EBUFFER",
+              "EDMD_ERANGE"}
     for name, cls in expected.items():
         code = getattr(lib, name)
         with pytest.raises(cls) as info:
@@ -193,6 +196,7 @@ def test_every_code_maps_to_its_class():
         assert isinstance(err, ValueError) == (name in inputs or name in
                                                ("EDMD_ECORRUPT", "EDMD_EVERSION"))
     assert issubclass(errors.CollapseError, RuntimeError)
+    assert issubclass(errors.JammedError, RuntimeError)
     assert issubclass(errors.OutOfMemoryError, MemoryError)
     assert issubclass(errors.FileError, OSError)
     errors.check(0, "ignored")  # success raises nothing

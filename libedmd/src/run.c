@@ -31,8 +31,9 @@
 /* No-progress guard: a run whose internal time advances by less than this fraction of the
  * kinetic time scale (mean radius over the rms speed) while it executes a window of
  * max(STALL_MIN_EVENTS, STALL_EVENTS_PER_DISC * N) events is stuck: jammed discs (touching in
- * a chain that closes on walls or itself), a Zeno squeeze or inelastic collapse. A
- * legitimate gas, even at packing 0.89, advances by some 0.1 of that scale per window. */
+ * a chain that closes on walls or itself), a Zeno squeeze or inelastic collapse. Measured per
+ * window: a legitimate gas advances 0.4 such scales at packing 0.90 (elastic), 0.8 and more
+ * inelastic with the TC model, 10-180 when dilute; jammed lattices 1e-12 (the round-off). */
 #ifndef STALL_FRACTION
 #define STALL_FRACTION 1e-8
 #endif
@@ -459,16 +460,17 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if (t < INFINITY) {
                 /* The event lies beyond the time at which positions lose precision: move the
                  * origin up to it (nothing happens before it) before its predictions are
-                 * made, then take it again with its shifted key. */
+                 * made. */
                 sim->time = t;
                 rebase(sim, &stall_t0);
                 if (stop->use_until)
                     until = stop->until - sim->origin;
+                /* the same earliest key, shifted: still <= until, as the shift is exact */
+                i = edmd__queue_top(&sim->queue);
+                t = edmd__queue_key(&sim->queue, i);
                 rebase_at = rebase_time(sim, crossing);
-                t = edmd__queue_key(&sim->queue, edmd__queue_top(&sim->queue));
                 rebase_at = rebase_at > t ? rebase_at : t; /* (the origin moved as far as it can) */
                 horizon = rebase_at < until ? rebase_at : until;
-                continue;
             }
         }
         if (t == INFINITY) {

@@ -42,15 +42,6 @@ def _largest_lattice_radius(n):
     return lo
 
 
-def _timed_run(gas, **kw):
-    t0 = time.perf_counter()
-    try:
-        gas.run(**kw)
-    finally:
-        elapsed = time.perf_counter() - t0
-    return elapsed
-
-
 def test_bed_at_the_largest_lattice_radius_collapses():
     n = 100
     r = _largest_lattice_radius(n)

@@ -323,14 +323,16 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
      * from much further (only in a grid whose cells the memory cap made far larger than the
      * discs) a contact is off by round-off growing with the square of the distance, or missed;
      * the disc looks again on the way. (A faster partner looks as often by its own travel.) */
-    const edmd__disc *di = &sim->disc[i];
-    double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
-    if (sim->recheck && dt * speed > FAR_RADII * di->r) {
-        dt = FAR_RADII * di->r / speed;
-        kind = EDMD__EV_RECHECK;
-        sub = 0;
-        ev->pair_partner = -1;
-        ev->pair_version = 0;
+    if (sim->recheck) {
+        const edmd__disc *di = &sim->disc[i];
+        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
+        if (dt * speed > FAR_RADII * di->r) {
+            dt = FAR_RADII * di->r / speed;
+            kind = EDMD__EV_RECHECK;
+            sub = 0;
+            ev->pair_partner = -1;
+            ev->pair_version = 0;
+        }
     }
     ev->kind = kind;
     ev->sub = sub;

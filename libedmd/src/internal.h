@@ -44,7 +44,8 @@ enum {
     EDMD__EV_NONE = 0, /* nothing ahead: time is +inf */
     EDMD__EV_PAIR,     /* collision with `partner` */
     EDMD__EV_WALL,     /* collision with wall `sub` (0 left, 1 right, 2 bottom, 3 top) */
-    EDMD__EV_CROSS     /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
+    EDMD__EV_CROSS,    /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
+    EDMD__EV_RECHECK   /* predict again, nearer a collision that was found from far away */
 };
 
 /* A disc's scheduled event (its time is its key in the queue). 12 bytes. */
@@ -80,6 +81,7 @@ struct edmd_sim {
     uint64_t next_reorder;/* event count at which the discs are next renumbered */
     edmd__ledger ledger;
 
+    int recheck;          /* cells may outreach a prediction (edmd__set_recheck) */
     int prefetch;         /* the pipeline is on (edmd__set_prefetch) */
     uint32_t pipe_at;     /* its step count */
     int32_t pipe[EDMD__PIPE]; /* the discs it named at the last steps, -1 for none */
@@ -107,6 +109,11 @@ int edmd__check_params(double restitution, double wall_restitution, double wall_
                        double tc, char *msg, size_t msg_size);
 int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__disc *d, double m,
                      int64_t image[2], char *msg, size_t msg_size);
+
+/* Check that the box, the radii, masses and velocities and the kinetic energy of `sim` lie in
+ * the safe range edmd.h states for edmd_create; EDMD_ERANGE with a message naming the
+ * quantity (and the disc) otherwise. Lengths, masses and velocities must be finite. */
+int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
 
 /* Allocate a handle and every per-disc array for n discs (not the queue or the grid);
  * NULL when memory runs out. */

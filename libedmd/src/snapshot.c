@@ -293,6 +293,9 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
             fine = e->sub < 4 && !(sim->periodic & (1u << (e->sub / 2))) &&
                    e->pair_partner == -1;
             break;
+        case EDMD__EV_RECHECK: /* a prediction made again from nearer (no partner, no side) */
+            fine = e->sub == 0 && e->pair_partner == -1;
+            break;
         case EDMD__EV_CROSS: { /* into a cell of the grid, or across a periodic side */
             int axis = e->sub / 2, outward = e->sub % 2;
             int32_t c = axis ? d->cell.cy : d->cell.cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
@@ -430,7 +433,8 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     int status = check_ids(sim, msg, msg_size);
     if (status != EDMD_OK)
         return status;
-    if (check_discs(sim, msg, msg_size) != EDMD_OK)
+    if (check_discs(sim, msg, msg_size) != EDMD_OK ||
+        edmd__check_range(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
 
     /* the grid the radii and the box give, which the saved one must be */

@@ -13,8 +13,8 @@
  * inelastic touching discs whose time never leaves 0, end in EDMD_ECOLLAPSE. Each of them
  * stops well before the events it would otherwise run, and the handle stays usable.
  * Never fired on legitimate dense elastic gases (packing 0.70 and 0.89, walls and periodic):
- * argv[1] collisions each (the ctest runs a fast variant; run `test_guard 100000000` for the
- * long one).
+ * argv[1] collisions each, at most 20000 under EDMD_TEST_LIGHT (valgrind); the ctest runs a
+ * fast variant, `test_guard 100000000` is the long one.
  * A projectile falling from 1e5, 1e7 and 1e9 length units above a bed at rest (in a box so
  * tall that the memory cap makes its cells some 1e3-1e7 radii high) hits it with overlaps below
  * 1e-9 of the contact distance: the internal time is rebased before the first collision, and
@@ -394,6 +394,8 @@ static void late_impacts(void)
 int main(int argc, char **argv)
 {
     uint64_t collisions = argc > 1 ? strtoull(argv[1], NULL, 10) : 1000000u;
+    if (getenv("EDMD_TEST_LIGHT") && collisions > 20000u)
+        collisions = 20000u; /* under valgrind: the dense gases still run many guard windows */
     single_disc_criteria();
     dissipation_criteria();
     two_touching();

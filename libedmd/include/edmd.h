@@ -9,7 +9,9 @@
  *    checks (EDMD_ERANGE): box sides, radii and masses in [1e-100, 1e100]; with V the largest
  *    velocity component (in magnitude), V * max(Lx, Ly) <= 1e100 and, unless every disc is at
  *    rest, V * (smallest radius) >= 1e-100; the kinetic energy in [1e-250, 1e250] (or 0).
- *    Inside it a system runs as its rescaled copy at unit scale does.
+ *    Restitution and tangential factors are 0 or in [1e-100, 1]. Inside it a system runs as
+ *    its rescaled copy at unit scale does; a run in which dissipation slows every disc out of
+ *    it (V * smallest radius < 1e-100) stops with EDMD_ERANGE.
  *  - Functions return an `int` status: EDMD_OK (0) on success, an EDMD_E* code otherwise.
  *    edmd_strerror() names a code; edmd_last_error() gives the handle's message for the last
  *    failure; functions without a handle take an optional message buffer (msg, msg_size).

@@ -100,6 +100,7 @@ static int collapse_error(edmd_sim *sim, int32_t i)
 typedef struct motion {
     double crossing; /* smallest radius over the largest speed component (+inf at rest) */
     double kinetic;  /* mean radius over the mass-weighted rms speed (+inf at rest) */
+    double reach;    /* smallest radius times the largest speed component (0 at rest) */
 } motion;
 
 static motion motion_scales(const edmd_sim *sim)
@@ -117,8 +118,24 @@ static motion motion_scales(const edmd_sim *sim)
     }
     motion out;
     out.crossing = v_max > 0.0 ? r_min / v_max : INFINITY;
+    out.reach = r_min * v_max;
     out.kinetic = mv2 > 0.0 ? r_sum / (double)sim->n * sqrt(m_sum / mv2) : INFINITY;
     return out;
+}
+
+/* Dissipation can slow every disc below the safe range that edmd_create checks (edmd.h): the
+ * pair test then squares products that underflow, and discs pass through each other. Such a
+ * run stops with EDMD_ERANGE instead (checked where the motion scales are taken). */
+static int slowed_error(edmd_sim *sim, const motion *m)
+{
+    if (!(m->reach > 0.0 && m->reach < EDMD__RANGE_MIN))
+        return EDMD_OK;
+    return edmd__fail(sim, EDMD_ERANGE,
+                      "at t = %.17g every disc has slowed so far that the smallest radius times "
+                      "the largest speed is %.3g, below the safe %g (the collision test squares "
+                      "length x speed): the gas has cooled out of the range of doubles; rescale "
+                      "the velocities (a new time unit) and create it again",
+                      edmd__now(sim), m->reach, EDMD__RANGE_MIN);
 }
 
 /* The internal time beyond which positions lose precision: REBASE_AFTER_CROSSING crossing
@@ -405,10 +422,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     uint64_t stall_events = 0;
     double stall_t0 = 0.0, stall_scale = INFINITY, stall_dissipated = 0.0;
     /* events beyond `horizon` (internal time) are the end time's or need a rebase first */
-    double crossing = motion_scales(sim).crossing;
+    motion start = motion_scales(sim);
+    double crossing = start.crossing;
     double rebase_at = rebase_time(sim, crossing);
     double horizon = rebase_at < until ? rebase_at : until;
 
+    if ((status = slowed_error(sim, &start)) != EDMD_OK)
+        goto done;
     if (check_stop(sim, stop, coll0, &reason))
         goto done;
     for (;;) {
@@ -425,6 +445,8 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);
             motion scales = motion_scales(sim);
+            if ((status = slowed_error(sim, &scales)) != EDMD_OK)
+                goto done;
             double dissipated = edmd__sum_value(&sim->ledger.dissipated);
             if (!stall_open || sim->ledger.n_events - stall_events >= stall_window) {
                 if (stall_open && sim->time - stall_t0 < STALL_FRACTION * stall_scale) {

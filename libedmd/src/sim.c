@@ -146,6 +146,12 @@ static int check_unit_interval(double v, const char *what, char *msg, size_t msg
     if (v < 0.0 || v > 1.0)
         return edmd__message(msg, msg_size, EDMD_ERESTITUTION, "%s = %.17g is outside [0, 1]", what,
                         v);
+    /* each collision would scale a speed by v: a few take it below the safe range, where the
+     * pair test's squares underflow and discs pass through each other */
+    if (v > 0.0 && v < EDMD__RANGE_MIN)
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "%s = %.17g is below the safe range (0 or at least %g); use 0 for "
+                             "a perfectly inelastic collision", what, v, EDMD__RANGE_MIN);
     return EDMD_OK;
 }
 
@@ -263,7 +269,7 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
  * energy squares speeds, so these bounds keep every such product a normal double with a
  * wide margin, where floating point is exact up to scale and a run at any scale inside them
  * is the unit-scale run, rescaled. */
-#define RANGE_MIN 1e-100
+#define RANGE_MIN EDMD__RANGE_MIN
 #define RANGE_MAX 1e100
 #define RANGE_ENERGY_LOG10 250.0
 

@@ -12,6 +12,10 @@
  *    (The refused energy cases: 1e-295 (speeds 1e-98, masses 1e-100) and 5e257.)
  * The bounds: a box side of exactly 1e100 is accepted, 1.000001e100 is not; discs of radius
  * 2e-100 are accepted, 5e-101 are not.
+ * Slowing out of the range: restitution factors in (0, 1e-100) are refused (one collision
+ * would leave a speed below the range; a wall restitution of 1e-200 let discs pass through
+ * each other), 0 and 1e-100 are accepted; walls of restitution 1e-100 slow every disc below the
+ * range within a run, which then stops with EDMD_ERANGE before any two discs overlap.
  */
 #include "check.h"
 
@@ -145,6 +149,51 @@ static void bounds(const gas *g)
     CHECK_CONTAINS(msg, "radius");
 }
 
+static void slowing(const gas *g)
+{
+    edmd_sim *sim = NULL;
+    char msg[512];
+    CHECK_STATUS(create_scaled(g, 1.0, 1.0, 1.0, &sim, msg, sizeof msg), EDMD_OK);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_wall_restitution(sim, 1e-200, 1.0), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "wall restitution");
+    CHECK_STATUS(edmd_set_wall_restitution(sim, 1.0, 1e-300), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "tangential");
+    CHECK_STATUS(edmd_set_restitution(sim, 5e-101), EDMD_ERANGE);
+    CHECK_STATUS(edmd_set_restitution(sim, 0.0), EDMD_OK);
+    CHECK_STATUS(edmd_set_restitution(sim, 1.0), EDMD_OK);
+    CHECK_STATUS(edmd_set_wall_restitution(sim, 1e-100, 1e-100), EDMD_OK);
+    edmd_stop stop = edmd_default_stop();
+    stop.use_events = 1;
+    stop.events = 2000000;
+    edmd_stop_reason why;
+    /* discs crowd at the walls at vanishing speeds and are hit there again and again: the run
+     * stops with an error (stalled, or slowed out of the range), never with discs overlapping */
+    int status = edmd_run(sim, &stop, &why);
+    CHECK_MSG(status == EDMD_ERANGE || status == EDMD_EJAMMED || status == EDMD_ECOLLAPSE,
+              "slowing gas: status %d: %s", status, edmd_last_error(sim));
+    edmd_stats s;
+    edmd_get_stats(sim, &s);
+    CHECK_MSG(s.max_overlap < 1e-9, "overlap %g before the slowed gas was stopped",
+              s.max_overlap);
+    CHECK(s.n_wall_collisions > 0);
+    edmd_free(sim);
+
+    /* a gas created just inside the range cools by inelastic collisions out of it */
+    CHECK_STATUS(create_scaled(g, 1.0, 4e-99, 1.0, &sim, msg, sizeof msg), EDMD_OK);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_restitution(sim, 0.5), EDMD_OK);
+    CHECK_STATUS(edmd_set_tc(sim, 1e97), EDMD_OK); /* (no collapse on the way: ~1e-3 of a mean free time) */
+    CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "slowed");
+    edmd_get_stats(sim, &s);
+    CHECK(s.dissipated_energy > 0.1 * s.initial_kinetic_energy);
+    CHECK_MSG(s.max_overlap < 1e-9, "overlap %g in the cooling gas", s.max_overlap);
+    edmd_free(sim);
+}
+
 int main(void)
 {
     gas g;
@@ -155,5 +204,6 @@ int main(void)
     rescaled(&g, 1.0, 1.0, ldexp(1.0, -330), 1);
     rescaled(&g, 1e60, 1e-30, 1.0, 0);
     bounds(&g);
+    slowing(&g);
     return check_summary("test_range");
 }

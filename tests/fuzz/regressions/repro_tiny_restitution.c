@@ -1,4 +1,5 @@
-/* Open bug (found by tests/fuzz/fuzz_snapshot.c): a wall restitution of 1e-200 or 1e-300,
+/* Fixed bug (found by tests/fuzz/fuzz_snapshot.c; such factors are now refused with
+ * EDMD_ERANGE, and the setter's refusal leaves the previous one): a wall restitution of 1e-200 or 1e-300,
  * which edmd_create and edmd_set_wall_restitution accept, lets discs pass through each other.
  * Discs stopped at a wall keep 1e-300 of their normal speed (after the run their velocities
  * are ~1e-321); two such discs approach at ~1e-300, and the pair test (predict.h,
@@ -8,7 +9,7 @@
  * Build: cc -g -Ilibedmd/include -Ilibedmd/src -Itests/c \
  *           tests/fuzz/regressions/repro_tiny_restitution.c libedmd/src/*.c -lgsl -lgslcblas \
  *           -lm -o repro && ./repro
- * Exits 1 while the bug is there. */
+ * Exits 1 if the bug comes back. */
 #include "forge.h"
 
 #include <stdio.h>

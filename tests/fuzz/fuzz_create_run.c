@@ -173,7 +173,8 @@ static int finite_array(const double *a, size_t n)
 
 static void check_message(int status, const char *msg, size_t msg_size, const char *what)
 {
-    ORACLE(status > 0 && status <= EDMD_EIO, "%s returned unknown status %d", what, status);
+    ORACLE(status > 0 && status <= EDMD_ERANGE /* the last code */,
+           "%s returned unknown status %d", what, status);
     ORACLE(edmd_strerror(status) != NULL && edmd_strerror(status)[0], "%s: no strerror", what);
     if (msg && msg_size >= 2) {
         ORACLE(memchr(msg, '\0', msg_size) != NULL, "%s: message not terminated", what);
@@ -286,7 +287,7 @@ static int checked_run(edmd_sim *sim, const edmd_stop *st, size_t n)
         ORACLE(status == EDMD_ENOSTOP, "run without criteria returned %d", status);
     }
     ORACLE(status == EDMD_OK || status == EDMD_ESTOP || status == EDMD_ENOSTOP ||
-               status == EDMD_ECOLLAPSE,
+               status == EDMD_ECOLLAPSE || status == EDMD_EJAMMED || status == EDMD_ERANGE,
            "edmd_run returned %d (%s): %s", status, edmd_strerror(status),
            edmd_last_error(sim));
     if (status != EDMD_OK) {

@@ -7,7 +7,8 @@
  * disc records, the events, the cell slots, the queue's nodes and ring), the checksum is
  * recomputed and the result loaded. Then:
  *   - refused: it must be EDMD_ECORRUPT with a message and no handle;
- *   - loaded: it runs a bounded number of events (EDMD_OK or EDMD_ECOLLAPSE), and its own
+ *   - loaded: it runs a bounded number of events (EDMD_OK, or a stuck or slowed run's
+ *     EDMD_ECOLLAPSE, EDMD_EJAMMED or EDMD_ERANGE), and its own
  *     snapshot must load again with the same hash (every invariant still holds), unless a
  *     mass or speed lies beyond what doubles carry (then only memory safety is asked).
  * Any other outcome aborts (a crash for libFuzzer), as do sanitizer reports and hangs.
@@ -114,7 +115,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int extreme = forge_beyond_double_range(sim);
     st = forge_run(sim, 40 * edmd_count(sim) + 100);
     if (!extreme) {
-        ORACLE(st == EDMD_OK || st == EDMD_ECOLLAPSE, "the run of a loaded system: %d %s", st,
+        ORACLE(st == EDMD_OK || st == EDMD_ECOLLAPSE || st == EDMD_EJAMMED || st == EDMD_ERANGE,
+               "the run of a loaded system: %d %s", st,
                edmd_last_error(sim));
         round_trip(sim);
     }

@@ -111,9 +111,9 @@ def test_huge_ints_in_an_array_are_converted_one_by_one_and_the_rest_kept():
     assert "velocity y" in str(err)
     # integers that fit are converted exactly as before
     kw = _disc_args()
-    kw["masses"] = [1, 2, 10**300, 1, 1]
+    kw["masses"] = [1, 2, 10**90, 1, 1]  # (inside the safe range of masses)
     gas = pyedmd.Gas(**kw)
-    np.testing.assert_array_equal(gas.masses, [1.0, 2.0, 1e300, 1.0, 1.0])
+    np.testing.assert_array_equal(gas.masses, [1.0, 2.0, 1e90, 1.0, 1.0])
 
 
 # -------------------------------------------------------------------------- paths with a NUL

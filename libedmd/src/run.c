@@ -125,11 +125,32 @@ static motion motion_scales(const edmd_sim *sim)
 
 /* Dissipation can slow every disc below the safe range that edmd_create checks (edmd.h): the
  * pair test then squares products that underflow, and discs pass through each other. Such a
- * run stops with EDMD_ERANGE instead (checked where the motion scales are taken). */
-static int slowed_error(edmd_sim *sim, const motion *m)
+ * run stops instead (checked where the motion scales are taken): with EDMD_ECOLLAPSE while
+ * some disc is colliding at vanishing intervals or the run's time has not moved from `start`
+ * (an inelastic collapse drains the energy in finite time, faster than its streak may reach
+ * COLLAPSE_STREAK), else with EDMD_ERANGE. */
+static int slowed_error(edmd_sim *sim, const motion *m, double start)
 {
     if (!(m->reach > 0.0 && m->reach < EDMD__RANGE_MIN))
         return EDMD_OK;
+    size_t worst = 0;
+    for (size_t k = 1; k < sim->n; ++k)
+        if (sim->tally[k].tiny_streak > sim->tally[worst].tiny_streak)
+            worst = k;
+    if (sim->tally[worst].tiny_streak > 0 || edmd__now(sim) == start) {
+        unsigned streak = (unsigned)sim->tally[worst].tiny_streak;
+        for (size_t k = 0; k < sim->n; ++k)
+            sim->tally[k].tiny_streak = 0;
+        return edmd__fail(sim, EDMD_ECOLLAPSE,
+                          "inelastic collapse at t = %.17g: every disc has slowed out of the "
+                          "safe range of doubles (smallest radius x largest speed %.3g) while "
+                          "disc %d collided %u times in a row at vanishing intervals "
+                          "(restitution %.17g, t_c = %.17g); set a TC-model time t_c > 0 (e.g. "
+                          "1e-3 to 1e-2 of the mean collision time) so that rapid repeated "
+                          "collisions become elastic",
+                          edmd__now(sim), m->reach, (int)sim->id[worst], streak,
+                          sim->restitution, sim->tc);
+    }
     return edmd__fail(sim, EDMD_ERANGE,
                       "at t = %.17g every disc has slowed so far that the smallest radius times "
                       "the largest speed is %.3g, below the safe %g (the collision test squares "
@@ -423,11 +444,12 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     double stall_t0 = 0.0, stall_scale = INFINITY, stall_dissipated = 0.0;
     /* events beyond `horizon` (internal time) are the end time's or need a rebase first */
     motion start = motion_scales(sim);
+    const double now0 = edmd__now(sim);
     double crossing = start.crossing;
     double rebase_at = rebase_time(sim, crossing);
     double horizon = rebase_at < until ? rebase_at : until;
 
-    if ((status = slowed_error(sim, &start)) != EDMD_OK)
+    if ((status = slowed_error(sim, &start, -INFINITY)) != EDMD_OK)
         goto done;
     if (check_stop(sim, stop, coll0, &reason))
         goto done;
@@ -445,7 +467,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);
             motion scales = motion_scales(sim);
-            if ((status = slowed_error(sim, &scales)) != EDMD_OK)
+            if ((status = slowed_error(sim, &scales, now0)) != EDMD_OK)
                 goto done;
             double dissipated = edmd__sum_value(&sim->ledger.dissipated);
             if (!stall_open || sim->ledger.n_events - stall_events >= stall_window) {

@@ -32,6 +32,7 @@ import os
 
 import numpy as np
 
+from . import driver
 from ._ffi import lib
 from .errors import InputError, PackingError
 from .initial import CLOSE_PACKING
@@ -122,15 +123,19 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
-    "stop": {"until", "total_collisions", "mean_collisions", "dissipated", "total_events"},
+    "stop": set(driver.names("creation")),
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
                "checkpoint_every", "thermo"},
 }
 
-#: [stop] names that count from the call in Python, so mean something else than a total.
-_STOP_FROM_CALL = {"collisions": "total_collisions", "events": "total_events",
-                   "duration": "until"}
+#: [stop] names that count from the call in Python, so mean something else than a total:
+#: the name of the total.
+_STOP_FROM_CALL = {name: driver.twin(name) for name in driver.names("call")}
+
+#: _num's bounds for each kind of stop criterion (pyedmd.driver.kind).
+_STOP_BOUNDS = {"end time": dict(minimum=0.0), "real": dict(minimum=0.0),
+                "fraction": dict(minimum=0.0, maximum=1.0), "count": dict(integer=True, minimum=0)}
 
 
 #: Files of the output folder that the run itself names.
@@ -404,16 +409,10 @@ def normalise(raw, source="<config>") -> dict:
     st = cfg["stop"]
     where = f"{source} [stop]"
     if not st:
-        raise ConfigError(f"{source}: [stop] needs at least one of until, total_collisions, "
-                          "mean_collisions, dissipated, total_events")
-    for key in ("until", "mean_collisions"):
-        if key in st:
-            st[key] = _num(st, key, where, minimum=0.0)
-    if "dissipated" in st:
-        st["dissipated"] = _num(st, "dissipated", where, minimum=0.0, maximum=1.0)
-    for key in ("total_collisions", "total_events"):
-        if key in st:
-            st[key] = _num(st, key, where, integer=True, minimum=0)
+        raise ConfigError(f"{source}: [stop] needs at least one of "
+                          f"{', '.join(driver.names('creation'))}")
+    for key in st:
+        st[key] = _num(st, key, where, **_STOP_BOUNDS[driver.kind(key)])
 
     sa = cfg["sampling"]
     sa["every"] = _num(sa, "every", f"{source} [sampling]", positive=True)
@@ -635,15 +634,16 @@ def _frames_of(path):
     return frames
 
 
-def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
+def truncate_trajectory(path, t_max, every=None) -> int:
     """Cut an extxyz file written by :class:`pyedmd.io.TrajectoryWriter` after the last
-    complete frame whose ``time`` is at most ``t_max`` (so a resumed run appends without
-    duplicates or a half-written frame). Returns the number of frames kept."""
+    complete frame whose ``time`` is at most ``t_max``, or the same sample time of
+    ``sample_every=every`` (:func:`pyedmd.driver.at_or_before`), so a resumed run appends
+    without duplicates or a half-written frame. Returns the number of frames kept."""
     keep_bytes = 0
     kept = 0
     for frame in _frames_of(path):
         t = frame["time"] if frame["time"] is not None else math.inf
-        if not frame["complete"] or t > t_max * (1 + rtol) + 1e-300:
+        if not frame["complete"] or not driver.at_or_before(t, t_max, every):
             break
         keep_bytes = frame["end"]
         kept += 1
@@ -654,14 +654,10 @@ def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
 
 def _sample_times(t_end, every):
     """The sample times of ``Gas.run(sample_every=every)`` from time 0 up to ``t_end``."""
-    from .gas import _SampleClock
+    import itertools
 
-    clock = _SampleClock(0.0, every, None)
-    times = []
-    while clock.time(clock.k) <= t_end:
-        times.append(clock.time(clock.k))
-        clock.k += 1
-    return times
+    return list(itertools.takewhile(lambda t: t <= t_end,
+                                    driver.SampleClock(0.0, every, None).times()))
 
 
 def check_resumable_trajectory(path, gas, every, name="trajectory"):
@@ -867,7 +863,6 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
 
     from . import _sigint, progress as _progress
     from .experiments import Output
-    from .gas import sample_index
 
     cfg = copy.deepcopy(cfg)
     if seed is not None:
@@ -943,7 +938,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     if ou["thermo"]:
         lpath = o.name(ou["thermo"])
         if resumed_from and os.path.exists(lpath):
-            pyedmd.io.truncate_log(lpath, gas.time)
+            pyedmd.io.truncate_log(lpath, gas.time, every)
             thermo = pyedmd.io.ThermoLog(lpath, mode="a")
         else:
             thermo = pyedmd.io.ThermoLog(lpath)
@@ -952,16 +947,15 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     if tpath:
         if appending:
             if pyedmd.io.format_of(tpath) == "gsd":
-                pyedmd.io.truncate_gsd(tpath, gas.time)
+                pyedmd.io.truncate_gsd(tpath, gas.time, every)
             else:
-                truncate_trajectory(tpath, gas.time)
+                truncate_trajectory(tpath, gas.time, every)
             traj = pyedmd.io.TrajectoryWriter(tpath, mode="a", endpoints=False)
         else:
             traj = pyedmd.io.TrajectoryWriter(tpath, endpoints=False)
             write(gas)
         o.add(tpath)
-    kwargs = {key: st[key] for key in ("until", "mean_collisions", "dissipated",
-                                        "total_collisions", "total_events") if key in st}
+    kwargs = dict(st)
     if every is not None and (traj is not None or thermo is not None):
         kwargs.update(sample_every=every, on_sample=write)
     try:
@@ -975,7 +969,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         # resumed run (which counts its start as sampled when it is a sample time) would
         # leave a gap.
         if ((traj is not None or thermo is not None) and every and last["time"] != gas.time
-                and sample_index(gas.time, every) is not None):
+                and driver.sample_index(gas.time, every) is not None):
             write(gas)
         raise
     finally:

@@ -12,68 +12,18 @@ from __future__ import annotations
 
 import functools
 import inspect
-import math
-import operator
-import os
 import threading
-import time as _time
 from dataclasses import dataclass
-from fractions import Fraction
 
 import numpy as np
 
-from . import _sigint, errors
+from . import _convert as cv, driver, io as _io
+from ._convert import periodic_mask  # noqa: F401  (pyedmd.gas.periodic_mask, as before)
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
+from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
 from .errors import check, check_sim
 
 __all__ = ["Gas", "RunResult", "Stats"]
-
-_UINT64_MAX = 2**64 - 1
-
-_REASONS = {
-    lib.EDMD_STOP_NONE: "none",
-    lib.EDMD_STOP_UNTIL: "until",
-    lib.EDMD_STOP_COLLISIONS: "collisions",
-    lib.EDMD_STOP_MEAN_COLLISIONS: "mean_collisions",
-    lib.EDMD_STOP_DISSIPATED: "dissipated",
-    lib.EDMD_STOP_EVENTS: "events",
-    lib.EDMD_STOP_NO_EVENTS: "no_events",
-    lib.EDMD_STOP_INTERRUPTED: "interrupted",
-}
-
-
-@dataclass(frozen=True)
-class RunResult:
-    """What one :meth:`Gas.run` call did.
-
-    Attributes
-    ----------
-    reason : str
-        The criterion that stopped the run: ``'until'``, ``'collisions'``,
-        ``'mean_collisions'``, ``'dissipated'``, ``'events'``, ``'no_events'`` (nothing will
-        ever happen again: every disc at rest or receding for ever) or ``'interrupted'``
-        (:meth:`Gas.interrupt` was called).
-    time : float
-        The time at which the run stopped (the gas's time afterwards).
-    n_collisions : int
-        Disc-disc collisions during this call.
-    n_wall_collisions : int
-        Disc-wall collisions during this call.
-    n_events : int
-        Events of every kind popped from the queue during this call (invalid ones included).
-    n_samples : int
-        Number of ``on_sample`` calls made.
-    elapsed : float
-        Wall-clock seconds spent in the call.
-    """
-
-    reason: str
-    time: float
-    n_collisions: int
-    n_wall_collisions: int
-    n_events: int
-    n_samples: int = 0
-    elapsed: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -98,247 +48,6 @@ class Stats:
     n_cell_crossings: int
     n_invalid: int
     n_events: int
-
-
-# ---------------------------------------------------------------------------------------------
-# argument conversion (shapes and types only: the physics is validated in C)
-
-
-def _to_double(value):
-    """``float(value)``, a number too large for a double becoming +-inf: the library then
-    refuses it as it refuses any other infinite value, with that value's error class."""
-    try:
-        return float(value)
-    except OverflowError:
-        return math.inf if value > 0 else -math.inf
-
-
-def _float_array(name, value):
-    try:
-        arr = np.asarray(value)
-        if np.iscomplexobj(arr):
-            raise ValueError("complex values are not accepted (the imaginary parts would be "
-                             "dropped)")
-        try:
-            arr = np.asarray(arr, dtype=np.float64)
-        except OverflowError:  # Python ints beyond the double range (an object array)
-            arr = np.array([_to_double(x) for x in arr.ravel()], dtype=np.float64).reshape(
-                arr.shape)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: cannot convert to an array of floats ({exc})") from None
-    # (np.ascontiguousarray alone would turn a scalar into shape (1,))
-    return np.ascontiguousarray(arr) if arr.ndim else arr
-
-
-def _vectors(name, value, n):
-    arr = _float_array(name, value)
-    if arr.shape != (n, 2):
-        raise ValueError(f"{name} must have shape (N, 2) = ({n}, 2), got shape {arr.shape}")
-    return arr
-
-
-def _per_disc(name, value, n):
-    """(scalar, None) for a scalar, (None, array) for shape (n,)."""
-    arr = _float_array(name, value)
-    if arr.ndim == 0:
-        return float(arr), None
-    if arr.shape != (n,):
-        raise ValueError(
-            f"{name} must be a scalar or have shape (N,) = ({n},), got shape {arr.shape}"
-        )
-    return None, arr
-
-
-def _species(value, n):
-    arr = np.asarray(value)
-    if arr.ndim == 0:
-        arr = np.full(n, arr)
-    if arr.shape != (n,):
-        raise ValueError(
-            f"species must be a scalar or have shape (N,) = ({n},), got shape {arr.shape}"
-        )
-    if arr.dtype.kind == "b":
-        arr = arr.astype(np.int64)
-    elif arr.dtype.kind == "f":
-        if arr.size and not (np.all(np.isfinite(arr)) and np.all(arr == np.round(arr))):
-            bad = int(np.flatnonzero(~(np.isfinite(arr) & (arr == np.round(arr))))[0])
-            raise ValueError(f"species must be integers; species[{bad}] = {arr[bad]!r}")
-    elif arr.dtype.kind not in "iu":
-        raise ValueError(f"species must be integers, got dtype {arr.dtype}")
-    info = np.iinfo(np.int32)
-    if arr.size and (arr.min() < info.min or arr.max() > info.max):
-        bad = int(np.flatnonzero((arr < info.min) | (arr > info.max))[0])
-        raise ValueError(f"species must fit in 32 bits; species[{bad}] = {arr[bad]!r}")
-    return np.ascontiguousarray(arr, dtype=np.int32)
-
-
-def _images(value, n):
-    arr = np.asarray(value)
-    if arr.shape != (n, 2):
-        raise ValueError(f"images must have shape (N, 2) = ({n}, 2), got shape {arr.shape}")
-    if arr.dtype.kind == "f":
-        if arr.size and not (np.all(np.isfinite(arr)) and np.all(arr == np.round(arr))):
-            raise ValueError("images must be whole numbers")
-    elif arr.dtype.kind not in "iub":
-        raise ValueError(f"images must be integers, got dtype {arr.dtype}")
-    return np.ascontiguousarray(arr, dtype=np.int64)
-
-
-def periodic_mask(periodic) -> int:
-    """EDMD_PERIODIC_* mask from a bool (both axes) or a pair (x, y) of bools."""
-    if isinstance(periodic, (str, bytes)):
-        raise ValueError(f"periodic must be a bool or a pair (x, y) of bools, got {periodic!r}")
-    if np.ndim(periodic) == 0:
-        px = py = bool(periodic)
-    else:
-        pair = tuple(periodic)
-        if len(pair) != 2:
-            raise ValueError(f"periodic must be a bool or a pair (x, y) of bools, got {periodic!r}")
-        px, py = bool(pair[0]), bool(pair[1])
-    return (lib.EDMD_PERIODIC_X if px else 0) | (lib.EDMD_PERIODIC_Y if py else 0)
-
-
-def _box(box):
-    arr = _float_array("box", box)
-    if arr.ndim == 0:
-        arr = np.array([float(arr), float(arr)])
-    if arr.shape != (2,):
-        raise ValueError(
-            f"box must be a pair (Lx, Ly) (or a scalar for a square), got shape {arr.shape}"
-        )
-    return float(arr[0]), float(arr[1])
-
-
-def _count(name, value):
-    """A non-negative integer that fits in uint64, or None."""
-    if value is None:
-        return None
-    try:
-        k = operator.index(value)
-    except TypeError:
-        if isinstance(value, float) and value.is_integer():
-            k = int(value)
-        else:
-            raise ValueError(f"{name} must be a non-negative integer, got {value!r}") from None
-    if not 0 <= k <= _UINT64_MAX:
-        raise ValueError(f"{name} must be a non-negative integer below 2**64, got {value!r}")
-    return k
-
-
-def _number(name, value):
-    """A required real number (a parameter or a setter's value)."""
-    if value is None:
-        raise ValueError(f"{name} must be a number, got None")
-    return _opt_float(name, value)
-
-
-def _opt_float(name, value):
-    if value is None:
-        return None
-    try:
-        return _to_double(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-
-
-def _c_path(path) -> bytes:
-    """A path as the bytes the library opens. The C string would end at an embedded NUL and
-    name another file: refused, as open() refuses it."""
-    raw = os.fsencode(path)
-    if b"\0" in raw:
-        raise errors.InvalidArgumentError(f"path {path!r}: embedded null byte", lib.EDMD_EINVAL)
-    return raw
-
-
-# ---------------------------------------------------------------------------------------------
-# the sample clock of run(sample_every=dt): the one place that says which times are samples
-
-#: A time within this fraction of k*dt (and within dt/4) is the k-th sample time: room for the
-#: round-off of a typed or summed end time (3 * 0.1 is 0.30000000000000004, not 0.3).
-SAMPLE_RTOL = 1e-12
-
-
-def _sample_product(k, dt) -> float:
-    """k*dt rounded once (exactly, whatever the size of k); +inf beyond the doubles."""
-    try:
-        return float(k * Fraction(dt))
-    except OverflowError:
-        return math.inf
-
-
-def sample_index(t, dt):
-    """The k >= 1 for which time ``t`` is the k-th sample time of ``sample_every=dt``, or None.
-
-    ``t`` is the k-th sample time when it equals k*dt rounded once, or lies within round-off
-    of the exact k*dt: within SAMPLE_RTOL * k*dt and within dt/4 (so that no two k qualify).
-    The arithmetic is exact (rationals), so the answer holds for any k.
-    """
-    if not (math.isfinite(t) and math.isfinite(dt) and dt > 0):
-        return None
-    exact_t, exact_dt = Fraction(t), Fraction(dt)
-    k = round(exact_t / exact_dt)
-    if k < 1:
-        return None
-    if _sample_product(k, dt) == t:
-        return k
-    off = abs(exact_t - k * exact_dt)
-    return k if off <= min(SAMPLE_RTOL * k * exact_dt, exact_dt / 4) else None
-
-
-def _check_sample_interval(dt, t):
-    """Refuse an interval at which sample times near time ``t`` cannot be told apart."""
-    if not (math.isfinite(dt) and dt > 0):
-        raise errors.InvalidArgumentError(
-            f"sample_every must be a positive finite time, got {dt!r}", lib.EDMD_EINVAL)
-    if dt < math.ulp(t):
-        raise errors.InvalidArgumentError(
-            f"sample_every = {dt!r} is below the time resolution at time {t!r} (doubles "
-            f"there are {math.ulp(t)!r} apart): consecutive sample times would coincide",
-            lib.EDMD_EINVAL)
-
-
-class _SampleClock:
-    """The sample times of a run with ``sample_every=dt`` that starts at time ``t0``.
-
-    The sample times are k*dt, k >= 1, the product rounded once; when the end time ``until``
-    is the K-th sample time (:func:`sample_index`), the K-th sample is taken at ``until``
-    itself, so the run's final state is its last sample (until=0.3, dt=0.1: the third sample
-    is at 0.3, not at 0.30000000000000004). The run samples those after ``t0`` up to
-    ``until``; when ``t0`` itself is a sample time (the previous run's last sample, perhaps an
-    end time such as 0.3), it counts as done. Consecutive runs with the same dt therefore
-    sample every multiple exactly once. The first index is found in closed form.
-
-    An interval below the spacing of doubles at the start or the end time is refused
-    (InvalidArgumentError); so is one that becomes so as an unbounded run goes on.
-    """
-
-    def __init__(self, t0, dt, until):
-        _check_sample_interval(dt, t0 if until is None else max(t0, until))
-        self.dt = dt
-        self.until = until
-        self.k_end = None if until is None else sample_index(until, dt)
-        done = sample_index(t0, dt)
-        # the first k with k*dt > t0 exactly; its rounded product is > t0 too, or t0 would
-        # be that sample time (found above)
-        self.k = (done if done is not None else math.floor(Fraction(t0) / Fraction(dt))) + 1
-        if self.time(self.k) <= t0:  # only a tie in the rounding of k*dt can land on t0
-            self.k += 1
-
-    def time(self, k):
-        if self.k_end is not None and k == self.k_end:
-            return self.until
-        return _sample_product(k, self.dt)
-
-    def next_time(self):
-        """The next sample time, or None when it would lie after the end time."""
-        t = self.time(self.k)
-        if t == math.inf or (self.until is not None and t > self.until):
-            return None
-        _check_sample_interval(self.dt, t)
-        return t
-
-    def advance(self):
-        self.k += 1
 
 
 # ---------------------------------------------------------------------------------------------
@@ -494,16 +203,16 @@ class Gas:
         species=None,
         images=None,
     ):
-        pos = _float_array("positions", positions)
+        pos = cv.float_array("positions", positions)
         if pos.ndim != 2 or pos.shape[1] != 2:
             raise ValueError(f"positions must have shape (N, 2), got shape {pos.shape}")
         n = pos.shape[0]
-        vel = None if velocities is None else _vectors("velocities", velocities, n)
-        radius, rad = _per_disc("radii", radii, n)
-        mass, mas = _per_disc("masses", masses, n)
-        spe = None if species is None else _species(species, n)
-        img = None if images is None else _images(images, n)
-        lx, ly = _box(box)
+        vel = None if velocities is None else cv.vectors("velocities", velocities, n)
+        radius, rad = cv.per_disc("radii", radii, n)
+        mass, mas = cv.per_disc("masses", masses, n)
+        spe = None if species is None else cv.species(species, n)
+        img = None if images is None else cv.images(images, n)
+        lx, ly = cv.box(box)
         mask = periodic_mask(periodic)
         params = {}
         for name, value in (
@@ -512,7 +221,7 @@ class Gas:
             ("wall_tangential", wall_tangential),
             ("tc", tc),
         ):
-            params[name] = _number(name, value)
+            params[name] = cv.number(name, value)
 
         d = ffi.new("edmd_def *")
         d[0] = lib.edmd_default_def()
@@ -634,7 +343,7 @@ class Gas:
     def save(self, path) -> None:
         """Write a snapshot to the file ``path`` (``edmd_save_file``); :meth:`load` restores
         it. Raises :class:`~pyedmd.errors.FileError` (an OSError) if it cannot be written."""
-        check_sim(lib.edmd_save_file(self._sim, _c_path(path)), self._sim)
+        check_sim(lib.edmd_save_file(self._sim, cv.c_path(path)), self._sim)
 
     @classmethod
     def load(cls, path) -> "Gas":
@@ -642,7 +351,7 @@ class Gas:
         continues bitwise identically to the gas that was saved."""
         out = ffi.new("edmd_sim **")
         msg = new_msg()
-        check(lib.edmd_load_file(_c_path(path), out, msg, MSG_SIZE), msg)
+        check(lib.edmd_load_file(cv.c_path(path), out, msg, MSG_SIZE), msg)
         return cls._from_handle(out[0])
 
     @classmethod
@@ -754,7 +463,7 @@ class Gas:
 
     @restitution.setter
     def restitution(self, value):
-        check_sim(lib.edmd_set_restitution(self._sim, _number("restitution", value)), self._sim)
+        check_sim(lib.edmd_set_restitution(self._sim, cv.number("restitution", value)), self._sim)
 
     @property
     def wall_restitution(self) -> float:
@@ -766,7 +475,7 @@ class Gas:
     def wall_restitution(self, value):
         tangential = self._params()[2]
         code = lib.edmd_set_wall_restitution(
-            self._sim, _number("wall_restitution", value), tangential
+            self._sim, cv.number("wall_restitution", value), tangential
         )
         check_sim(code, self._sim)
 
@@ -780,7 +489,7 @@ class Gas:
     def wall_tangential(self, value):
         normal = self._params()[1]
         code = lib.edmd_set_wall_restitution(
-            self._sim, normal, _number("wall_tangential", value)
+            self._sim, normal, cv.number("wall_tangential", value)
         )
         check_sim(code, self._sim)
 
@@ -792,7 +501,7 @@ class Gas:
 
     @tc.setter
     def tc(self, value):
-        check_sim(lib.edmd_set_tc(self._sim, _number("tc", value)), self._sim)
+        check_sim(lib.edmd_set_tc(self._sim, cv.number("tc", value)), self._sim)
 
     # -----------------------------------------------------------------------------------------
     # bookkeeping: kinetic_energy, momentum, wall_impulse and stats() sum over the discs
@@ -942,110 +651,6 @@ class Gas:
         self._guard.interrupted = True
         lib.edmd_interrupt(self._sim)
 
-    def _run_c(self, stop):
-        """One edmd_run call; the stop reason as a string.
-
-        cffi releases the GIL during the call. The call is made from a helper thread while
-        the calling thread waits: in the main thread a Ctrl-C (KeyboardInterrupt) can then be
-        delivered, and it asks the library to stop (edmd_interrupt) before it propagates,
-        leaving the gas valid at its last event; in any thread the waiting loop repeats a
-        request of :meth:`interrupt` that came before the library began (edmd_run clears
-        the request when it starts).
-        """
-        why = ffi.new("edmd_stop_reason *")
-        sim = self._sim
-        guard = self._guard
-        box = []
-        done = threading.Event()
-
-        def target():
-            try:
-                box.append(lib.edmd_run(sim, stop, why))
-            finally:
-                done.set()
-
-        worker = threading.Thread(target=target, name="pyedmd-run", daemon=True)
-        # Wait on an Event, not on worker.join(): a KeyboardInterrupt inside join() can
-        # mark a still-running thread as stopped (CPython's bpo-45274 handling), and the
-        # gas must never be touched while the library runs on it.
-        interrupted = started = False
-        try:
-            # a Ctrl-C inside start() would otherwise leave the thread running on the gas
-            # unwaited-for (seen: a checkpoint saved mid-run, refused when loaded), and
-            # one before it must not be waited on forever (no thread to set `done`)
-            with _sigint.held():
-                worker.start()
-                started = True
-            while True:
-                try:
-                    while not done.wait(0.25):
-                        if interrupted or guard.interrupted:
-                            lib.edmd_interrupt(sim)
-                    break
-                except KeyboardInterrupt:
-                    interrupted = True
-                    lib.edmd_interrupt(sim)
-        finally:
-            while started and not done.is_set():  # only if leaving by an exception
-                lib.edmd_interrupt(sim)
-                done.wait(0.05)
-        if interrupted:
-            raise KeyboardInterrupt
-        if not box:  # pragma: no cover - the C call itself cannot raise
-            raise RuntimeError("edmd_run did not return")
-        check_sim(box[0], sim)
-        return _REASONS.get(int(why[0]), "none")
-
-    def _from_call(self, until, collisions, events, total_collisions=None, total_events=None,
-                   duration=None):
-        """(until, collisions, events) in the engine's terms (an end time; counts from this
-        call) with the since-creation totals and the time span folded in: the earlier of
-        two limits on the same quantity wins."""
-        if duration is not None:
-            span = _opt_float("duration", duration)
-            if not (math.isfinite(span) and span >= 0):
-                raise ValueError(f"duration must be a non-negative finite time, got {duration!r}")
-            end = self.time + span
-            until = end if until is None else min(_opt_float("until", until), end)
-        if total_collisions is not None:
-            left = max(0, _count("total_collisions", total_collisions) - self.n_collisions)
-            collisions = left if collisions is None else min(_count("collisions", collisions),
-                                                             left)
-        if total_events is not None:
-            left = max(0, _count("total_events", total_events) - self.n_events)
-            events = left if events is None else min(_count("events", events), left)
-        return until, collisions, events
-
-    @staticmethod
-    def _stop(until, collisions, mean_collisions, dissipated, events):
-        stop = ffi.new("edmd_stop *")
-        stop[0] = lib.edmd_default_stop()
-        if until is not None:
-            stop.use_until = 1
-            stop.until = until
-        if collisions is not None:
-            stop.use_collisions = 1
-            stop.collisions = collisions
-        if mean_collisions is not None:
-            stop.use_mean_collisions = 1
-            stop.mean_collisions = mean_collisions
-        if dissipated is not None:
-            stop.use_dissipated = 1
-            stop.dissipated = dissipated
-        if events is not None:
-            stop.use_events = 1
-            stop.events = events
-        return stop
-
-    def _check_stop(self, stop):
-        """Raise what edmd_run would raise for ``stop``, executing no event (a run of 0
-        events: the library validates the criteria before it moves anything)."""
-        probe = ffi.new("edmd_stop *")
-        probe[0] = stop[0]
-        probe.use_events = 1
-        probe.events = 0
-        check_sim(lib.edmd_run(self._sim, probe, ffi.NULL), self._sim)
-
     def run(
         self,
         until=None,
@@ -1134,89 +739,10 @@ class Gas:
         A KeyboardInterrupt (Ctrl-C) in the main thread stops the library at its next check
         and then propagates; the gas stays valid.
         """
-        until, collisions, events = self._from_call(until, collisions, events, total_collisions,
-                                                    total_events, duration)
-        if all(c is None for c in (until, collisions, mean_collisions, dissipated, events)):
-            raise errors.NoStopError(
-                "run() needs a stop criterion: until=, duration=, collisions=, "
-                "total_collisions=, mean_collisions=, dissipated=, events= or total_events= "
-                "(sample_every is not one)",
-                lib.EDMD_ENOSTOP,
-            )
-        until = _opt_float("until", until)
-        mean_collisions = _opt_float("mean_collisions", mean_collisions)
-        dissipated = _opt_float("dissipated", dissipated)
-        collisions = _count("collisions", collisions)
-        events = _count("events", events)
-        dt = None
-        if sample_every is not None or on_sample is not None:
-            if sample_every is None:
-                raise errors.InvalidArgumentError(
-                    "on_sample needs sample_every (the sampling interval)", lib.EDMD_EINVAL)
-            if on_sample is None:
-                raise errors.InvalidArgumentError(
-                    "sample_every needs on_sample (the function to call)", lib.EDMD_EINVAL)
-            if not callable(on_sample):
-                raise TypeError(f"on_sample must be callable, got {on_sample!r}")
-            dt = _opt_float("sample_every", sample_every)
-
-        self._guard.enter_run()
-        try:
-            start = _time.perf_counter()
-            st0 = self._counters()
-            c0, w0, e0 = int(st0.n_collisions), int(st0.n_wall_collisions), int(st0.n_events)
-            n_samples = 0
-            stop = self._stop(until, collisions, mean_collisions, dissipated, events)
-            if dt is None:
-                reason = self._run_c(stop)
-            else:
-                # the criteria are judged as in a run without sampling, before the clock
-                # looks at them (the chunks below replace `until` by the sample times)
-                self._check_stop(stop)
-                clock = _SampleClock(float(st0.time), dt, until)
-                first = True
-                while True:
-                    t_sample = clock.next_time()
-                    chunk_until = t_sample if t_sample is not None else until
-                    left_c = left_e = None
-                    if collisions is not None or events is not None:
-                        st = self._counters() if not first else st0
-                        if collisions is not None:
-                            left_c = collisions - (int(st.n_collisions) - c0)
-                        if events is not None:
-                            left_e = events - (int(st.n_events) - e0)
-                        if not first and left_c is not None and left_c <= 0:
-                            reason = "collisions"
-                            break
-                        if not first and left_e is not None and left_e <= 0:
-                            reason = "events"
-                            break
-                    if not first and self._guard.interrupted:
-                        reason = "interrupted"
-                        break
-                    first = False
-                    reason = self._run_c(
-                        self._stop(chunk_until, left_c, mean_collisions, dissipated, left_e)
-                    )
-                    if reason != "until" or t_sample is None:
-                        break
-                    n_samples += 1
-                    on_sample(self)
-                    if until is not None and t_sample == until:
-                        break
-                    clock.advance()
-            st1 = self._counters()
-            return RunResult(
-                reason=reason,
-                time=float(st1.time),
-                n_collisions=int(st1.n_collisions) - c0,
-                n_wall_collisions=int(st1.n_wall_collisions) - w0,
-                n_events=int(st1.n_events) - e0,
-                n_samples=n_samples,
-                elapsed=_time.perf_counter() - start,
-            )
-        finally:
-            self._guard.leave_run()
+        stop = driver.Stop(until=until, duration=duration, collisions=collisions,
+                           total_collisions=total_collisions, mean_collisions=mean_collisions,
+                           dissipated=dissipated, events=events, total_events=total_events)
+        return driver.drive(self, stop, sample_every, on_sample)
 
     def sample(self, times):
         """Generator: run to each of ``times`` in turn (non-decreasing, none before the
@@ -1227,7 +753,7 @@ class Gas:
         RuntimeError if a run stops before reaching a time (e.g. interrupted).
         """
         for t in times:
-            t = _opt_float("times", t)
+            t = cv.opt_float("times", t)
             now = self.time
             if not t >= now:  # also rejects NaN
                 raise ValueError(
@@ -1258,41 +784,7 @@ class Gas:
         ``info``: ``time``, ``n_collisions``, ``n_wall_collisions``, ``kinetic_energy``,
         ``dissipated_energy``.
         """
-        from ase import Atoms
-
-        n = self._n
-        lx, ly = self.box
-        px, py = self.periodic
-        pos = np.zeros((n, 3))
-        pos[:, :2] = self.positions
-        vel = np.zeros((n, 3))
-        vel[:, :2] = self.velocities
-        species = self.species
-        atoms = Atoms(
-            numbers=np.zeros(n, dtype=int),
-            positions=pos,
-            cell=[[lx, 0.0, 0.0], [0.0, ly, 0.0], [0.0, 0.0, max(lx, ly)]],
-            pbc=(px, py, False),
-            masses=self.masses,
-            tags=species.astype(int),
-        )
-        atoms.set_velocities(vel)
-        atoms.new_array("velo", vel)
-        atoms.new_array("radius", self.radii)
-        atoms.new_array("id", np.arange(n, dtype=np.int64))
-        atoms.new_array("species", species.astype(np.int64))
-        atoms.new_array("collisions", self.collision_counts.astype(np.int64))
-        atoms.new_array("wall_collisions", self.wall_collision_counts.astype(np.int64))
-        img = np.zeros((n, 3), dtype=np.int64)
-        img[:, :2] = self.images
-        atoms.new_array("image", img)
-        st = self._stats()
-        atoms.info["time"] = float(st.time)
-        atoms.info["n_collisions"] = int(st.n_collisions)
-        atoms.info["n_wall_collisions"] = int(st.n_wall_collisions)
-        atoms.info["kinetic_energy"] = float(st.kinetic_energy)
-        atoms.info["dissipated_energy"] = float(st.dissipated_energy)
-        return atoms
+        return _io.to_atoms(self)
 
     @classmethod
     def from_atoms(cls, atoms, radii=None, masses=None, velocities=None, species=None,
@@ -1313,49 +805,8 @@ class Gas:
         ``tc``). A state written by :class:`pyedmd.io.TrajectoryWriter` comes back with
         bitwise the same positions, velocities, radii, masses, species and image counts.
         """
-        unknown = set(params) - {"restitution", "wall_restitution", "wall_tangential", "tc"}
-        if unknown:
-            raise TypeError(f"from_atoms() got unexpected keyword arguments {sorted(unknown)}")
-        n = len(atoms)
-        if n == 0:
-            raise ValueError("from_atoms: the atoms are empty (no discs)")
-        xyz = np.asarray(atoms.get_positions(), dtype=np.float64)
-        if np.any(xyz[:, 2] != xyz[0, 2]):
-            k = int(np.flatnonzero(xyz[:, 2] != xyz[0, 2])[0])
-            raise ValueError(f"from_atoms: the atoms are not in one plane z = "
-                             f"{float(xyz[0, 2])!r} (atom {k} has z = {float(xyz[k, 2])!r}); "
-                             "discs live in the x-y plane")
-        cell = np.asarray(atoms.get_cell(), dtype=np.float64)
-        if (cell[0, 1] != 0 or cell[0, 2] != 0 or cell[1, 0] != 0 or cell[1, 2] != 0
-                or not (cell[0, 0] > 0 and cell[1, 1] > 0)):
-            raise ValueError("from_atoms: the cell must be rectangular with a = (Lx, 0, 0), "
-                             f"b = (0, Ly, 0), Lx, Ly > 0; got a = {cell[0].tolist()}, "
-                             f"b = {cell[1].tolist()}")
-        arrays = atoms.arrays
-        if radii is None:
-            if "radius" not in arrays:
-                raise ValueError("from_atoms: the atoms have no 'radius' array; pass radii=")
-            radii = arrays["radius"]
-        if masses is None:
-            masses = arrays["masses"] if "masses" in arrays else 1.0
-        if velocities is None:
-            if "velo" in arrays:
-                velocities = np.asarray(arrays["velo"])[:, :2]
-            elif "momenta" in arrays:
-                velocities = np.asarray(atoms.get_velocities())[:, :2]
-        if species is None:
-            if "species" in arrays:
-                species = arrays["species"]
-            elif "tags" in arrays:
-                species = arrays["tags"]
-        images = None
-        if "image" in arrays:
-            images = np.asarray(arrays["image"])[:, :2]
-        pbc = atoms.get_pbc()
-        return cls(xyz[:, :2], velocities, radii, masses=masses,
-                   box=(float(cell[0, 0]), float(cell[1, 1])),
-                   periodic=(bool(pbc[0]), bool(pbc[1])), species=species, images=images,
-                   **params)
+        return _io.from_atoms(cls, atoms, radii, masses, velocities, species, **params)
+
 
 # run() marks the gas as running itself; interrupt() is meant for other threads; n is Python's;
 # sample() is a generator whose steps (time, run) are guarded each

@@ -23,7 +23,7 @@ import numpy as np
 
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .errors import OutOfMemoryError, check
-from .gas import periodic_mask
+from ._convert import periodic_mask
 
 __all__ = [
     "MAX_DISCS",

@@ -84,6 +84,7 @@ import numpy as np
 
 from ._closing import Closing
 
+from .driver import at_or_before
 from .thermo import ThermoLog, read_log
 
 __all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
@@ -318,9 +319,10 @@ class TrajectoryWriter(Closing):
             pass
 
 
-def truncate_gsd(path, t_max, rtol=1e-12) -> int:
+def truncate_gsd(path, t_max, every=None) -> int:
     """Cut a GSD file written by :class:`TrajectoryWriter` after its last frame whose
-    ``edmd/time`` is at most ``t_max`` (so that a resumed run appends without duplicates),
+    ``edmd/time`` is at most ``t_max``, or the same sample time of ``sample_every=every``
+    (:func:`pyedmd.driver.at_or_before`), so that a resumed run appends without duplicates,
     copying the kept frames chunk by chunk, unchanged. Returns the number of frames kept."""
     _gsd_hoomd()
     import gsd.fl
@@ -331,8 +333,8 @@ def truncate_gsd(path, t_max, rtol=1e-12) -> int:
         names = src.find_matching_chunk_names("")
         keep = 0
         while keep < src.nframes:
-            t = src.read_chunk(frame=keep, name="log/edmd/time")[0]
-            if t > t_max * (1 + rtol) + 1e-300:
+            t = float(src.read_chunk(frame=keep, name="log/edmd/time")[0])
+            if not at_or_before(t, t_max, every):
                 break
             keep += 1
         if keep == src.nframes:
@@ -348,9 +350,10 @@ def truncate_gsd(path, t_max, rtol=1e-12) -> int:
     return keep
 
 
-def truncate_log(path, t_max, rtol=1e-12) -> int:
-    """Cut a :class:`ThermoLog` file after its last row whose time is at most ``t_max``
-    (and any half-written row). Returns the number of rows kept."""
+def truncate_log(path, t_max, every=None) -> int:
+    """Cut a :class:`ThermoLog` file after its last row whose time is at most ``t_max``, or
+    the same sample time of ``sample_every=every`` (:func:`pyedmd.driver.at_or_before`), and
+    after any half-written row. Returns the number of rows kept."""
     keep_bytes, kept = 0, 0
     with open(os.fspath(path), "rb") as f:
         header = f.readline()
@@ -363,7 +366,7 @@ def truncate_log(path, t_max, rtol=1e-12) -> int:
                 t = float(line.split(b",", 1)[0])
             except ValueError:
                 break
-            if t > t_max * (1 + rtol) + 1e-300:
+            if not at_or_before(t, t_max, every):
                 break
             keep_bytes += len(line)
             kept += 1
@@ -487,3 +490,94 @@ def read(path, index=-1):
     if not frames:
         raise IndexError(f"{path}: no frame {index!r}")
     return frames[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# ASE: a gas as ase.Atoms and back (Gas.to_atoms, Gas.from_atoms)
+
+
+def to_atoms(gas):
+    """:meth:`pyedmd.Gas.to_atoms` (its docstring says what goes where)."""
+    from ase import Atoms
+
+    n = len(gas)
+    lx, ly = gas.box
+    px, py = gas.periodic
+    pos = np.zeros((n, 3))
+    pos[:, :2] = gas.positions
+    vel = np.zeros((n, 3))
+    vel[:, :2] = gas.velocities
+    species = gas.species
+    atoms = Atoms(
+        numbers=np.zeros(n, dtype=int),
+        positions=pos,
+        cell=[[lx, 0.0, 0.0], [0.0, ly, 0.0], [0.0, 0.0, max(lx, ly)]],
+        pbc=(px, py, False),
+        masses=gas.masses,
+        tags=species.astype(int),
+    )
+    atoms.set_velocities(vel)
+    atoms.new_array("velo", vel)
+    atoms.new_array("radius", gas.radii)
+    atoms.new_array("id", np.arange(n, dtype=np.int64))
+    atoms.new_array("species", species.astype(np.int64))
+    atoms.new_array("collisions", gas.collision_counts.astype(np.int64))
+    atoms.new_array("wall_collisions", gas.wall_collision_counts.astype(np.int64))
+    img = np.zeros((n, 3), dtype=np.int64)
+    img[:, :2] = gas.images
+    atoms.new_array("image", img)
+    st = gas.stats()
+    atoms.info["time"] = float(st.time)
+    atoms.info["n_collisions"] = int(st.n_collisions)
+    atoms.info["n_wall_collisions"] = int(st.n_wall_collisions)
+    atoms.info["kinetic_energy"] = float(st.kinetic_energy)
+    atoms.info["dissipated_energy"] = float(st.dissipated_energy)
+    return atoms
+
+
+def from_atoms(gas_class, atoms, radii=None, masses=None, velocities=None, species=None,
+               **params):
+    """:meth:`pyedmd.Gas.from_atoms`, making the gas with ``gas_class``."""
+    unknown = set(params) - {"restitution", "wall_restitution", "wall_tangential", "tc"}
+    if unknown:
+        raise TypeError(f"from_atoms() got unexpected keyword arguments {sorted(unknown)}")
+    n = len(atoms)
+    if n == 0:
+        raise ValueError("from_atoms: the atoms are empty (no discs)")
+    xyz = np.asarray(atoms.get_positions(), dtype=np.float64)
+    if np.any(xyz[:, 2] != xyz[0, 2]):
+        k = int(np.flatnonzero(xyz[:, 2] != xyz[0, 2])[0])
+        raise ValueError(f"from_atoms: the atoms are not in one plane z = "
+                         f"{float(xyz[0, 2])!r} (atom {k} has z = {float(xyz[k, 2])!r}); "
+                         "discs live in the x-y plane")
+    cell = np.asarray(atoms.get_cell(), dtype=np.float64)
+    if (cell[0, 1] != 0 or cell[0, 2] != 0 or cell[1, 0] != 0 or cell[1, 2] != 0
+            or not (cell[0, 0] > 0 and cell[1, 1] > 0)):
+        raise ValueError("from_atoms: the cell must be rectangular with a = (Lx, 0, 0), "
+                         f"b = (0, Ly, 0), Lx, Ly > 0; got a = {cell[0].tolist()}, "
+                         f"b = {cell[1].tolist()}")
+    arrays = atoms.arrays
+    if radii is None:
+        if "radius" not in arrays:
+            raise ValueError("from_atoms: the atoms have no 'radius' array; pass radii=")
+        radii = arrays["radius"]
+    if masses is None:
+        masses = arrays["masses"] if "masses" in arrays else 1.0
+    if velocities is None:
+        if "velo" in arrays:
+            velocities = np.asarray(arrays["velo"])[:, :2]
+        elif "momenta" in arrays:
+            velocities = np.asarray(atoms.get_velocities())[:, :2]
+    if species is None:
+        if "species" in arrays:
+            species = arrays["species"]
+        elif "tags" in arrays:
+            species = arrays["tags"]
+    images = None
+    if "image" in arrays:
+        images = np.asarray(arrays["image"])[:, :2]
+    pbc = atoms.get_pbc()
+    return gas_class(xyz[:, :2], velocities, radii, masses=masses,
+                     box=(float(cell[0, 0]), float(cell[1, 1])),
+                     periodic=(bool(pbc[0]), bool(pbc[1])), species=species, images=images,
+                     **params)

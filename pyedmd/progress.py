@@ -32,6 +32,8 @@ import sys
 import time as _time
 from dataclasses import dataclass, field
 
+from . import driver
+
 __all__ = ["run", "RunInterrupted", "RunSummary", "progress_enabled", "save_checkpoint"]
 
 #: Target wall-clock seconds per chunk when a bar or periodic checkpoints need chunks.
@@ -222,91 +224,23 @@ def run(
     RunInterrupted
         On Ctrl-C, after saving the checkpoint.
     """
-    until, collisions, events = gas._from_call(until, collisions, events, total_collisions,
-                                               total_events, duration)
-    if all(c is None for c in (until, collisions, mean_collisions, dissipated, events)):
-        # let Gas.run raise its NoStopError with the usual message
-        gas.run(sample_every=sample_every, on_sample=on_sample)
+    stop = driver.Stop(until=until, duration=duration, collisions=collisions,
+                       total_collisions=total_collisions, mean_collisions=mean_collisions,
+                       dissipated=dissipated, events=events, total_events=total_events)
     if checkpoint_every is not None and checkpoint is None:
         raise ValueError("checkpoint_every needs checkpoint (the path to save to)")
     show = progress_enabled(progress)
     if chunked is None:
         chunked = show or checkpoint_every is not None
-    kwargs = dict(sample_every=sample_every, on_sample=on_sample)
-    start = _time.perf_counter()
-    st0 = gas.stats()
-    n = len(gas)
-    t0 = st0.time
-    c0, w0, e0 = st0.n_collisions, st0.n_wall_collisions, st0.n_events
-    m0 = 2.0 * c0 / n
-    k_initial = st0.initial_kinetic_energy
-    d0 = st0.dissipated_energy / k_initial if k_initial > 0 else 0.0
-    summary = RunSummary("none", t0, 0, 0, 0, 0, 0.0, 0)
-
-    def fraction(st):
-        parts = []
-        if until is not None and until > t0:
-            parts.append((st.time - t0) / (until - t0))
-        if collisions is not None and collisions > 0:
-            parts.append((st.n_collisions - c0) / collisions)
-        if mean_collisions is not None and mean_collisions > m0:
-            parts.append((2.0 * st.n_collisions / n - m0) / (mean_collisions - m0))
-        if dissipated is not None and dissipated > d0 and k_initial > 0:
-            parts.append((st.dissipated_energy / k_initial - d0) / (dissipated - d0))
-        if events is not None and events > 0:
-            parts.append((st.n_events - e0) / events)
-        return max(parts) if parts else 0.0
-
-    bar = _Bar(show, desc, file)
-    last_checkpoint = _time.perf_counter()
+    chunks = _Chunks(gas, stop, _Bar(show, desc, file), chunk_seconds, checkpoint,
+                     checkpoint_every) if chunked else None
     try:
-        if not chunked:
-            res = gas.run(until=until, collisions=collisions, mean_collisions=mean_collisions,
-                          dissipated=dissipated, events=events, **kwargs)
-            summary.reason = res.reason
-            summary.n_samples = res.n_samples
-            summary.n_chunks = 1
-        else:
-            chunk = FIRST_CHUNK
-            while True:
-                st = gas.stats()
-                left_c = None if collisions is None else collisions - (st.n_collisions - c0)
-                left_e = None if events is None else events - (st.n_events - e0)
-                if left_c is not None and left_c <= 0:
-                    summary.reason = "collisions"
-                    break
-                if left_e is not None and left_e <= 0:
-                    summary.reason = "events"
-                    break
-                k = chunk if left_e is None else min(chunk, left_e)
-                tick = _time.perf_counter()
-                res = gas.run(until=until, collisions=left_c, mean_collisions=mean_collisions,
-                              dissipated=dissipated, events=k, **kwargs)
-                took = _time.perf_counter() - tick
-                summary.n_chunks += 1
-                summary.n_samples += res.n_samples
-                st = gas.stats()
-                done_events = st.n_events - e0
-                wall = _time.perf_counter() - start
-                bar.update(
-                    fraction(st),
-                    f"t={st.time:.4g}, {_si(done_events / max(wall, 1e-9))} events/s, "
-                    f"{_si((st.n_collisions - c0) / max(wall, 1e-9))} coll/s",
-                )
-                if res.reason != "events" or (left_e is not None and k == left_e):
-                    summary.reason = res.reason
-                    break
-                if res.n_events > 0 and took > 0:
-                    rate = res.n_events / took
-                    chunk = int(min(MAX_CHUNK, max(MIN_CHUNK, rate * chunk_seconds)))
-                if (checkpoint_every is not None
-                        and _time.perf_counter() - last_checkpoint >= checkpoint_every):
-                    summary.checkpoints.append(save_checkpoint(gas, checkpoint))
-                    last_checkpoint = _time.perf_counter()
-            bar.update(1.0 if summary.reason not in ("no_events", "interrupted") else
-                       fraction(gas.stats()), f"t={gas.time:.4g}, stopped by {summary.reason}")
+        res = driver.drive(gas, stop, sample_every, on_sample, chunks)
+        if chunks is not None:
+            chunks.finish(gas, res.reason)
     except KeyboardInterrupt:
-        bar.close()
+        if chunks is not None:
+            chunks.bar.close()
         path = err = None
         if checkpoint is not None:
             try:
@@ -315,11 +249,57 @@ def run(
                 err = str(exc)
         raise RunInterrupted(gas, path, err) from None
     finally:
-        bar.close()
-    st1 = gas.stats()
-    summary.time = st1.time
-    summary.n_collisions = st1.n_collisions - c0
-    summary.n_wall_collisions = st1.n_wall_collisions - w0
-    summary.n_events = st1.n_events - e0
-    summary.elapsed = _time.perf_counter() - start
-    return summary
+        if chunks is not None:
+            chunks.bar.close()
+    return RunSummary(res.reason, res.time, res.n_collisions, res.n_wall_collisions,
+                      res.n_events, res.n_samples, res.elapsed,
+                      chunks.n_chunks if chunks is not None else 1,
+                      chunks.checkpoints if chunks is not None else [])
+
+
+class _Chunks:
+    """The event chunks of a run with a bar or periodic checkpoints (see
+    :func:`pyedmd.driver.drive`): about ``chunk_seconds`` of wall clock each, the bar drawn
+    after each, a checkpoint between two once ``checkpoint_every`` seconds have passed."""
+
+    def __init__(self, gas, stop, bar, chunk_seconds, checkpoint, checkpoint_every):
+        self.st0 = gas._counters()
+        self.limits = stop.limits(self.st0, len(gas))
+        self.bar, self.chunk_seconds = bar, chunk_seconds
+        self.checkpoint, self.checkpoint_every = checkpoint, checkpoint_every
+        self.events = FIRST_CHUNK
+        self.n_chunks = 0
+        self.checkpoints = []
+        self.start = self.last_checkpoint = _time.perf_counter()
+
+    def size(self):
+        return self.events
+
+    def after(self, gas, n_events, seconds):
+        self.n_chunks += 1
+        if n_events > 0 and seconds > 0:
+            rate = n_events / seconds
+            self.events = int(min(MAX_CHUNK, max(MIN_CHUNK, rate * self.chunk_seconds)))
+        self._draw(gas._counters())
+
+    def between(self, gas):
+        if (self.checkpoint_every is not None
+                and _time.perf_counter() - self.last_checkpoint >= self.checkpoint_every):
+            self.checkpoints.append(save_checkpoint(gas, self.checkpoint))
+            self.last_checkpoint = _time.perf_counter()
+
+    def _draw(self, st, postfix=None):
+        wall = max(_time.perf_counter() - self.start, 1e-9)
+        done_events = int(st.n_events) - int(self.st0.n_events)
+        done_collisions = int(st.n_collisions) - int(self.st0.n_collisions)
+        self.bar.update(
+            self.limits.fraction(self.st0, st),
+            postfix or f"t={st.time:.4g}, {_si(done_events / wall)} events/s, "
+                       f"{_si(done_collisions / wall)} coll/s")
+
+    def finish(self, gas, reason):
+        st = gas._counters()
+        if reason not in ("no_events", "interrupted"):
+            self.bar.update(1.0, f"t={st.time:.4g}, stopped by {reason}")
+        else:
+            self._draw(st, f"t={st.time:.4g}, stopped by {reason}")

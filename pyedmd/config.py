@@ -236,7 +236,7 @@ def _seed_value(v, where, key="seed"):
 
 def _output_name(value, key, where):
     """An [output] file name: a relative path that stays inside the output folder."""
-    from .experiments import name_problem
+    from .io import name_problem
 
     if not isinstance(value, str):
         raise ConfigError(f"{where}: {key} must be a file name (a string), got {_show(value)}")
@@ -830,11 +830,11 @@ def _expected_end(gas, st):
     infinity when neither says (the frame limit is then checked as frames are written)."""
     ends = [st["until"]] if "until" in st else []
     if "mean_collisions" in st and len(gas) > 1:
-        from .experiments import _collision_rate
+        from .thermo import collision_rate
 
         per_disc = st["mean_collisions"] - 2.0 * gas.n_collisions / len(gas)
         if per_disc > 0:
-            rate = _collision_rate(gas, per_disc=min(1.0, per_disc))
+            rate = collision_rate(gas, per_disc=min(1.0, per_disc))
             if rate > 0:
                 ends.append(gas.time + per_disc / rate)
     return min(ends) if ends else math.inf
@@ -862,7 +862,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     import pyedmd
 
     from . import _sigint, progress as _progress
-    from .experiments import Output
+    from .io import Output
 
     cfg = copy.deepcopy(cfg)
     if seed is not None:

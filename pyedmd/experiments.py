@@ -26,7 +26,6 @@ v0 and masses; the units then follow them.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 
@@ -34,7 +33,9 @@ import numpy as np
 
 from . import progress as _progress
 from ._ffi import lib
-from .errors import InputError, PackingError
+from .errors import PackingError
+from .io import Output, OutputError, name_problem  # noqa: F401  (experiments.Output, as before)
+from .thermo import collision_rate as _collision_rate
 
 __all__ = [
     "maxwell",
@@ -92,105 +93,6 @@ def _ks_pvalue(samples, kT, m=1.0):
         return None
     res = stats.kstest(np.ravel(samples), lambda v: -np.expm1(-m * v * v / (2.0 * kT)))
     return float(res.pvalue)
-
-
-# ---------------------------------------------------------------------------------------------
-# output folder
-
-
-class OutputError(InputError):
-    """An output folder or file name that would overwrite or escape: the message names it."""
-
-    def __init__(self, message, code=None):
-        super().__init__(message, lib.EDMD_EINVAL if code is None else code)
-
-
-def name_problem(name):
-    """Why ``name`` cannot name a file inside an output folder (an absolute path, a ``..``
-    component, a drive), or None when it can."""
-    text = os.fspath(name)
-    parts = text.replace("\\", "/").split("/")
-    if not text or text.endswith(("/", "\\")):
-        return "is not a file name"
-    if os.path.isabs(text) or text.startswith(("/", "\\", "~")) or \
-            (len(text) > 1 and text[1] == ":"):
-        return "must be a file name inside the output folder, not an absolute path"
-    if ".." in parts:
-        return "must be a file name inside the output folder (no '..')"
-    return None
-
-
-class Output:
-    """An output folder: figures, trajectories and a JSON summary, with the list of the
-    files written (``files``: a file is listed once it exists).
-
-    A folder that exists and is not empty is refused (:class:`OutputError`) unless
-    ``force`` is true: a second run never silently replaces the files of the first. Every
-    name is a file inside the folder (:func:`name_problem`)."""
-
-    def __init__(self, out, force=False):
-        self.dir = os.path.abspath(os.fspath(out))
-        if os.path.exists(self.dir) and not os.path.isdir(self.dir):
-            raise OutputError(f"output folder {self.dir} is a file, not a folder")
-        if not force and os.path.isdir(self.dir) and os.listdir(self.dir):
-            raise OutputError(f"output folder {self.dir} is not empty; choose another --out, "
-                              "or pass --force to replace this command's files in it")
-        self.files = []
-
-    def name(self, name):
-        """The path of file ``name`` in the folder (not yet listed); the folder is made on
-        the first name asked for, so a run refused before any output leaves no folder."""
-        problem = name_problem(name)
-        if problem:
-            raise OutputError(f"output name {os.fspath(name)!r} {problem}")
-        os.makedirs(self.dir, exist_ok=True)
-        return os.path.join(self.dir, os.fspath(name))
-
-    def add(self, path):
-        """List ``path`` as written (once); returns it."""
-        if path not in self.files:
-            self.files.append(path)
-        return path
-
-    def path(self, name):
-        """:meth:`name` and :meth:`add` at once, for a file about to be written."""
-        return self.add(self.name(name))
-
-    def savefig(self, fig, name, dpi=120):
-        import matplotlib.pyplot as plt
-
-        p = self.name(name)
-        fig.savefig(p, dpi=dpi, bbox_inches="tight")
-        plt.close(fig)
-        return self.add(p)
-
-    def write_json(self, name, data):
-        p = self.name(name)
-        with open(p, "w", encoding="utf-8") as f:
-            json.dump(_jsonable(data), f, indent=1)
-        return self.add(p)
-
-    def trajectory(self, name, **kwargs):
-        from .io import TrajectoryWriter
-
-        return TrajectoryWriter(self.path(name), **kwargs)
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.bool_, bool)):
-        return bool(x)
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        return x if math.isfinite(x) else str(x)
-    return x
 
 
 def _seeds(seed, k):
@@ -271,15 +173,6 @@ def _speed_gas(n, fraction, seed, masses=1.0, species=None, v0=1.0, restitution=
     vel = pyedmd.isotropic_velocities(n, v0, seed=s_vel)
     return pyedmd.Gas(pos, vel, r, masses=masses, species=species, restitution=restitution,
                       wall_restitution=restitution, wall_tangential=restitution, tc=tc)
-
-
-def _collision_rate(gas, per_disc=1.0):
-    """Collisions per disc per unit time over the next ``per_disc`` collisions per disc, on a
-    copy (the gas itself is not advanced)."""
-    probe = gas.copy()
-    c0, t0 = probe.n_collisions, probe.time
-    probe.run(mean_collisions=2.0 * c0 / len(probe) + per_disc)
-    return 2.0 * (probe.n_collisions - c0) / (len(probe) * max(probe.time - t0, 1e-300))
 
 
 def equilibrium_speeds(n=4000, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0, samples=8,

@@ -78,17 +78,21 @@ The per-disc collision counts are not written to GSD (they are in extxyz).
 
 from __future__ import annotations
 
+import json
+import math
 import os
 
 import numpy as np
 
 from ._closing import Closing
-
+from ._ffi import lib
 from .driver import at_or_before
+from .errors import InputError
 from .thermo import ThermoLog, read_log
 
 __all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
-           "read_log", "format_of", "truncate_gsd", "truncate_log", "PROPERTIES"]
+           "read_log", "format_of", "truncate_gsd", "truncate_log", "PROPERTIES", "Output",
+           "OutputError", "name_problem", "jsonable"]
 
 #: The ``Properties`` of every frame this module writes (what identifies an edmd trajectory).
 PROPERTIES = (
@@ -490,6 +494,107 @@ def read(path, index=-1):
     if not frames:
         raise IndexError(f"{path}: no frame {index!r}")
     return frames[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# output folder
+
+
+class OutputError(InputError):
+    """An output folder or file name that would overwrite or escape: the message names it."""
+
+    def __init__(self, message, code=None):
+        super().__init__(message, lib.EDMD_EINVAL if code is None else code)
+
+
+def name_problem(name):
+    """Why ``name`` cannot name a file inside an output folder (an absolute path, a ``..``
+    component, a drive), or None when it can."""
+    text = os.fspath(name)
+    parts = text.replace("\\", "/").split("/")
+    if not text or text.endswith(("/", "\\")):
+        return "is not a file name"
+    if os.path.isabs(text) or text.startswith(("/", "\\", "~")) or \
+            (len(text) > 1 and text[1] == ":"):
+        return "must be a file name inside the output folder, not an absolute path"
+    if ".." in parts:
+        return "must be a file name inside the output folder (no '..')"
+    return None
+
+
+class Output:
+    """An output folder: figures, trajectories and a JSON summary, with the list of the
+    files written (``files``: a file is listed once it exists).
+
+    A folder that exists and is not empty is refused (:class:`OutputError`) unless
+    ``force`` is true: a second run never silently replaces the files of the first. Every
+    name is a file inside the folder (:func:`name_problem`)."""
+
+    def __init__(self, out, force=False):
+        self.dir = os.path.abspath(os.fspath(out))
+        if os.path.exists(self.dir) and not os.path.isdir(self.dir):
+            raise OutputError(f"output folder {self.dir} is a file, not a folder")
+        if not force and os.path.isdir(self.dir) and os.listdir(self.dir):
+            raise OutputError(f"output folder {self.dir} is not empty; choose another --out, "
+                              "or pass --force to replace this command's files in it")
+        self.files = []
+
+    def name(self, name):
+        """The path of file ``name`` in the folder (not yet listed); the folder is made on
+        the first name asked for, so a run refused before any output leaves no folder."""
+        problem = name_problem(name)
+        if problem:
+            raise OutputError(f"output name {os.fspath(name)!r} {problem}")
+        os.makedirs(self.dir, exist_ok=True)
+        return os.path.join(self.dir, os.fspath(name))
+
+    def add(self, path):
+        """List ``path`` as written (once); returns it."""
+        if path not in self.files:
+            self.files.append(path)
+        return path
+
+    def path(self, name):
+        """:meth:`name` and :meth:`add` at once, for a file about to be written."""
+        return self.add(self.name(name))
+
+    def savefig(self, fig, name, dpi=120):
+        import matplotlib.pyplot as plt
+
+        p = self.name(name)
+        fig.savefig(p, dpi=dpi, bbox_inches="tight")
+        plt.close(fig)
+        return self.add(p)
+
+    def write_json(self, name, data):
+        p = self.name(name)
+        with open(p, "w", encoding="utf-8") as f:
+            json.dump(jsonable(data), f, indent=1)
+        return self.add(p)
+
+    def trajectory(self, name, **kwargs):
+        from .io import TrajectoryWriter
+
+        return TrajectoryWriter(self.path(name), **kwargs)
+
+
+def jsonable(x):
+    """``x`` with numpy scalars and arrays as Python numbers and lists, keys as strings and
+    non-finite floats as strings ('inf', 'nan'), which JSON cannot hold as numbers."""
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else str(x)
+    return x
 
 
 # ---------------------------------------------------------------------------------------------

@@ -30,7 +30,8 @@ import numpy as np
 
 from ._closing import Closing
 
-__all__ = ["Thermo", "measure", "temperature", "pressure", "ThermoLog", "read_log"]
+__all__ = ["Thermo", "measure", "temperature", "pressure", "collision_rate", "ThermoLog",
+           "read_log"]
 
 
 @dataclass(frozen=True)
@@ -103,6 +104,15 @@ def measure(gas, since=None, now=None) -> Thermo:
     z = p * lx * ly / (n * kT) if kT > 0 else math.nan
     return Thermo(t0=float(a.time), t1=float(b.time), kT=float(kT), pressure=float(p),
                   z=float(z), source="virial" if (px and py) else "walls")
+
+
+def collision_rate(gas, per_disc=1.0) -> float:
+    """Disc-disc collisions per disc per unit time (1/time) over the next ``per_disc``
+    collisions per disc, measured on a copy (the gas itself is not advanced)."""
+    probe = gas.copy()
+    c0, t0 = probe.n_collisions, probe.time
+    probe.run(mean_collisions=2.0 * c0 / len(probe) + per_disc)
+    return 2.0 * (probe.n_collisions - c0) / (len(probe) * max(probe.time - t0, 1e-300))
 
 
 def pressure(gas, since=None) -> float:

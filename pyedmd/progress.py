@@ -179,9 +179,6 @@ def run(
     sample_every=None,
     on_sample=None,
     *,
-    total_collisions=None,
-    total_events=None,
-    duration=None,
     progress="auto",
     desc=None,
     checkpoint=None,
@@ -189,6 +186,7 @@ def run(
     chunk_seconds=CHUNK_SECONDS,
     chunked=None,
     file=None,
+    **criteria,
 ) -> RunSummary:
     """Run ``gas`` to the first stop criterion reached, with a progress bar, periodic
     checkpoints and a clean Ctrl-C; return a :class:`RunSummary`.
@@ -196,9 +194,11 @@ def run(
     Parameters
     ----------
     gas : pyedmd.Gas
-    until, duration, collisions, total_collisions, events, total_events, mean_collisions,
-    dissipated, sample_every, on_sample
-        As in :meth:`pyedmd.Gas.run`. Since creation: ``until`` (a time),
+    until, collisions, mean_collisions, dissipated, events, sample_every, on_sample
+        As in :meth:`pyedmd.Gas.run`.
+    **criteria
+        The other stop criteria of :meth:`pyedmd.Gas.run`, by the same keywords
+        (:class:`pyedmd.driver.Stop`). Since creation: ``until`` (a time),
         ``total_collisions``, ``total_events``, ``mean_collisions`` (2 x collisions / N),
         ``dissipated`` (a fraction of the initial kinetic energy). From this call:
         ``duration`` (a time span), ``collisions``, ``events``. ``sample_every`` is an
@@ -224,9 +224,8 @@ def run(
     RunInterrupted
         On Ctrl-C, after saving the checkpoint.
     """
-    stop = driver.Stop(until=until, duration=duration, collisions=collisions,
-                       total_collisions=total_collisions, mean_collisions=mean_collisions,
-                       dissipated=dissipated, events=events, total_events=total_events)
+    stop = driver.Stop(until=until, collisions=collisions, mean_collisions=mean_collisions,
+                       dissipated=dissipated, events=events, **criteria)
     if checkpoint_every is not None and checkpoint is None:
         raise ValueError("checkpoint_every needs checkpoint (the path to save to)")
     show = progress_enabled(progress)

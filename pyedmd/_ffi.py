@@ -81,11 +81,17 @@ def _library_candidates():
                 yield path
 
 
+def _env_file(var):
+    """The file named by the environment variable ``var`` (None if unset)."""
+    env = os.environ.get(var)
+    if env and not os.path.isfile(env):
+        raise ImportError(f"{var}={env!r} does not name a file")
+    return env or None
+
+
 def _find_library() -> str:
-    env = os.environ.get("EDMD_LIBRARY")
+    env = _env_file("EDMD_LIBRARY")
     if env:
-        if not os.path.isfile(env):
-            raise ImportError(f"EDMD_LIBRARY={env!r} does not name a file")
         return env
     for path in _library_candidates():
         return path
@@ -97,10 +103,8 @@ def _find_library() -> str:
 
 
 def _find_header() -> str:
-    env = os.environ.get("EDMD_HEADER")
+    env = _env_file("EDMD_HEADER")
     if env:
-        if not os.path.isfile(env):
-            raise ImportError(f"EDMD_HEADER={env!r} does not name a file")
         return env
     source_tree = os.path.join(_REPO, "libedmd", "include", "edmd.h")
     installed = _installed_package_dir()

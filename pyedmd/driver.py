@@ -483,7 +483,6 @@ def drive(gas, stop, sample_every=None, on_sample=None, chunks=None) -> RunResul
                     if t_sample == until:
                         break
                     clock.advance()
-                    st = gas._counters()  # on_sample may not run the gas, but reads it
                 elif reason not in ("collisions", "events"):
                     break  # (a count may be a chunk's: the check above decides)
         st1 = gas._counters()

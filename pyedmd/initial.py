@@ -23,7 +23,7 @@ import numpy as np
 
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .errors import OutOfMemoryError, check
-from ._convert import periodic_mask
+from ._convert import per_disc, periodic_mask
 
 __all__ = [
     "MAX_DISCS",
@@ -134,13 +134,10 @@ def _scalar_or_per_disc(name, value, n):
     """A C argument pair (pointer to n doubles or NULL, scalar used when NULL) for a value
     that is a scalar or has shape (n,); also the array the pointer refers to, which the
     caller keeps alive for the call."""
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim == 0:
-        return ffi.NULL, float(arr), None
-    if arr.shape == (n,):
-        keep = np.ascontiguousarray(arr)
-        return (ffi.from_buffer("double[]", keep) if n else ffi.NULL), 0.0, keep
-    raise ValueError(f"{name} must be a scalar or have shape (n,) = ({n},), got shape {arr.shape}")
+    scalar, keep = per_disc(name, value, n)
+    if keep is None:
+        return ffi.NULL, scalar, None
+    return (ffi.from_buffer("double[]", keep) if n else ffi.NULL), 0.0, keep
 
 
 def random_positions(n, radius, region=None, seed=None, periodic=None, *, box=None):

@@ -179,3 +179,13 @@ def test_a_whole_setup_runs():
     assert gas.momentum == pytest.approx([0.0, 0.0], abs=1e-12)
     gas.run(mean_collisions=10)
     assert gas.n_collisions == 1500
+
+
+def test_per_disc_values_are_checked_as_the_gas_checks_them():
+    # the same rule as Gas(radii=...): a complex array is refused, not cast to its real part
+    with pytest.raises(ValueError, match="radius: cannot convert.*complex"):
+        pyedmd.random_positions(3, np.array([0.01 + 1j] * 3), seed=1)
+    with pytest.raises(ValueError, match="masses: cannot convert.*complex"):
+        pyedmd.maxwell_velocities(3, 1.0, masses=np.array([1 + 1j] * 3), seed=1)
+    with pytest.raises(ValueError, match=r"radius must be a scalar or have shape \(N,\) = \(3,\)"):
+        pyedmd.random_positions(3, [0.01, 0.01], seed=1)

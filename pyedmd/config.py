@@ -34,6 +34,7 @@ import numpy as np
 
 from . import driver
 from ._ffi import lib
+from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
 from .errors import InputError, PackingError
 from .initial import CLOSE_PACKING
 
@@ -771,59 +772,6 @@ def _refuse_resume(what, rows):
 # running
 
 
-#: A run that would write more trajectory frames or bytes than this needs ``force``.
-MAX_FRAMES = 100_000
-MAX_TRAJECTORY_BYTES = 20 * 10**9
-#: Bytes of one disc's line in a frame (12 round-trip floats and 4 integers), about.
-_BYTES_PER_DISC = 250
-
-
-def frame_bytes(n) -> int:
-    """About how many bytes one extxyz frame of ``n`` discs takes."""
-    return 600 + _BYTES_PER_DISC * int(n)
-
-
-class FrameLimit:
-    """The trajectory-size limit of a run: :meth:`check_ahead` refuses an estimated number
-    of frames beyond :data:`MAX_FRAMES`, :data:`MAX_TRAJECTORY_BYTES` or the free space of
-    ``directory``; calling it once per frame written raises when a run whose length could
-    not be estimated goes beyond. ``where`` names the setting (an option or a key) in the
-    message; ``force`` lifts the limit."""
-
-    def __init__(self, gas, where, force=False, directory="."):
-        import shutil
-
-        self.where, self.force = where, force
-        self.per_frame = frame_bytes(len(gas))
-        self.frames = 0
-        try:
-            self.free = shutil.disk_usage(directory).free
-        except OSError:
-            self.free = math.inf
-
-    def _refuse(self, frames, ahead):
-        size = frames * self.per_frame
-        if self.force or (frames <= MAX_FRAMES and size <= min(MAX_TRAJECTORY_BYTES,
-                                                                 self.free)):
-            return
-        why = (f"more than the {self.free / 1e9:.3g} GB free on the disk" if size > self.free
-               else f"beyond the limit of {MAX_FRAMES} frames / "
-                    f"{MAX_TRAJECTORY_BYTES / 1e9:g} GB")
-        what = (f"would write about {frames:.0f} trajectory frames ({size / 1e9:.3g} GB)"
-                if ahead else f"has written {frames} trajectory frames ({size / 1e9:.3g} GB)")
-        raise ConfigError(f"{self.where} {what}, {why}; sample less often, or pass --force")
-
-    def check_ahead(self, frames):
-        """Refuse a run expected to write ``frames`` more frames."""
-        if math.isfinite(frames):
-            self._refuse(max(0, math.ceil(frames)) + 2, True)
-
-    def __call__(self, gas=None):
-        self.frames += 1
-        if self.frames > MAX_FRAMES or self.frames * self.per_frame > MAX_TRAJECTORY_BYTES:
-            self._refuse(self.frames, False)
-
-
 def _expected_end(gas, st):
     """The time a run to the criteria ``st`` is expected to end at: ``until``, or when
     ``mean_collisions`` is reached at the collision rate of a short probe run on a copy;
@@ -853,7 +801,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     collision parameters), except for the stop criteria, whose change is recorded in
     ``run.json``; the trajectory must be that run's, whole up to the checkpoint's time, and
     is cut back to it and appended to. ``force`` also lifts the limit on the trajectory's
-    size (:class:`FrameLimit`). Ctrl-C (and SIGTERM, under the command line) saves
+    size (:class:`pyedmd.io.FrameLimit`). Ctrl-C (and SIGTERM, under the command line) saves
     the checkpoint and raises :class:`pyedmd.progress.RunInterrupted`; a checkpoint that
     exists when the run completes is brought up to its final state.
     """
@@ -913,7 +861,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     every = cfg["sampling"]["every"]
     st = cfg["stop"]
     tpath = o.name(ou["trajectory"]) if ou["trajectory"] else None
-    limit = FrameLimit(gas, f"[sampling] every = {every!r}", force, o.dir)
+    limit = FrameLimit(gas, f"[sampling] every = {every!r}", force, o.dir, ConfigError)
     if tpath and every is not None:
         limit.check_ahead((_expected_end(gas, st) - gas.time) / every)
     appending = bool(resumed_from and tpath and os.path.exists(tpath))

@@ -218,7 +218,7 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     """
     plt = _mpl()
     from . import plot
-    from .config import FrameLimit
+    from .io import FrameLimit
 
     o = Output(out, force=force)
     gas = _speed_gas(n, fraction, seed, v0=v0, lattice=lattice)
@@ -567,7 +567,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     """
     plt = _mpl()
     from . import plot
-    from .config import FrameLimit
+    from .io import FrameLimit
 
     if not 0.0 <= float(stop) <= 1.0:
         raise ValueError(f"stop must be a fraction in [0, 1], got {stop!r}")

@@ -1,8 +1,10 @@
-"""The :class:`Gas`: a system of hard discs held by libedmd, and :class:`RunResult`.
+"""The :class:`Gas`: a system of hard discs held by libedmd, and :class:`Stats`.
 
-All physics happens in C. This module converts arguments to C types, calls the library, maps
-its status codes to exceptions (:mod:`pyedmd.errors`) and copies the state into numpy arrays
-(one C call per array, no Python loop over discs, no Python work per event).
+All physics happens in C. This module hands the arguments (checked by
+:mod:`pyedmd._convert`) to the library, maps its status codes to exceptions
+(:mod:`pyedmd.errors`) and copies the state into numpy arrays (one C call per array, no
+Python loop over discs, no Python work per event). Runs go through :mod:`pyedmd.driver`
+(:class:`RunResult` lives there), the ASE conversion through :mod:`pyedmd.io`.
 
 Units are the caller's: lengths, times and masses in any consistent units; energies are
 mass * length^2 / time^2, momenta mass * length / time. Time is 0 when a gas is created.

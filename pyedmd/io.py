@@ -92,7 +92,7 @@ from .thermo import ThermoLog, read_log
 
 __all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
            "read_log", "format_of", "truncate_gsd", "truncate_log", "PROPERTIES", "Output",
-           "OutputError", "name_problem", "jsonable"]
+           "OutputError", "name_problem", "jsonable", "FrameLimit", "frame_bytes"]
 
 #: The ``Properties`` of every frame this module writes (what identifies an edmd trajectory).
 PROPERTIES = (
@@ -595,6 +595,61 @@ def jsonable(x):
         x = float(x)
         return x if math.isfinite(x) else str(x)
     return x
+
+
+#: A run that would write more trajectory frames or bytes than this needs ``force``.
+MAX_FRAMES = 100_000
+MAX_TRAJECTORY_BYTES = 20 * 10**9
+#: Bytes of one disc's line in a frame (12 round-trip floats and 4 integers), about.
+_BYTES_PER_DISC = 250
+
+
+def frame_bytes(n) -> int:
+    """About how many bytes one extxyz frame of ``n`` discs takes."""
+    return 600 + _BYTES_PER_DISC * int(n)
+
+
+class FrameLimit:
+    """The trajectory-size limit of a run: :meth:`check_ahead` refuses an estimated number
+    of frames beyond :data:`MAX_FRAMES`, :data:`MAX_TRAJECTORY_BYTES` or the free space of
+    ``directory``; calling it once per frame written raises when a run whose length could
+    not be estimated goes beyond. ``where`` names the setting (an option or a key) in the
+    message of the ``error`` raised (an :class:`OutputError` unless the caller names a
+    subclass of its own); ``force`` lifts the limit."""
+
+    def __init__(self, gas, where, force=False, directory=".", error=None):
+        import shutil
+
+        self.where, self.force = where, force
+        self.error = error or OutputError
+        self.per_frame = frame_bytes(len(gas))
+        self.frames = 0
+        try:
+            self.free = shutil.disk_usage(directory).free
+        except OSError:
+            self.free = math.inf
+
+    def _refuse(self, frames, ahead):
+        size = frames * self.per_frame
+        if self.force or (frames <= MAX_FRAMES and size <= min(MAX_TRAJECTORY_BYTES,
+                                                                 self.free)):
+            return
+        why = (f"more than the {self.free / 1e9:.3g} GB free on the disk" if size > self.free
+               else f"beyond the limit of {MAX_FRAMES} frames / "
+                    f"{MAX_TRAJECTORY_BYTES / 1e9:g} GB")
+        what = (f"would write about {frames:.0f} trajectory frames ({size / 1e9:.3g} GB)"
+                if ahead else f"has written {frames} trajectory frames ({size / 1e9:.3g} GB)")
+        raise self.error(f"{self.where} {what}, {why}; sample less often, or pass --force")
+
+    def check_ahead(self, frames):
+        """Refuse a run expected to write ``frames`` more frames."""
+        if math.isfinite(frames):
+            self._refuse(max(0, math.ceil(frames)) + 2, True)
+
+    def __call__(self, gas=None):
+        self.frames += 1
+        if self.frames > MAX_FRAMES or self.frames * self.per_frame > MAX_TRAJECTORY_BYTES:
+            self._refuse(self.frames, False)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -32,7 +32,9 @@ import os
 
 import numpy as np
 
+from . import driver
 from ._ffi import lib
+from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
 from .errors import InputError, PackingError
 from .initial import CLOSE_PACKING
 
@@ -122,15 +124,19 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
-    "stop": {"until", "total_collisions", "mean_collisions", "dissipated", "total_events"},
+    "stop": set(driver.names("creation")),
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
                "checkpoint_every", "thermo"},
 }
 
-#: [stop] names that count from the call in Python, so mean something else than a total.
-_STOP_FROM_CALL = {"collisions": "total_collisions", "events": "total_events",
-                   "duration": "until"}
+#: [stop] names that count from the call in Python, so mean something else than a total:
+#: the name of the total.
+_STOP_FROM_CALL = {name: driver.twin(name) for name in driver.names("call")}
+
+#: _num's bounds for each kind of stop criterion (pyedmd.driver.kind).
+_STOP_BOUNDS = {"end time": dict(minimum=0.0), "real": dict(minimum=0.0),
+                "fraction": dict(minimum=0.0, maximum=1.0), "count": dict(integer=True, minimum=0)}
 
 
 #: Files of the output folder that the run itself names.
@@ -231,7 +237,7 @@ def _seed_value(v, where, key="seed"):
 
 def _output_name(value, key, where):
     """An [output] file name: a relative path that stays inside the output folder."""
-    from .experiments import name_problem
+    from .io import name_problem
 
     if not isinstance(value, str):
         raise ConfigError(f"{where}: {key} must be a file name (a string), got {_show(value)}")
@@ -404,16 +410,10 @@ def normalise(raw, source="<config>") -> dict:
     st = cfg["stop"]
     where = f"{source} [stop]"
     if not st:
-        raise ConfigError(f"{source}: [stop] needs at least one of until, total_collisions, "
-                          "mean_collisions, dissipated, total_events")
-    for key in ("until", "mean_collisions"):
-        if key in st:
-            st[key] = _num(st, key, where, minimum=0.0)
-    if "dissipated" in st:
-        st["dissipated"] = _num(st, "dissipated", where, minimum=0.0, maximum=1.0)
-    for key in ("total_collisions", "total_events"):
-        if key in st:
-            st[key] = _num(st, key, where, integer=True, minimum=0)
+        raise ConfigError(f"{source}: [stop] needs at least one of "
+                          f"{', '.join(driver.names('creation'))}")
+    for key in st:
+        st[key] = _num(st, key, where, **_STOP_BOUNDS[driver.kind(key)])
 
     sa = cfg["sampling"]
     sa["every"] = _num(sa, "every", f"{source} [sampling]", positive=True)
@@ -635,15 +635,16 @@ def _frames_of(path):
     return frames
 
 
-def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
+def truncate_trajectory(path, t_max, every=None) -> int:
     """Cut an extxyz file written by :class:`pyedmd.io.TrajectoryWriter` after the last
-    complete frame whose ``time`` is at most ``t_max`` (so a resumed run appends without
-    duplicates or a half-written frame). Returns the number of frames kept."""
+    complete frame whose ``time`` is at most ``t_max``, or the same sample time of
+    ``sample_every=every`` (:func:`pyedmd.driver.at_or_before`), so a resumed run appends
+    without duplicates or a half-written frame. Returns the number of frames kept."""
     keep_bytes = 0
     kept = 0
     for frame in _frames_of(path):
         t = frame["time"] if frame["time"] is not None else math.inf
-        if not frame["complete"] or t > t_max * (1 + rtol) + 1e-300:
+        if not frame["complete"] or not driver.at_or_before(t, t_max, every):
             break
         keep_bytes = frame["end"]
         kept += 1
@@ -654,14 +655,10 @@ def truncate_trajectory(path, t_max, rtol=1e-12) -> int:
 
 def _sample_times(t_end, every):
     """The sample times of ``Gas.run(sample_every=every)`` from time 0 up to ``t_end``."""
-    from .gas import _SampleClock
+    import itertools
 
-    clock = _SampleClock(0.0, every, None)
-    times = []
-    while clock.time(clock.k) <= t_end:
-        times.append(clock.time(clock.k))
-        clock.k += 1
-    return times
+    return list(itertools.takewhile(lambda t: t <= t_end,
+                                    driver.SampleClock(0.0, every, None).times()))
 
 
 def check_resumable_trajectory(path, gas, every, name="trajectory"):
@@ -775,70 +772,17 @@ def _refuse_resume(what, rows):
 # running
 
 
-#: A run that would write more trajectory frames or bytes than this needs ``force``.
-MAX_FRAMES = 100_000
-MAX_TRAJECTORY_BYTES = 20 * 10**9
-#: Bytes of one disc's line in a frame (12 round-trip floats and 4 integers), about.
-_BYTES_PER_DISC = 250
-
-
-def frame_bytes(n) -> int:
-    """About how many bytes one extxyz frame of ``n`` discs takes."""
-    return 600 + _BYTES_PER_DISC * int(n)
-
-
-class FrameLimit:
-    """The trajectory-size limit of a run: :meth:`check_ahead` refuses an estimated number
-    of frames beyond :data:`MAX_FRAMES`, :data:`MAX_TRAJECTORY_BYTES` or the free space of
-    ``directory``; calling it once per frame written raises when a run whose length could
-    not be estimated goes beyond. ``where`` names the setting (an option or a key) in the
-    message; ``force`` lifts the limit."""
-
-    def __init__(self, gas, where, force=False, directory="."):
-        import shutil
-
-        self.where, self.force = where, force
-        self.per_frame = frame_bytes(len(gas))
-        self.frames = 0
-        try:
-            self.free = shutil.disk_usage(directory).free
-        except OSError:
-            self.free = math.inf
-
-    def _refuse(self, frames, ahead):
-        size = frames * self.per_frame
-        if self.force or (frames <= MAX_FRAMES and size <= min(MAX_TRAJECTORY_BYTES,
-                                                                 self.free)):
-            return
-        why = (f"more than the {self.free / 1e9:.3g} GB free on the disk" if size > self.free
-               else f"beyond the limit of {MAX_FRAMES} frames / "
-                    f"{MAX_TRAJECTORY_BYTES / 1e9:g} GB")
-        what = (f"would write about {frames:.0f} trajectory frames ({size / 1e9:.3g} GB)"
-                if ahead else f"has written {frames} trajectory frames ({size / 1e9:.3g} GB)")
-        raise ConfigError(f"{self.where} {what}, {why}; sample less often, or pass --force")
-
-    def check_ahead(self, frames):
-        """Refuse a run expected to write ``frames`` more frames."""
-        if math.isfinite(frames):
-            self._refuse(max(0, math.ceil(frames)) + 2, True)
-
-    def __call__(self, gas=None):
-        self.frames += 1
-        if self.frames > MAX_FRAMES or self.frames * self.per_frame > MAX_TRAJECTORY_BYTES:
-            self._refuse(self.frames, False)
-
-
 def _expected_end(gas, st):
     """The time a run to the criteria ``st`` is expected to end at: ``until``, or when
     ``mean_collisions`` is reached at the collision rate of a short probe run on a copy;
     infinity when neither says (the frame limit is then checked as frames are written)."""
     ends = [st["until"]] if "until" in st else []
     if "mean_collisions" in st and len(gas) > 1:
-        from .experiments import _collision_rate
+        from .thermo import collision_rate
 
         per_disc = st["mean_collisions"] - 2.0 * gas.n_collisions / len(gas)
         if per_disc > 0:
-            rate = _collision_rate(gas, per_disc=min(1.0, per_disc))
+            rate = collision_rate(gas, per_disc=min(1.0, per_disc))
             if rate > 0:
                 ends.append(gas.time + per_disc / rate)
     return min(ends) if ends else math.inf
@@ -857,7 +801,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     collision parameters), except for the stop criteria, whose change is recorded in
     ``run.json``; the trajectory must be that run's, whole up to the checkpoint's time, and
     is cut back to it and appended to. ``force`` also lifts the limit on the trajectory's
-    size (:class:`FrameLimit`). Ctrl-C (and SIGTERM, under the command line) saves
+    size (:class:`pyedmd.io.FrameLimit`). Ctrl-C (and SIGTERM, under the command line) saves
     the checkpoint and raises :class:`pyedmd.progress.RunInterrupted`; a checkpoint that
     exists when the run completes is brought up to its final state.
     """
@@ -866,8 +810,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     import pyedmd
 
     from . import _sigint, progress as _progress
-    from .experiments import Output
-    from .gas import sample_index
+    from .io import Output
 
     cfg = copy.deepcopy(cfg)
     if seed is not None:
@@ -918,7 +861,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     every = cfg["sampling"]["every"]
     st = cfg["stop"]
     tpath = o.name(ou["trajectory"]) if ou["trajectory"] else None
-    limit = FrameLimit(gas, f"[sampling] every = {every!r}", force, o.dir)
+    limit = FrameLimit(gas, f"[sampling] every = {every!r}", force, o.dir, ConfigError)
     if tpath and every is not None:
         limit.check_ahead((_expected_end(gas, st) - gas.time) / every)
     appending = bool(resumed_from and tpath and os.path.exists(tpath))
@@ -943,7 +886,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     if ou["thermo"]:
         lpath = o.name(ou["thermo"])
         if resumed_from and os.path.exists(lpath):
-            pyedmd.io.truncate_log(lpath, gas.time)
+            pyedmd.io.truncate_log(lpath, gas.time, every)
             thermo = pyedmd.io.ThermoLog(lpath, mode="a")
         else:
             thermo = pyedmd.io.ThermoLog(lpath)
@@ -952,16 +895,15 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
     if tpath:
         if appending:
             if pyedmd.io.format_of(tpath) == "gsd":
-                pyedmd.io.truncate_gsd(tpath, gas.time)
+                pyedmd.io.truncate_gsd(tpath, gas.time, every)
             else:
-                truncate_trajectory(tpath, gas.time)
+                truncate_trajectory(tpath, gas.time, every)
             traj = pyedmd.io.TrajectoryWriter(tpath, mode="a", endpoints=False)
         else:
             traj = pyedmd.io.TrajectoryWriter(tpath, endpoints=False)
             write(gas)
         o.add(tpath)
-    kwargs = {key: st[key] for key in ("until", "mean_collisions", "dissipated",
-                                        "total_collisions", "total_events") if key in st}
+    kwargs = dict(st)
     if every is not None and (traj is not None or thermo is not None):
         kwargs.update(sample_every=every, on_sample=write)
     try:
@@ -975,7 +917,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         # resumed run (which counts its start as sampled when it is a sample time) would
         # leave a gap.
         if ((traj is not None or thermo is not None) and every and last["time"] != gas.time
-                and sample_index(gas.time, every) is not None):
+                and driver.sample_index(gas.time, every) is not None):
             write(gas)
         raise
     finally:

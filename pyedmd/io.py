@@ -78,16 +78,21 @@ The per-disc collision counts are not written to GSD (they are in extxyz).
 
 from __future__ import annotations
 
+import json
+import math
 import os
 
 import numpy as np
 
 from ._closing import Closing
-
+from ._ffi import lib
+from .driver import at_or_before
+from .errors import InputError
 from .thermo import ThermoLog, read_log
 
 __all__ = ["TrajectoryWriter", "read_trajectory", "read", "format_frame", "ThermoLog",
-           "read_log", "format_of", "truncate_gsd", "truncate_log", "PROPERTIES"]
+           "read_log", "format_of", "truncate_gsd", "truncate_log", "PROPERTIES", "Output",
+           "OutputError", "name_problem", "jsonable", "FrameLimit", "frame_bytes"]
 
 #: The ``Properties`` of every frame this module writes (what identifies an edmd trajectory).
 PROPERTIES = (
@@ -318,9 +323,10 @@ class TrajectoryWriter(Closing):
             pass
 
 
-def truncate_gsd(path, t_max, rtol=1e-12) -> int:
+def truncate_gsd(path, t_max, every=None) -> int:
     """Cut a GSD file written by :class:`TrajectoryWriter` after its last frame whose
-    ``edmd/time`` is at most ``t_max`` (so that a resumed run appends without duplicates),
+    ``edmd/time`` is at most ``t_max``, or the same sample time of ``sample_every=every``
+    (:func:`pyedmd.driver.at_or_before`), so that a resumed run appends without duplicates,
     copying the kept frames chunk by chunk, unchanged. Returns the number of frames kept."""
     _gsd_hoomd()
     import gsd.fl
@@ -331,8 +337,8 @@ def truncate_gsd(path, t_max, rtol=1e-12) -> int:
         names = src.find_matching_chunk_names("")
         keep = 0
         while keep < src.nframes:
-            t = src.read_chunk(frame=keep, name="log/edmd/time")[0]
-            if t > t_max * (1 + rtol) + 1e-300:
+            t = float(src.read_chunk(frame=keep, name="log/edmd/time")[0])
+            if not at_or_before(t, t_max, every):
                 break
             keep += 1
         if keep == src.nframes:
@@ -348,9 +354,10 @@ def truncate_gsd(path, t_max, rtol=1e-12) -> int:
     return keep
 
 
-def truncate_log(path, t_max, rtol=1e-12) -> int:
-    """Cut a :class:`ThermoLog` file after its last row whose time is at most ``t_max``
-    (and any half-written row). Returns the number of rows kept."""
+def truncate_log(path, t_max, every=None) -> int:
+    """Cut a :class:`ThermoLog` file after its last row whose time is at most ``t_max``, or
+    the same sample time of ``sample_every=every`` (:func:`pyedmd.driver.at_or_before`), and
+    after any half-written row. Returns the number of rows kept."""
     keep_bytes, kept = 0, 0
     with open(os.fspath(path), "rb") as f:
         header = f.readline()
@@ -363,7 +370,7 @@ def truncate_log(path, t_max, rtol=1e-12) -> int:
                 t = float(line.split(b",", 1)[0])
             except ValueError:
                 break
-            if t > t_max * (1 + rtol) + 1e-300:
+            if not at_or_before(t, t_max, every):
                 break
             keep_bytes += len(line)
             kept += 1
@@ -487,3 +494,250 @@ def read(path, index=-1):
     if not frames:
         raise IndexError(f"{path}: no frame {index!r}")
     return frames[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# output folder
+
+
+class OutputError(InputError):
+    """An output folder or file name that would overwrite or escape: the message names it."""
+
+    def __init__(self, message, code=None):
+        super().__init__(message, lib.EDMD_EINVAL if code is None else code)
+
+
+def name_problem(name):
+    """Why ``name`` cannot name a file inside an output folder (an absolute path, a ``..``
+    component, a drive), or None when it can."""
+    text = os.fspath(name)
+    parts = text.replace("\\", "/").split("/")
+    if not text or text.endswith(("/", "\\")):
+        return "is not a file name"
+    if os.path.isabs(text) or text.startswith(("/", "\\", "~")) or \
+            (len(text) > 1 and text[1] == ":"):
+        return "must be a file name inside the output folder, not an absolute path"
+    if ".." in parts:
+        return "must be a file name inside the output folder (no '..')"
+    return None
+
+
+class Output:
+    """An output folder: figures, trajectories and a JSON summary, with the list of the
+    files written (``files``: a file is listed once it exists).
+
+    A folder that exists and is not empty is refused (:class:`OutputError`) unless
+    ``force`` is true: a second run never silently replaces the files of the first. Every
+    name is a file inside the folder (:func:`name_problem`)."""
+
+    def __init__(self, out, force=False):
+        self.dir = os.path.abspath(os.fspath(out))
+        if os.path.exists(self.dir) and not os.path.isdir(self.dir):
+            raise OutputError(f"output folder {self.dir} is a file, not a folder")
+        if not force and os.path.isdir(self.dir) and os.listdir(self.dir):
+            raise OutputError(f"output folder {self.dir} is not empty; choose another --out, "
+                              "or pass --force to replace this command's files in it")
+        self.files = []
+
+    def name(self, name):
+        """The path of file ``name`` in the folder (not yet listed); the folder is made on
+        the first name asked for, so a run refused before any output leaves no folder."""
+        problem = name_problem(name)
+        if problem:
+            raise OutputError(f"output name {os.fspath(name)!r} {problem}")
+        os.makedirs(self.dir, exist_ok=True)
+        return os.path.join(self.dir, os.fspath(name))
+
+    def add(self, path):
+        """List ``path`` as written (once); returns it."""
+        if path not in self.files:
+            self.files.append(path)
+        return path
+
+    def path(self, name):
+        """:meth:`name` and :meth:`add` at once, for a file about to be written."""
+        return self.add(self.name(name))
+
+    def savefig(self, fig, name, dpi=120):
+        import matplotlib.pyplot as plt
+
+        p = self.name(name)
+        fig.savefig(p, dpi=dpi, bbox_inches="tight")
+        plt.close(fig)
+        return self.add(p)
+
+    def write_json(self, name, data):
+        p = self.name(name)
+        with open(p, "w", encoding="utf-8") as f:
+            json.dump(jsonable(data), f, indent=1)
+        return self.add(p)
+
+    def trajectory(self, name, **kwargs):
+        from .io import TrajectoryWriter
+
+        return TrajectoryWriter(self.path(name), **kwargs)
+
+
+def jsonable(x):
+    """``x`` with numpy scalars and arrays as Python numbers and lists, keys as strings and
+    non-finite floats as strings ('inf', 'nan'), which JSON cannot hold as numbers."""
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else str(x)
+    return x
+
+
+#: A run that would write more trajectory frames or bytes than this needs ``force``.
+MAX_FRAMES = 100_000
+MAX_TRAJECTORY_BYTES = 20 * 10**9
+#: Bytes of one disc's line in a frame (12 round-trip floats and 4 integers), about.
+_BYTES_PER_DISC = 250
+
+
+def frame_bytes(n) -> int:
+    """About how many bytes one extxyz frame of ``n`` discs takes."""
+    return 600 + _BYTES_PER_DISC * int(n)
+
+
+class FrameLimit:
+    """The trajectory-size limit of a run: :meth:`check_ahead` refuses an estimated number
+    of frames beyond :data:`MAX_FRAMES`, :data:`MAX_TRAJECTORY_BYTES` or the free space of
+    ``directory``; calling it once per frame written raises when a run whose length could
+    not be estimated goes beyond. ``where`` names the setting (an option or a key) in the
+    message of the ``error`` raised (an :class:`OutputError` unless the caller names a
+    subclass of its own); ``force`` lifts the limit."""
+
+    def __init__(self, gas, where, force=False, directory=".", error=None):
+        import shutil
+
+        self.where, self.force = where, force
+        self.error = error or OutputError
+        self.per_frame = frame_bytes(len(gas))
+        self.frames = 0
+        try:
+            self.free = shutil.disk_usage(directory).free
+        except OSError:
+            self.free = math.inf
+
+    def _refuse(self, frames, ahead):
+        size = frames * self.per_frame
+        if self.force or (frames <= MAX_FRAMES and size <= min(MAX_TRAJECTORY_BYTES,
+                                                                 self.free)):
+            return
+        why = (f"more than the {self.free / 1e9:.3g} GB free on the disk" if size > self.free
+               else f"beyond the limit of {MAX_FRAMES} frames / "
+                    f"{MAX_TRAJECTORY_BYTES / 1e9:g} GB")
+        what = (f"would write about {frames:.0f} trajectory frames ({size / 1e9:.3g} GB)"
+                if ahead else f"has written {frames} trajectory frames ({size / 1e9:.3g} GB)")
+        raise self.error(f"{self.where} {what}, {why}; sample less often, or pass --force")
+
+    def check_ahead(self, frames):
+        """Refuse a run expected to write ``frames`` more frames."""
+        if math.isfinite(frames):
+            self._refuse(max(0, math.ceil(frames)) + 2, True)
+
+    def __call__(self, gas=None):
+        self.frames += 1
+        if self.frames > MAX_FRAMES or self.frames * self.per_frame > MAX_TRAJECTORY_BYTES:
+            self._refuse(self.frames, False)
+
+
+# ---------------------------------------------------------------------------------------------
+# ASE: a gas as ase.Atoms and back (Gas.to_atoms, Gas.from_atoms)
+
+
+def to_atoms(gas):
+    """:meth:`pyedmd.Gas.to_atoms` (its docstring says what goes where)."""
+    from ase import Atoms
+
+    n = len(gas)
+    lx, ly = gas.box
+    px, py = gas.periodic
+    pos = np.zeros((n, 3))
+    pos[:, :2] = gas.positions
+    vel = np.zeros((n, 3))
+    vel[:, :2] = gas.velocities
+    species = gas.species
+    atoms = Atoms(
+        numbers=np.zeros(n, dtype=int),
+        positions=pos,
+        cell=[[lx, 0.0, 0.0], [0.0, ly, 0.0], [0.0, 0.0, max(lx, ly)]],
+        pbc=(px, py, False),
+        masses=gas.masses,
+        tags=species.astype(int),
+    )
+    atoms.set_velocities(vel)
+    atoms.new_array("velo", vel)
+    atoms.new_array("radius", gas.radii)
+    atoms.new_array("id", np.arange(n, dtype=np.int64))
+    atoms.new_array("species", species.astype(np.int64))
+    atoms.new_array("collisions", gas.collision_counts.astype(np.int64))
+    atoms.new_array("wall_collisions", gas.wall_collision_counts.astype(np.int64))
+    img = np.zeros((n, 3), dtype=np.int64)
+    img[:, :2] = gas.images
+    atoms.new_array("image", img)
+    st = gas.stats()
+    atoms.info["time"] = float(st.time)
+    atoms.info["n_collisions"] = int(st.n_collisions)
+    atoms.info["n_wall_collisions"] = int(st.n_wall_collisions)
+    atoms.info["kinetic_energy"] = float(st.kinetic_energy)
+    atoms.info["dissipated_energy"] = float(st.dissipated_energy)
+    return atoms
+
+
+def from_atoms(gas_class, atoms, radii=None, masses=None, velocities=None, species=None,
+               **params):
+    """:meth:`pyedmd.Gas.from_atoms`, making the gas with ``gas_class``."""
+    unknown = set(params) - {"restitution", "wall_restitution", "wall_tangential", "tc"}
+    if unknown:
+        raise TypeError(f"from_atoms() got unexpected keyword arguments {sorted(unknown)}")
+    n = len(atoms)
+    if n == 0:
+        raise ValueError("from_atoms: the atoms are empty (no discs)")
+    xyz = np.asarray(atoms.get_positions(), dtype=np.float64)
+    if np.any(xyz[:, 2] != xyz[0, 2]):
+        k = int(np.flatnonzero(xyz[:, 2] != xyz[0, 2])[0])
+        raise ValueError(f"from_atoms: the atoms are not in one plane z = "
+                         f"{float(xyz[0, 2])!r} (atom {k} has z = {float(xyz[k, 2])!r}); "
+                         "discs live in the x-y plane")
+    cell = np.asarray(atoms.get_cell(), dtype=np.float64)
+    if (cell[0, 1] != 0 or cell[0, 2] != 0 or cell[1, 0] != 0 or cell[1, 2] != 0
+            or not (cell[0, 0] > 0 and cell[1, 1] > 0)):
+        raise ValueError("from_atoms: the cell must be rectangular with a = (Lx, 0, 0), "
+                         f"b = (0, Ly, 0), Lx, Ly > 0; got a = {cell[0].tolist()}, "
+                         f"b = {cell[1].tolist()}")
+    arrays = atoms.arrays
+    if radii is None:
+        if "radius" not in arrays:
+            raise ValueError("from_atoms: the atoms have no 'radius' array; pass radii=")
+        radii = arrays["radius"]
+    if masses is None:
+        masses = arrays["masses"] if "masses" in arrays else 1.0
+    if velocities is None:
+        if "velo" in arrays:
+            velocities = np.asarray(arrays["velo"])[:, :2]
+        elif "momenta" in arrays:
+            velocities = np.asarray(atoms.get_velocities())[:, :2]
+    if species is None:
+        if "species" in arrays:
+            species = arrays["species"]
+        elif "tags" in arrays:
+            species = arrays["tags"]
+    images = None
+    if "image" in arrays:
+        images = np.asarray(arrays["image"])[:, :2]
+    pbc = atoms.get_pbc()
+    return gas_class(xyz[:, :2], velocities, radii, masses=masses,
+                     box=(float(cell[0, 0]), float(cell[1, 1])),
+                     periodic=(bool(pbc[0]), bool(pbc[1])), species=species, images=images,
+                     **params)

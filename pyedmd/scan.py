@@ -36,12 +36,19 @@ the same beds), reproducible from ``base_seed``. Pass ``seeds=[...]`` to choose 
 ``seed_per_point=True`` to give every run its own seed. The seed in each row is the one
 passed to the function, so ``fn(**params, seed=row['seed'])`` reproduces the row exactly
 (the engine is deterministic: same inputs, same bits).
+
+This is the package's one seed scheme: the experiments of :mod:`pyedmd.experiments` give
+their k-th gas (an ensemble member, a bed of a crater scan; a single run is member 0) the
+seed ``derive_seed(seed, k)`` of their base seed, and the source tree's ``validation/``
+scripts derive their members' seeds the same way, so one base seed gives the same gases on
+the command line, in a scan and in the validation.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import csv
+import faulthandler
 import itertools
 import json
 import math
@@ -52,8 +59,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["grid", "derive_seed", "derive_seeds", "run_scan", "run_ensemble", "ScanResult",
-           "RunError"]
+__all__ = ["grid", "derive_seed", "derive_seeds", "run_scan", "run_ensemble", "run_calls",
+           "ScanResult", "RunError"]
 
 
 def grid(**axes) -> list:
@@ -87,16 +94,101 @@ class RunError(RuntimeError):
         self.row = row
 
 
-def _call(fn, params, seed):
-    """Run one point (in a worker): returns (results dict, seconds, error text or None)."""
+def _call(fn, args, kwargs):
+    """Run one call (in a worker): returns (result, seconds, error text or None)."""
     start = time.perf_counter()
     try:
-        out = fn(**params, seed=seed)
+        out = fn(*args, **kwargs)
     except Exception:
         return None, time.perf_counter() - start, traceback.format_exc()
-    if not isinstance(out, dict):
-        out = {"value": out}
     return out, time.perf_counter() - start, None
+
+
+def _split(call):
+    """A call as (args, kwargs): a dict is keywords, a tuple or list positional arguments."""
+    if isinstance(call, dict):
+        return (), call
+    if isinstance(call, (tuple, list)):
+        return tuple(call), {}
+    return (call,), {}
+
+
+def _pool(workers):
+    """The default executor: a process pool whose workers have faulthandler on, so that a
+    crash in the C library prints the worker's Python stack to stderr."""
+    return cf.ProcessPoolExecutor(max_workers=workers, initializer=faulthandler.enable)
+
+
+def _outcomes(fn, calls, executor, workers, progress, desc):
+    """(result, seconds, error text or None) of ``fn`` for every call, in the calls' order:
+    serially here when there is no executor and ``workers == 1`` (or one call), else on
+    ``executor`` (kept open) or on a process pool made for these calls."""
+    calls = [_split(c) for c in calls]
+    from .progress import progress_enabled
+
+    bar = None
+    if progress_enabled(progress) and calls:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(calls), desc=desc, unit="run")
+    results = [None] * len(calls)
+    try:
+        if executor is None and (workers == 1 or len(calls) <= 1):
+            for index, (args, kwargs) in enumerate(calls):
+                results[index] = _call(fn, args, kwargs)
+                if bar is not None:
+                    bar.update(1)
+            return results
+        own = executor is None
+        ex = _pool(workers) if own else executor
+        futures = {}
+        try:
+            for index, (args, kwargs) in enumerate(calls):
+                futures[ex.submit(_call, fn, args, kwargs)] = index
+            for fut in _as_completed(futures):
+                try:
+                    results[futures[fut]] = fut.result()
+                except cf.process.BrokenProcessPool as exc:
+                    raise RuntimeError(
+                        f"a worker process died while running {getattr(fn, '__name__', fn)} "
+                        "(or a call queued with it): most likely a crash (e.g. a segmentation "
+                        "fault) in the C library; the worker's stack, if any, is printed above "
+                        "(faulthandler). Rerun with workers=1 to see it in this process.") \
+                        from exc
+                if bar is not None:
+                    bar.update(1)
+        except KeyboardInterrupt:
+            # Ctrl-C: drop the runs not started; a terminal's Ctrl-C also reaches the
+            # pool's workers, whose runs stop at their next check
+            for fut in futures:
+                fut.cancel()
+            if own:
+                ex.shutdown(wait=False, cancel_futures=True)
+                own = False
+            raise
+        finally:
+            if own:
+                ex.shutdown(wait=True)
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def run_calls(fn, calls, *, executor=None, workers=None, progress="auto", desc="runs") -> list:
+    """``fn``'s results for every call in ``calls`` (a dict: keyword arguments; a tuple:
+    positional ones), in the order of the calls, on the executors of :func:`run_scan`. A
+    failed call raises :class:`RunError` (after the others finish) with its traceback.
+
+    The plain runner under :func:`run_scan`, for ensembles whose members differ in more than
+    their seed and whose results are not table rows (arrays, states)."""
+    outcomes = _outcomes(fn, calls, executor, workers, progress, desc)
+    failed = [(c, err) for c, (_, _, err) in zip(calls, outcomes) if err is not None]
+    if failed:
+        call, err = failed[0]
+        raise RunError(f"{len(failed)} of {len(outcomes)} runs failed; the first, "
+                       f"{call!r}:\n{err}", call)
+    return [out for out, _, _ in outcomes]
 
 
 @dataclass
@@ -262,51 +354,15 @@ def run_scan(fn, points, *, repeats=1, seeds=None, base_seed=0, seed_per_point=F
             seed = derive_seed(base_seed, index) if seed_per_point and seeds is None else s
             jobs.append((index, p, r, seed))
 
-    from .progress import progress_enabled
-
-    bar = None
-    if progress_enabled(progress) and jobs:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(jobs), desc=desc, unit="run")
     start = time.perf_counter()
-    results = [None] * len(jobs)
-    try:
-        if executor is None and (workers == 1 or len(jobs) <= 1):
-            for index, p, r, seed in jobs:
-                results[index] = _call(fn, p, seed)
-                if bar is not None:
-                    bar.update(1)
-        else:
-            own = executor is None
-            ex = cf.ProcessPoolExecutor(max_workers=workers) if own else executor
-            futures = {}
-            try:
-                for index, p, r, seed in jobs:
-                    futures[ex.submit(_call, fn, p, seed)] = index
-                for fut in _as_completed(futures):
-                    results[futures[fut]] = fut.result()
-                    if bar is not None:
-                        bar.update(1)
-            except KeyboardInterrupt:
-                # Ctrl-C: drop the runs not started; a terminal's Ctrl-C also reaches the
-                # pool's workers, whose runs stop at their next check
-                for fut in futures:
-                    fut.cancel()
-                if own:
-                    ex.shutdown(wait=False, cancel_futures=True)
-                    own = False
-                raise
-            finally:
-                if own:
-                    ex.shutdown(wait=True)
-    finally:
-        if bar is not None:
-            bar.close()
+    results = _outcomes(fn, [dict(p, seed=seed) for _, p, _, seed in jobs], executor, workers,
+                        progress, desc)
     rows = []
     failed = []
     for (index, p, r, seed), (out, elapsed, err) in zip(jobs, results):
         row = {"run": index, **p, "repeat": r, "seed": seed}
+        if out is not None and not isinstance(out, dict):
+            out = {"value": out}
         if out:
             for k, v in out.items():
                 if k in row:

@@ -15,8 +15,12 @@ them as well).
 * :func:`crater` (sec. 6, Figs. 4-6): a projectile into a bed of discs at rest; crater size
   (bed discs that collided), optionally against projectile mass through :mod:`pyedmd.scan`.
 
-Building blocks that run one gas and return plain numbers (picklable, for scans):
-:func:`crater_impact`, :func:`equilibrium_speeds`.
+Building blocks that run one gas and return numbers (picklable, for scans and ensembles;
+the validation's ensembles are made of them): :func:`equilibrium_speeds` (experiment 1),
+:func:`mixture_speeds` (2), :func:`dissipation_clock` and :func:`dissipation_run` (3),
+:func:`crater_gas`, :func:`crater_run`, :func:`crater_impact` and :func:`crater_size` (4).
+Each takes the seed of its gas; the experiments above take a base seed and give their k-th
+gas the seed ``pyedmd.scan.derive_seed(seed, k)`` (a single run: k = 0).
 
 Units: the experiments use the report's dimensionless units: lengths in box widths (unit
 box), masses in units of the light disc's mass m, speeds in units of v0 (the initial speed),
@@ -42,8 +46,13 @@ __all__ = [
     "dissipation",
     "crater",
     "crater_impact",
+    "crater_run",
     "crater_gas",
+    "crater_size",
     "equilibrium_speeds",
+    "mixture_speeds",
+    "dissipation_clock",
+    "dissipation_run",
     "mb_pdf",
     "mb_bin_probabilities",
     "err_norms",
@@ -195,9 +204,18 @@ def _jsonable(x):
 
 def _seeds(seed, k):
     """k independent 63-bit seeds from one (numpy SeedSequence)."""
+    from .scan import derive_seeds
+
+    return derive_seeds(seed, k)
+
+
+def _single(seed):
+    """The seed of the gas of a single run from base seed ``seed``: member 0 of the ensemble
+    of that base seed (:mod:`pyedmd.scan`'s scheme), so that a run on the command line builds
+    the same gas as the first member of a scan or of the validation with the same seed."""
     from .scan import derive_seed
 
-    return [derive_seed(seed, j) for j in range(k)]
+    return derive_seed(seed, 0)
 
 
 def _mpl():
@@ -287,15 +305,26 @@ def equilibrium_speeds(n=4000, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
     """One ensemble member of experiment 1: ``n`` discs at speed ``v0`` (length/time) in a
     closed unit box at packing fraction ``fraction``, run to ``end`` collisions per disc; the
     speeds at ``samples`` times evenly spaced after ``equilibrate`` collisions per disc.
-    Returns a dict with ``speeds`` (samples, n), ``times`` and ``kT`` (= m v0^2 / 2)."""
+    Returns a dict with ``speeds`` (samples, n), ``times``, ``kT`` (= m v0^2 / 2),
+    ``v_init`` (the initial speeds), ``counts`` (every disc's collision count after the
+    equilibration and at each sample: (samples + 1, n)), ``omega`` (collisions per disc per
+    unit time after the equilibration), ``mean_collisions`` (at the end), ``energy_drift``
+    (|K / K0 - 1|) and ``radius``."""
     gas = _speed_gas(n, fraction, seed, v0=v0)
+    v_init = np.hypot(*gas.velocities.T)
     gas.run(mean_collisions=equilibrate)
     omega = _collision_rate(gas)
     dt = (end - equilibrate) / samples / omega
     times = [gas.time + (k + 1) * dt for k in range(samples)]
-    speeds = [np.hypot(*g.velocities.T) for g in gas.sample(times)]
+    speeds, counts = [], [gas.collision_counts.astype(np.int64)]
+    for g in gas.sample(times):
+        speeds.append(np.hypot(*g.velocities.T))
+        counts.append(g.collision_counts.astype(np.int64))
     return {"speeds": np.array(speeds), "times": np.array(times), "kT": 0.5 * v0 * v0,
-            "seed": seed}
+            "seed": seed, "v_init": v_init, "counts": np.array(counts), "omega": omega,
+            "mean_collisions": 2.0 * gas.n_collisions / n,
+            "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
+            "radius": float(gas.radii[0])}
 
 
 def delta_bins(v0, per_v0=20, upto=3.0):
@@ -328,7 +357,7 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     from .config import FrameLimit
 
     o = Output(out, force=force)
-    gas = _speed_gas(n, fraction, seed, v0=v0, lattice=lattice)
+    gas = _speed_gas(n, fraction, _single(seed), v0=v0, lattice=lattice)
     kT = 0.5 * v0 * v0
     v_init = np.hypot(*gas.velocities.T)
     omega = _collision_rate(gas)
@@ -416,6 +445,24 @@ def _mean_err(blocks):
     return float(a.mean()), float(a.std(ddof=1) / math.sqrt(a.size))
 
 
+def mixture_speeds(n=4000, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0, spacing=5.0,
+                   samples=8, seed=0):
+    """One ensemble member of experiment 2: the mixture of :func:`mixture` run to
+    ``equilibrate`` collisions per disc, then the speeds at ``samples`` times ``spacing``
+    collisions per disc apart. Returns a dict with ``speeds`` (samples, n), ``times``,
+    ``species``, ``masses``, ``kT`` (= E / N), ``mean_collisions`` and ``energy_drift``
+    (|K / K0 - 1|)."""
+    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy)
+    gas.run(mean_collisions=equilibrate)
+    dt = spacing / _collision_rate(gas)
+    times = [gas.time + (k + 1) * dt for k in range(samples)]
+    speeds = [np.hypot(*g.velocities.T) for g in gas.sample(times)]
+    return {"speeds": np.array(speeds), "times": np.array(times), "species": gas.species,
+            "masses": gas.masses, "kT": gas.initial_kinetic_energy / n, "seed": seed,
+            "mean_collisions": 2.0 * gas.n_collisions / n,
+            "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0)}
+
+
 def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0,
             spacing=5.0, samples=8, sample_every=None, progress="auto", checkpoint=None,
             lattice=False, force=False):
@@ -438,7 +485,7 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     from . import plot
 
     o = Output(out, force=force)
-    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
+    gas = _mixture_gas(n, fraction, _single(seed), v0=v0, heavy=heavy, lattice=lattice)
     species = gas.species
     kT = gas.initial_kinetic_energy / n
     with o.trajectory("mixture.extxyz") as traj:
@@ -509,6 +556,56 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
 # experiment 3: dissipation
 
 
+def dissipation_clock(n=2000, fraction=0.1, v0=1.0, heavy=4.0, collision_times=20.0,
+                      per_collision_time=20, tc_rel=1e-4, seed=0, lattice=False):
+    """The time scales of experiment 3 from the elastic mixture of base seed ``seed``: its
+    mean free time ``tau`` (the inverse collision rate over its first 2 collisions per
+    disc), the run's end ``t_end`` = ``collision_times`` tau, the sample interval ``dt`` =
+    tau / ``per_collision_time`` and the TC-model time ``tc`` = ``tc_rel`` tau (a dict)."""
+    probe = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
+    tau = 1.0 / _collision_rate(probe, per_disc=2.0)
+    return {"tau": tau, "t_end": collision_times * tau, "dt": tau / per_collision_time,
+            "tc": tc_rel * tau, "coverage": _coverage(probe)}
+
+
+def dissipation_run(n=2000, fraction=0.1, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0,
+                    until=1.0, sample_every=0.05, seed=0, lattice=False, on_sample=None,
+                    progress=False, desc="dissipation", checkpoint=None):
+    """One run of experiment 3: the mixture of :func:`mixture` at restitution
+    ``restitution`` (disc-disc and the walls' normal and tangential factors; the TC model
+    with time ``tc`` only when inelastic), run to time ``until`` and sampled every
+    ``sample_every`` (and at the start); ``on_sample(gas)`` is called at every sample.
+
+    Returns a dict: ``rows`` (one per sample: time, mean kinetic energy of the light, the
+    heavy and all discs, total kinetic energy K, dissipated energy D, collisions), ``K0``,
+    ``energy_balance`` ((K + D) / K0 - 1 at the end), ``tc_share`` (the share of collisions
+    made elastic by the TC model), ``mean_collisions`` (per disc)."""
+    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, restitution=restitution,
+                       tc=tc if restitution < 1.0 else 0.0, lattice=lattice)
+    light = gas.species == 0
+    m = gas.masses
+    rows = []
+
+    def record(g):
+        v = g.velocities
+        ke = 0.5 * m * (v * v).sum(axis=1)
+        st = g.stats()
+        rows.append((g.time, ke[light].mean(), ke[~light].mean(), ke.mean(), st.kinetic_energy,
+                     st.dissipated_energy, st.n_collisions))
+        if on_sample is not None:
+            on_sample(g)
+
+    record(gas)
+    _progress.run(gas, until=until, sample_every=sample_every, on_sample=record,
+                  progress=progress, desc=desc, checkpoint=checkpoint)
+    st = gas.stats()
+    return {"rows": np.array(rows), "K0": st.initial_kinetic_energy,
+            "energy_balance": (st.kinetic_energy + st.dissipated_energy) /
+            st.initial_kinetic_energy - 1.0,
+            "tc_share": st.n_tc_elastic / max(1, st.n_collisions + st.n_wall_collisions),
+            "mean_collisions": 2.0 * st.n_collisions / n}
+
+
 def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
                 restitutions=(1.0, 0.9, 0.8), collision_times=20.0, per_collision_time=20,
                 frame_every=1.0, tc_rel=1e-4, progress="auto", checkpoint=None, lattice=False,
@@ -537,42 +634,30 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
         if not 0.0 <= float(xi) <= 1.0:
             raise ValueError(f"every restitution must be in [0, 1], got {xi!r}")
     o = Output(out, force=force)
-    probe = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
-    omega = _collision_rate(probe, per_disc=2.0)
-    tau = 1.0 / omega
-    dt = tau / per_collision_time
-    t_end = collision_times * tau
+    seed0 = _single(seed)
+    clock = dissipation_clock(n, fraction, v0, heavy, collision_times, per_collision_time,
+                              tc_rel, seed0, lattice)
+    tau, dt = clock["tau"], clock["dt"]
     every = max(1, int(round(frame_every * per_collision_time)))
     series = {}
     for xi in restitutions:
-        gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, restitution=xi,
-                           tc=tc_rel * tau if xi < 1.0 else 0.0, lattice=lattice)
-        light = gas.species == 0
-        m = gas.masses
-        rows = []
-        name = f"dissipation_xi{xi:g}.extxyz"
-        with o.trajectory(name) as traj:
+        with o.trajectory(f"dissipation_xi{xi:g}.extxyz") as traj:
+            frames = []
 
-            def record(g):
-                v = g.velocities
-                ke = 0.5 * m * (v * v).sum(axis=1)
-                rows.append((g.time, ke[light].mean(), ke[~light].mean(), ke.mean()))
-                if (len(rows) - 1) % every == 0:
+            def frame(g):
+                if len(frames) % every == 0:
                     traj(g)
+                frames.append(g.time)
 
-            record(gas)
-            _progress.run(gas, until=t_end, sample_every=dt, on_sample=record,
-                          progress=progress, desc=f"dissipation ξ={xi:g}",
-                          checkpoint=checkpoint)
-        a = np.array(rows)
-        st = gas.stats()
+            run = dissipation_run(n, fraction, v0, heavy, xi, clock["tc"], clock["t_end"], dt,
+                                  seed0, lattice, on_sample=frame, progress=progress,
+                                  desc=f"dissipation ξ={xi:g}", checkpoint=checkpoint)
+        a = run["rows"]
         series[xi] = {
             "time": a[:, 0], "light": a[:, 1], "heavy": a[:, 2], "all": a[:, 3],
             "final_ratio_heavy_light": float(a[-1, 2] / a[-1, 1]),
-            "energy_balance": (st.kinetic_energy + st.dissipated_energy) /
-            st.initial_kinetic_energy - 1.0,
-            "tc_share": st.n_tc_elastic / max(1, st.n_collisions + st.n_wall_collisions),
-            "mean_collisions": 2.0 * st.n_collisions / n,
+            "energy_balance": run["energy_balance"], "tc_share": run["tc_share"],
+            "mean_collisions": run["mean_collisions"],
         }
     k = len(restitutions)
     fig, axes = plt.subplots(1, k, figsize=(4.2 * k, 3.6), sharey=True, squeeze=False)
@@ -588,7 +673,7 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
     o.savefig(fig, "dissipation_energy.png")
     summary = {
         "experiment": "dissipation", "n": n, "seed": seed, "wall_margin_fraction": fraction,
-        "coverage": _coverage(probe), "placement": "lattice" if lattice else "random",
+        "coverage": clock["coverage"], "placement": "lattice" if lattice else "random",
         "v0": v0, "heavy": heavy, "mean_free_time": tau, "sample_every": dt,
         "restitutions": list(restitutions),
         "runs": {f"{xi:g}": s for xi, s in series.items()},
@@ -633,18 +718,32 @@ def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.
     return gas, bed, r
 
 
+def crater_size(gas, n):
+    """The crater size: the number of bed discs (the first ``n``) that collided at least
+    once (a disc at rest moves only when hit)."""
+    return int(np.count_nonzero(gas.collision_counts[:n]))
+
+
+def crater_run(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0, restitution=0.5,
+               tc_rel=1e-5, collisions=None):
+    """One impact (see :func:`crater_gas`), run until the fraction ``stop`` of the initial
+    energy is dissipated (or ``collisions`` collisions, a guard). Returns ``(gas, bed
+    positions, r, run result)``."""
+    gas, bed, r = crater_gas(n, mass, v0, seed, size_ratio, restitution, tc_rel)
+    res = gas.run(dissipated=stop, collisions=collisions)
+    return gas, bed, r, res
+
+
 def crater_impact(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0,
                   restitution=0.5, tc_rel=1e-5):
-    """One impact (see :func:`crater_gas`), run until the fraction ``stop`` of the initial
-    energy is dissipated. Returns plain numbers: ``size`` (bed discs that collided at least
-    once: the crater size), ``time`` (time), ``n_collisions``, ``dissipated_fraction``,
+    """One impact (:func:`crater_run`). Returns plain numbers: ``size`` (the crater size,
+    :func:`crater_size`), ``time`` (time), ``n_collisions``, ``dissipated_fraction``,
     ``reason``, ``state_hash`` (proves a rerun is bitwise identical). Picklable: the unit of
     :mod:`pyedmd.scan` crater scans."""
-    gas, _, r = crater_gas(n, mass, v0, seed, size_ratio, restitution, tc_rel)
-    res = gas.run(dissipated=stop)
+    gas, _, r, res = crater_run(n, mass, v0, seed, stop, size_ratio, restitution, tc_rel)
     st = gas.stats()
     return {
-        "size": int(np.count_nonzero(gas.collision_counts[:n])),
+        "size": crater_size(gas, n),
         "time": st.time,
         "n_collisions": st.n_collisions,
         "dissipated_fraction": st.dissipated_energy / st.initial_kinetic_energy,
@@ -660,7 +759,8 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     """Experiment 4 (report sec. 6, Figs. 4-6): crater formation.
 
     One impact of a projectile of mass ``mass`` (radius 5 r, bed discs mass 1) at speed
-    ``v0`` (length/time) into a bed of ``n`` discs (see :func:`crater_gas`), stopped when
+    ``v0`` (length/time) into a bed of ``n`` discs (see :func:`crater_gas`; the bed is the
+    first of the scan's beds), stopped when
     the fraction ``stop`` of the initial energy is dissipated, with a trajectory frame every
     ``sample_every`` (time). Writes ``crater.extxyz``, ``crater_initial.png``,
     ``crater_bed.png`` (the final bed coloured by collision count), ``crater.json`` and,
@@ -682,7 +782,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     o = Output(out, force=force)
     if movie:
         movie_path = o.name(movie)
-    gas, bed, r = crater_gas(n, mass, v0, seed, lattice=lattice)
+    gas, bed, r = crater_gas(n, mass, v0, _single(seed), lattice=lattice)
     labels = {0: "bed", 1: "projectile"}
     fig, _, _ = plot.plot_discs(gas, color_by="species", labels=labels,
                                 title=f"before impact: {n} bed discs, projectile mass {mass:g}")
@@ -700,7 +800,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
         res = _progress.run(gas, dissipated=stop, sample_every=sample_every,
                             on_sample=on_sample, progress=progress, desc="crater",
                             checkpoint=checkpoint)
-    size = int(np.count_nonzero(gas.collision_counts[:n]))
+    size = crater_size(gas, n)
     fig, _, _ = plot.plot_discs(
         gas, color_by="collisions",
         title=f"projectile mass {mass:g}, v0 = {v0:g}: crater size {size} "

@@ -3,7 +3,8 @@
 Ensembles of discs in the unit box with walls, all at speed v0 in random directions (the
 initial speed distribution is delta(v - v0)), run to 50 mean collisions per disc. After an
 equilibration of 10 collisions per disc the speeds are sampled at fixed times about 5
-collisions per disc apart, and the histogram is compared with the 2D Maxwell-Boltzmann
+collisions per disc apart (each member is ``pyedmd.experiments.equilibrium_speeds``, the gas
+of ``python -m pyedmd maxwell``), and the histogram is compared with the 2D Maxwell-Boltzmann
 distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in 2D):
 
 * err1 and err2 (the report's eq. 2) with exact bin probabilities, each compared with its own
@@ -26,45 +27,19 @@ import sys
 import numpy as np
 
 import common as C
+from pyedmd import experiments
 
-V0 = 1.0
+# the set-up of pyedmd.experiments.equilibrium_speeds: speed v0 (mass 1), wall-margin fraction
+# (not stated in the report; a moderately dilute gas), mean collisions per disc before the
+# first sample and at the last one (the report's stop criterion)
+V0 = C.default(experiments.equilibrium_speeds, "v0")
 MASS = 1.0
-PACKING = 0.1  # not stated in the report; a moderately dilute gas
-EQUILIBRATE = 10.0  # mean collisions per disc before the first sample
-END = 50.0  # mean collisions per disc at the last sample (the report's stop criterion)
+PACKING = C.default(experiments.equilibrium_speeds, "fraction")
+EQUILIBRATE = C.default(experiments.equilibrium_speeds, "equilibrate")
+END = C.default(experiments.equilibrium_speeds, "end")
 Z_MAX = 3.5  # an error norm passes when it is within 3.5 sd of its noise floor's mean
 P_MIN = 1e-3  # KS p-value threshold
 RHO_MAX = 0.05  # largest acceptable correlation of successive samples
-
-
-def member(n, fraction, pos_seed, vel_seed, n_samples):
-    """One ensemble member: returns the initial speeds, the sampled speeds (n_samples, n) and
-    the collision counts at each sample."""
-    pyedmd = C.import_pyedmd()
-    r = pyedmd.packing_radius(n, fraction)
-    pos = pyedmd.random_positions(n, r, seed=pos_seed)
-    vel = pyedmd.isotropic_velocities(n, V0, seed=vel_seed)
-    gas = pyedmd.Gas(pos, vel, r, masses=MASS)
-    v_init = np.hypot(*gas.velocities.T)
-    gas.run(mean_collisions=EQUILIBRATE)
-    t_eq = gas.time
-    omega = 2.0 * gas.n_collisions / (n * t_eq)  # collisions per disc per unit time
-    dt = (END - EQUILIBRATE) / n_samples / omega
-    times = [t_eq + (k + 1) * dt for k in range(n_samples)]
-    speeds, counts = [], [gas.collision_counts.astype(np.int64)]
-    for g in gas.sample(times):
-        speeds.append(np.hypot(*g.velocities.T))
-        counts.append(g.collision_counts.astype(np.int64))
-    return {
-        "radius": r,
-        "v_init": v_init,
-        "speeds": np.array(speeds),
-        "counts": np.array(counts),
-        "times": np.array(times),
-        "omega": omega,
-        "mean_collisions": 2.0 * gas.n_collisions / n,
-        "energy_drift": abs(gas.kinetic_energy - gas.initial_kinetic_energy) / gas.initial_kinetic_energy,
-    }
 
 
 def main(argv=None):
@@ -77,9 +52,8 @@ def main(argv=None):
     ex.params = dict(ensembles=n_ens, discs=n_disc, samples_per_disc=n_samples, v0=V0, mass=MASS,
                      packing=PACKING, equilibrate=EQUILIBRATE, end=END, bins=nbins,
                      floor_reps=reps, kT=kT)
-    seeds = C.derive_seeds(args.seed, 2 * n_ens, salt=1)
-    res = C.run_ensemble(member, [(n_disc, PACKING, seeds[2 * k], seeds[2 * k + 1], n_samples)
-                                  for k in range(n_ens)], workers=args.workers)
+    res = C.ensemble(experiments.equilibrium_speeds, args, n_ens, n=n_disc, fraction=PACKING,
+                     v0=V0, equilibrate=EQUILIBRATE, end=END, samples=n_samples)
     v_init = np.concatenate([r["v_init"] for r in res])
     speeds = np.stack([r["speeds"] for r in res])  # (ens, samples, discs)
     counts = np.stack([r["counts"] for r in res])  # (ens, samples + 1, discs)

@@ -4,7 +4,8 @@ Half the discs have mass m, half 4m, all start at the same speed v0 in random di
 the heavy discs start with 4 times the kinetic energy of the light ones). After 40 collisions
 per disc (the species' energies relax by a factor e every ~3 collisions per disc, so the
 initial imbalance is down to ~1e-5), speeds are sampled 8 times, about 5 collisions per disc
-apart. At equilibrium both
+apart (each member is ``pyedmd.experiments.mixture_speeds``, the gas of
+``python -m pyedmd mixture``). At equilibrium both
 species share one temperature kT = E / N = (m + 4m) v0^2 / 4 = 1.25 m v0^2, so
 
 * the mean kinetic energy of each species is kT (equipartition): ratio heavy / light = 1;
@@ -26,35 +27,17 @@ import sys
 import numpy as np
 
 import common as C
+from pyedmd import experiments
 
-V0 = 1.0
-M_LIGHT, M_HEAVY = 1.0, 4.0
-PACKING = 0.1
+# the set-up of pyedmd.experiments.mixture_speeds (light discs: mass 1)
+V0 = C.default(experiments.mixture_speeds, "v0")
+M_LIGHT, M_HEAVY = 1.0, C.default(experiments.mixture_speeds, "heavy")
+PACKING = C.default(experiments.mixture_speeds, "fraction")
 EQUILIBRATE = 40.0  # the species' energies relax by e every ~3 collisions per disc
 SPACING = 5.0  # collisions per disc between samples
 Z_TOL = 4.0  # |measured - expected| <= 4 standard errors
 P_MIN = 1e-3
 Z_MAX = 3.5
-
-
-def member(n, fraction, pos_seed, vel_seed, n_samples):
-    pyedmd = C.import_pyedmd()
-    r = pyedmd.packing_radius(n, fraction)
-    pos = pyedmd.random_positions(n, r, seed=pos_seed)
-    vel = pyedmd.isotropic_velocities(n, V0, seed=vel_seed)
-    species = np.arange(n) % 2  # 0 light, 1 heavy, interleaved (positions are random anyway)
-    masses = np.where(species == 1, M_HEAVY, M_LIGHT)
-    gas = pyedmd.Gas(pos, vel, r, masses=masses, species=species)
-    gas.run(mean_collisions=EQUILIBRATE)
-    omega = 2.0 * gas.n_collisions / (n * gas.time)
-    dt = SPACING / omega
-    t0 = gas.time
-    speeds = []
-    for g in gas.sample([t0 + (k + 1) * dt for k in range(n_samples)]):
-        speeds.append(np.hypot(*g.velocities.T))
-    return {"speeds": np.array(speeds), "species": gas.species, "masses": gas.masses,
-            "drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
-            "mean_collisions": 2.0 * gas.n_collisions / n}
 
 
 def main(argv=None):
@@ -65,9 +48,8 @@ def main(argv=None):
     kT = 0.5 * (M_LIGHT + M_HEAVY) / 2.0 * V0**2
     ex.params = dict(ensembles=n_ens, discs=n_disc, samples=n_samples, masses=[M_LIGHT, M_HEAVY],
                      v0=V0, packing=PACKING, equilibrate=EQUILIBRATE, spacing=SPACING, kT=kT)
-    seeds = C.derive_seeds(args.seed, 2 * n_ens, salt=2)
-    res = C.run_ensemble(member, [(n_disc, PACKING, seeds[2 * k], seeds[2 * k + 1], n_samples)
-                                  for k in range(n_ens)], workers=args.workers)
+    res = C.ensemble(experiments.mixture_speeds, args, n_ens, n=n_disc, fraction=PACKING, v0=V0,
+                     heavy=M_HEAVY, equilibrate=EQUILIBRATE, spacing=SPACING, samples=n_samples)
     sp = np.stack([r["speeds"] for r in res])  # (ens, samples, discs)
     species = res[0]["species"]
     masses = res[0]["masses"]
@@ -117,7 +99,7 @@ def main(argv=None):
                  f"{f2['mean']:.5f} +- {f2['sd']:.5f}", f"z <= {Z_MAX}", z2 <= Z_MAX,
                  note=f"err1 = {e1:.5f}, z = {z1:+.2f}")
         hist[name] = (edges, d, m, e1, e2, x.size)
-    ex.check_le("energy drift |K/K0 - 1| (max over ensembles)", max(r["drift"] for r in res), 1e-12)
+    ex.check_le("energy drift |K/K0 - 1| (max over ensembles)", max(r["energy_drift"] for r in res), 1e-12)
     ex.check("correlation of successive block means (KE heavy - light)", block_rho, "0",
              "|rho| <= 0.5", abs(block_rho) <= 0.5,
              note="blocks are treated as independent; a large correlation would understate the errors")

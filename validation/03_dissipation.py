@@ -1,6 +1,7 @@
 """Experiment 3 (report section 5, Fig. 3): energy dissipation, and Haff's law.
 
-Part A, the report's Fig. 3: the m / 4m mixture of experiment 2 (all discs at speed v0) at
+Part A, the report's Fig. 3 (``pyedmd.experiments.dissipation_run``, the runs of
+``python -m pyedmd dissipation``): the m / 4m mixture of experiment 2 (all discs at speed v0) at
 restitution xi = 1, 0.9 and 0.8 (for disc-disc collisions and, as in the exercise, for the
 walls' normal and tangential components), the mean kinetic energy of the light, the heavy and
 all discs sampled 20 times per collision time over 20 collision times of the elastic gas
@@ -52,14 +53,17 @@ import sys
 import numpy as np
 
 import common as C
+from pyedmd import experiments
 
-V0 = 1.0
-M_LIGHT, M_HEAVY = 1.0, 4.0
-PACKING = 0.1
-XIS = (1.0, 0.9, 0.8)
-TC_REL = 1e-4
-ELASTIC_COLLISIONS = 20.0  # the run length, in collision times of the elastic gas
-PER_COLLISION_TIME = 20  # samples per collision time
+# the set-up of pyedmd.experiments.dissipation: the run length in collision times of the
+# elastic gas, samples per collision time, t_c in collision times
+V0 = C.default(experiments.dissipation, "v0")
+M_HEAVY = C.default(experiments.dissipation, "heavy")
+PACKING = C.default(experiments.dissipation, "fraction")
+XIS = C.default(experiments.dissipation, "restitutions")
+TC_REL = C.default(experiments.dissipation, "tc_rel")
+ELASTIC_COLLISIONS = C.default(experiments.dissipation, "collision_times")
+PER_COLLISION_TIME = C.default(experiments.dissipation, "per_collision_time")
 EQ_FACTOR = 3  # the elastic run is this many times longer
 BLOCK = 5  # collision times per block for the error of the last-quarter ratios
 
@@ -69,48 +73,9 @@ HAFF_PRE = 5.0  # elastic equilibration, collisions per disc
 HAFF_RUN = 3.0  # run length in units of t0 (T falls by (1 + 3)^2 = 16)
 
 
-def mixture_gas(n, fraction, pos_seed, vel_seed, xi=1.0, tc=0.0):
+def haff_gas(n, fraction, seed):
     pyedmd = C.import_pyedmd()
-    r = pyedmd.packing_radius(n, fraction)
-    pos = pyedmd.random_positions(n, r, seed=pos_seed)
-    vel = pyedmd.isotropic_velocities(n, V0, seed=vel_seed)
-    species = np.arange(n) % 2
-    masses = np.where(species == 1, M_HEAVY, M_LIGHT)
-    return pyedmd.Gas(pos, vel, r, masses=masses, species=species, restitution=xi,
-                      wall_restitution=xi, wall_tangential=xi, tc=tc)
-
-
-def collision_rate(n, fraction, pos_seed, vel_seed):
-    """Initial collision rate (collisions per disc per unit time) of the elastic mixture over
-    its first 2 collisions per disc."""
-    gas = mixture_gas(n, fraction, pos_seed, vel_seed)
-    gas.run(mean_collisions=2.0)
-    return 2.0 * gas.n_collisions / (n * gas.time)
-
-
-def mixture_member(n, fraction, pos_seed, vel_seed, xi, tc, t_end, dt):
-    gas = mixture_gas(n, fraction, pos_seed, vel_seed, xi=xi, tc=tc)
-    light = gas.species == 0
-    m = gas.masses
-    rows = []
-
-    def record(g):
-        v = g.velocities
-        ke = 0.5 * m * (v * v).sum(axis=1)
-        st = g.stats()
-        rows.append((g.time, ke[light].mean(), ke[~light].mean(), ke.mean(), st.kinetic_energy,
-                     st.dissipated_energy, st.n_collisions))
-
-    record(gas)
-    gas.run(until=t_end, sample_every=dt, on_sample=record)
-    st = gas.stats()
-    return {"rows": np.array(rows), "K0": st.initial_kinetic_energy,
-            "tc_fraction": st.n_tc_elastic / max(1, st.n_collisions + st.n_wall_collisions),
-            "mean_collisions": 2.0 * st.n_collisions / n}
-
-
-def haff_gas(n, fraction, pos_seed, vel_seed):
-    pyedmd = C.import_pyedmd()
+    pos_seed, vel_seed = C.gas_seeds(seed, 2)
     r = math.sqrt(fraction / (math.pi * n))  # periodic unit box: n pi r^2 = fraction
     pos = pyedmd.random_positions(n, r, periodic=True, seed=pos_seed)
     vel = pyedmd.maxwell_velocities(n, 1.0, seed=vel_seed)
@@ -123,12 +88,12 @@ def haff_gas(n, fraction, pos_seed, vel_seed):
     return gas, omega
 
 
-def haff_rate(n, fraction, pos_seed, vel_seed):
-    return haff_gas(n, fraction, pos_seed, vel_seed)[1]
+def haff_rate(n, fraction, seed):
+    return haff_gas(n, fraction, seed)[1]
 
 
-def haff_member(n, fraction, pos_seed, vel_seed, xi, t_run, n_samples):
-    gas, omega = haff_gas(n, fraction, pos_seed, vel_seed)
+def haff_member(n, fraction, seed, xi, t_run, n_samples):
+    gas, omega = haff_gas(n, fraction, seed)
     gas.restitution = xi
     st = gas.stats()
     ts, K0, D0, C0 = st.time, st.kinetic_energy, st.dissipated_energy, st.n_collisions
@@ -150,18 +115,17 @@ def main(argv=None):
     ex.params = dict(ensembles=n_ens, discs=n_disc, xis=XIS, tc_rel=TC_REL, packing=PACKING,
                      haff=dict(ensembles=h_ens, discs=h_disc, xi=HAFF_XI, packing=HAFF_PACKING,
                                pre=HAFF_PRE, run_t0=HAFF_RUN, samples=h_samples))
-    seeds = C.derive_seeds(args.seed, 2 * n_ens, salt=3)
-    omega0 = collision_rate(n_disc, PACKING, seeds[0], seeds[1])
-    t_end = ELASTIC_COLLISIONS / omega0
-    dt = 1.0 / (PER_COLLISION_TIME * omega0)
-    tc = TC_REL / omega0
+    clock = experiments.dissipation_clock(n_disc, PACKING, V0, M_HEAVY, ELASTIC_COLLISIONS,
+                                          PER_COLLISION_TIME, TC_REL, C.member_seeds(args, 1)[0])
+    omega0 = 1.0 / clock["tau"]
+    t_end, dt, tc = clock["t_end"], clock["dt"], clock["tc"]
     # the elastic gas runs 3 times longer: the energy exchange between the species relaxes by
     # about e per 3 collisions per disc, so equipartition is checked over 45-60 collision times
     # (over 15-20 a residual of ~1 % of the initial imbalance is still there)
-    jobs = [(n_disc, PACKING, seeds[2 * k], seeds[2 * k + 1], xi, 0.0 if xi == 1.0 else tc,
-             EQ_FACTOR * t_end if xi == 1.0 else t_end, dt)
-            for xi in XIS for k in range(n_ens)]
-    out = C.run_ensemble(mixture_member, jobs, workers=args.workers)
+    jobs = [dict(n=n_disc, fraction=PACKING, v0=V0, heavy=M_HEAVY, restitution=xi, tc=tc,
+                 until=EQ_FACTOR * t_end if xi == 1.0 else t_end, sample_every=dt, seed=s)
+            for xi in XIS for s in C.member_seeds(args, n_ens)]
+    out = C.run_calls(experiments.dissipation_run, jobs, args)
     curves = {}
     for a, xi in enumerate(XIS):
         res = out[a * n_ens:(a + 1) * n_ens]
@@ -231,7 +195,7 @@ def main(argv=None):
         zx = (Rx - 1.0) / eRx
         ex.check(f"xi = {xi}: heavy / light KE in the last quarter > 1 (z = {zx:+.1f})", Rx, "> 1",
                  "z > 4", zx > 4.0)
-        tcf = float(np.max([r["tc_fraction"] for r in res]))
+        tcf = float(np.max([r["tc_share"] for r in res]))
         ex.check_le(f"xi = {xi}: share of collisions made elastic by the TC model", tcf, 1e-3)
         summary.append([str(xi), f"{kl[-1]:.4f}", f"{kh[-1]:.4f}", f"{rows[:, -1, 3].mean():.4f}",
                         f"{Rx:.4f} +- {eRx:.4f}", f"{2 * rows[:, -1, 6].mean() / n_disc:.1f}",
@@ -241,15 +205,13 @@ def main(argv=None):
               "TC share"], summary)
 
     # --- Part B: Haff's law
-    hseeds = C.derive_seeds(args.seed, 2 * h_ens, salt=33)
-    omegas = C.run_ensemble(haff_rate, [(h_disc, HAFF_PACKING, hseeds[2 * k], hseeds[2 * k + 1])
-                                        for k in range(h_ens)], workers=args.workers)
+    hseeds = C.member_seeds(args, h_ens, first=n_ens)  # other gases than the mixture's
+    omegas = C.run_calls(haff_rate, [(h_disc, HAFF_PACKING, s) for s in hseeds], args)
     w0, ew0 = C.mean_error(omegas)
     t0 = 4.0 / ((1.0 - HAFF_XI**2) * w0)
     t_run = HAFF_RUN * t0
-    hres = C.run_ensemble(haff_member, [(h_disc, HAFF_PACKING, hseeds[2 * k], hseeds[2 * k + 1],
-                                         HAFF_XI, t_run, h_samples) for k in range(h_ens)],
-                          workers=args.workers)
+    hres = C.run_calls(haff_member, [(h_disc, HAFF_PACKING, s, HAFF_XI, t_run, h_samples)
+                                     for s in hseeds], args)
     hrows = np.stack([r["rows"] for r in hres])  # (ens, samples + 1, 4): t, K/K0, D/K0, dC
     th = hrows[0, :, 0]
     T = hrows[:, :, 1].mean(axis=0)

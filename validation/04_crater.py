@@ -45,52 +45,36 @@ import sys
 import numpy as np
 
 import common as C
+from pyedmd import experiments
 
-N_BED_FULL = 2000
-V0 = 5.0
-TC_REL = 1e-5
-XI = 0.5
-STOP = 0.9
+# the set-up of pyedmd.experiments.crater_impact
+N_BED_FULL = C.default(experiments.crater_impact, "n")
+V0 = C.default(experiments.crater_impact, "v0")
+TC_REL = C.default(experiments.crater_impact, "tc_rel")
+XI = C.default(experiments.crater_impact, "restitution")
+SIZE_RATIO = C.default(experiments.crater_impact, "size_ratio")
+STOP = C.default(experiments.crater_impact, "stop")
 POWER_SPEEDS = (2.5, 5.0, 10.0, 20.0)
 OTHER_SPEEDS = (3.0, 4.0, 6.0, 7.0, 8.0)
 MAX_COLLISIONS = 2_000_000
 
 
-def make_bed(n, seed):
-    pyedmd = C.import_pyedmd()
-    r = pyedmd.packing_radius(n, 0.5, region=(0.0, 1.0, 0.0, 0.5), walls=(True, True, True, False))
-    # centres in [r, 1 - r] x [r, 0.5]: discs wholly inside (0, 1) x (0, 0.5 + r)
-    pos = pyedmd.random_positions(n, r, region=(0.0, 1.0, 0.0, 0.5 + r), seed=seed)
-    return pos, r
-
-
 def impact(n, seed, mass, v0=V0, tc_rel=TC_REL, keep_state=False):
-    """One impact; returns the crater size and the final state summary."""
-    pyedmd = C.import_pyedmd()
-    bed, r = make_bed(n, seed)
-    pos = np.vstack([bed, [[0.5, 0.75]]])
-    vel = np.zeros((n + 1, 2))
-    vel[-1] = (0.0, -v0)
-    radii = np.full(n + 1, r)
-    radii[-1] = 5.0 * r
-    masses = np.ones(n + 1)
-    masses[-1] = mass
-    species = np.zeros(n + 1, dtype=int)
-    species[-1] = 1
-    gas = pyedmd.Gas(pos, vel, radii, masses=masses, species=species, box=(1.0, 1.0),
-                     restitution=XI, wall_restitution=XI, wall_tangential=XI,
-                     tc=tc_rel * (r / v0))
+    """One impact (``pyedmd.experiments.crater_run``, the run of ``python -m pyedmd crater``);
+    returns the crater size and the final state summary."""
     # the collision cap only guards against a broken engine that never dissipates 90 % (normal
     # runs need < 10^5 collisions); a run stopped by it fails the 'stopped at 90 %' check
-    res = gas.run(dissipated=STOP, collisions=MAX_COLLISIONS)
+    gas, bed, r, res = experiments.crater_run(n, mass, v0, seed, STOP, SIZE_RATIO, XI, tc_rel,
+                                              collisions=MAX_COLLISIONS)
     st = gas.stats()
     counts = gas.collision_counts
+    radii = gas.radii
     final = gas.positions
     disp = np.hypot(*(final[:n] - bed).T)
     hit = counts[:n] > 0
     out = {
         "mass": mass, "v0": v0, "seed": seed, "tc_rel": tc_rel, "reason": res.reason,
-        "size": int(hit.sum()),
+        "size": experiments.crater_size(gas, n), "radius": r,
         "size_disp": int((disp > 1e-9).sum()),
         "moved_not_hit": int(np.sum((disp > 0) & ~hit)),
         "time": st.time, "n_collisions": st.n_collisions, "n_wall": st.n_wall_collisions,
@@ -116,23 +100,22 @@ def main(argv=None):
     speed_beds = 2 if ex.quick else 4
     ex.params = dict(bed=n, beds=n_beds, masses=masses, v0=V0, xi=XI, stop=STOP, tc_rel=TC_REL,
                      power_speeds=POWER_SPEEDS, other_speeds=OTHER_SPEEDS, speed_beds=speed_beds)
-    seeds = C.derive_seeds(args.seed, n_beds, salt=4)
-    r = make_bed(n, seeds[0])[1]
+    seeds = C.member_seeds(args, n_beds)  # the beds of `python -m pyedmd crater --beds`
+    r = experiments.crater_gas(n, seed=seeds[0])[2]
     ex.note(f"bed radius r = {r:.9f} (eq. 3: (sqrt(N pi) - 1) / (2 (N pi - 1)) = "
             f"{(math.sqrt(n * math.pi) - 1) / (2 * (n * math.pi - 1)):.9f}); t_c = {TC_REL:g} r / v0")
 
     # mass scan
     jobs = [(n, s, float(m)) for m in masses for s in seeds]
-    scan = C.run_ensemble(impact, jobs, workers=args.workers)
+    scan = C.run_calls(impact, jobs, args)
     sizes = np.array([o["size"] for o in scan]).reshape(len(masses), n_beds)
     # speed scan (M = 25), and the illustration runs (kept states)
     sjobs = [(n, seeds[b], 25.0, v) for b in range(speed_beds) for v in POWER_SPEEDS + OTHER_SPEEDS]
-    sres = C.run_ensemble(impact, [j + (TC_REL, True) for j in sjobs], workers=args.workers)
-    ill = C.run_ensemble(impact, [(n, seeds[0], 5.0, V0, TC_REL, True)], workers=1)[0]
+    sres = C.run_calls(impact, [j + (TC_REL, True) for j in sjobs], args)
+    ill = impact(n, seeds[0], 5.0, V0, TC_REL, True)
     # TC sensitivity
     tcs = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
-    tres = C.run_ensemble(impact, [(n, seeds[b], 25.0, V0, t) for b in range(2) for t in tcs],
-                          workers=args.workers)
+    tres = C.run_calls(impact, [(n, seeds[b], 25.0, V0, t) for b in range(2) for t in tcs], args)
 
     everything = scan + sres + tres + [ill]
     ex.check("every run stopped at 90 % dissipated", sum(o["reason"] != "dissipated" for o in everything),

@@ -45,7 +45,8 @@ TOL = 1e-12
 
 def member(name, periodic, xi, wall, total, seed):
     pyedmd = C.import_pyedmd()
-    rng = np.random.default_rng(seed)
+    s_rng, s_pos, s_vel = C.gas_seeds(seed, 3)
+    rng = np.random.default_rng(s_rng)
     n_big = 5
     kind = rng.random(N)
     radii = np.where(kind < 0.5, 1.0, 1.5)
@@ -54,8 +55,8 @@ def member(name, periodic, xi, wall, total, seed):
     r0 = math.sqrt(PACKING / (math.pi * np.sum(radii**2)))
     radii *= r0
     masses = rng.uniform(0.5, 2.0, N)
-    pos = pyedmd.random_positions(N, radii, periodic=periodic, seed=seed + 1)
-    vel = pyedmd.maxwell_velocities(N, 1.0, masses=masses, seed=seed + 2)
+    pos = pyedmd.random_positions(N, radii, periodic=periodic, seed=s_pos)
+    vel = pyedmd.maxwell_velocities(N, 1.0, masses=masses, seed=s_vel)
     vel[:, 0] += 0.1  # a non-zero total momentum, so that its conservation means something
     gas = pyedmd.Gas(pos, vel, radii, masses=masses, periodic=periodic, restitution=xi,
                      wall_restitution=wall[0], wall_tangential=wall[1])
@@ -104,8 +105,8 @@ def main(argv=None):
     ex = C.Experiment("05_bookkeeping", "Bookkeeping: energy, momentum, counts, overlaps", args)
     total = 1_000_000 if ex.quick else 10_000_000
     ex.params = dict(discs=N, packing=PACKING, collisions=total, configs=[c[0] for c in CONFIGS])
-    seeds = C.derive_seeds(args.seed, len(CONFIGS), salt=5)
-    res = C.run_ensemble(member, [c + (total, s) for c, s in zip(CONFIGS, seeds)], workers=args.workers)
+    seeds = C.member_seeds(args, len(CONFIGS))
+    res = C.run_calls(member, [c + (total, s) for c, s in zip(CONFIGS, seeds)], args)
     table = []
     for r in res:
         rows = r["rows"]

@@ -79,14 +79,15 @@ def z_henderson(eta):
 
 def periodic_member(n, eta, seed, equilibrate, production, nblocks):
     pyedmd = C.import_pyedmd()
+    s_pos, s_vel = C.gas_seeds(seed, 2)
     r = math.sqrt(eta / (math.pi * n))
     if eta <= 0.45:
-        pos = pyedmd.random_positions(n, r, periodic=True, seed=seed)
+        pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
         start = "random"
     else:
         pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
         start = "lattice"
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=s_vel)
     from pyedmd import analysis
 
     gas = pyedmd.Gas(pos, vel, r, periodic=True)
@@ -108,10 +109,11 @@ def periodic_member(n, eta, seed, equilibrate, production, nblocks):
 def wall_member(n, eta, seed, equilibrate, production, nblocks):
     """Closed unit box with walls; eta = disc area / box area."""
     pyedmd = C.import_pyedmd()
+    s_pos, s_vel = C.gas_seeds(seed, 2)
     L = 1.0
     r = math.sqrt(eta * L * L / (math.pi * n))
-    pos = pyedmd.random_positions(n, r, region=(0.0, L, 0.0, L), seed=seed)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
+    pos = pyedmd.random_positions(n, r, region=(0.0, L, 0.0, L), seed=s_pos)
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=s_vel)
     gas = pyedmd.Gas(pos, vel, r, box=(L, L))
     gas.run(mean_collisions=equilibrate)
     per_block = int(round(production * n / 2.0 / nblocks))
@@ -163,9 +165,9 @@ def main(argv=None):
 
     ex.params = dict(etas=etas, n=n, production=production, blocks=nblocks,
                      equilibrate={str(e): equil(e) for e in etas}, walls=walls)
-    seeds = C.derive_seeds(args.seed, len(etas) + len(walls), salt=6)
+    seeds = C.member_seeds(args, len(etas) + len(walls))
     jobs = [(n, eta, seeds[k], equil(eta), production, nblocks) for k, eta in enumerate(etas)]
-    res = C.run_ensemble(periodic_member, jobs, workers=args.workers)
+    res = C.run_calls(periodic_member, jobs, args)
     rows = []
     for o in res:
         eta = o["eta"]
@@ -195,7 +197,7 @@ def main(argv=None):
 
     # part B: walls
     wjobs = [(nn, eta, seeds[len(etas) + k], 50.0, w_prod, w_blocks) for k, (nn, eta) in enumerate(walls)]
-    wres = C.run_ensemble(wall_member, wjobs, workers=args.workers)
+    wres = C.run_calls(wall_member, wjobs, args)
     wrows = []
     for o in wres:
         rr = o["rows"]

@@ -50,14 +50,15 @@ def member(name, box, periodic, n, seed, n_frames, path, use_on_sample):
     pyedmd = C.import_pyedmd()
     from pyedmd.io import TrajectoryWriter
 
-    rng = np.random.default_rng(seed)
+    s_rng, s_pos, s_vel = C.gas_seeds(seed, 3)
+    rng = np.random.default_rng(s_rng)
     radii = np.where(rng.random(n) < 0.5, 1.0, 1.4)
     area = box[0] * box[1]
     radii *= math.sqrt(0.35 * area / (math.pi * np.sum(radii**2)))
     masses = rng.uniform(0.5, 3.0, n)
     pos = pyedmd.random_positions(n, radii, region=(0.0, box[0], 0.0, box[1]), periodic=periodic,
-                                  seed=seed + 1)
-    vel = pyedmd.maxwell_velocities(n, 1.0, masses=masses, seed=seed + 2)
+                                  seed=s_pos)
+    vel = pyedmd.maxwell_velocities(n, 1.0, masses=masses, seed=s_vel)
     vel += (0.05, -0.02)  # a non-zero momentum
     gas = pyedmd.Gas(pos, vel, radii, masses=masses, box=box, periodic=periodic,
                      species=(rng.random(n) < 0.3).astype(int))
@@ -126,12 +127,12 @@ def main(argv=None):
     ex = C.Experiment("07_ase", "ASE cross-check of extxyz trajectories", args)
     n, n_frames = (400, 12) if ex.quick else (2000, 40)
     ex.params = dict(discs=n, frames=n_frames, gases=[g[0] for g in GASES])
-    seeds = C.derive_seeds(args.seed, len(GASES), salt=7)
+    seeds = C.member_seeds(args, len(GASES))
     jobs = []
     for k, (name, box, per) in enumerate(GASES):
         path = os.path.join(args.out, f"07_ase_{k}.extxyz")
         jobs.append((name, box, per, n, seeds[k], n_frames, path, k == 0))
-    res = C.run_ensemble(member, jobs, workers=args.workers)
+    res = C.run_calls(member, jobs, args)
     table = []
     for o in res:
         rec = o["records"]

@@ -70,11 +70,12 @@ def sonine_elements(samples, seed):
 
 def member(n, eta, seed, frames, per_tau):
     pyedmd = C.import_pyedmd()
+    s_pos, s_vel = C.gas_seeds(seed, 2)
     from pyedmd import analysis
 
     r = math.sqrt(eta / (math.pi * n))
-    pos = pyedmd.random_positions(n, r, periodic=True, seed=seed)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
+    pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=s_vel)
     gas = pyedmd.Gas(pos, vel, r, periodic=True)
     gas.run(mean_collisions=5)
     tau = gas.time * n / (2.0 * gas.n_collisions)  # mean free time
@@ -114,9 +115,8 @@ def main(argv=None):
     delta = SONINE["b01"] ** 2 / (SONINE["b00"] * SONINE["b11"])
     second = 1.0 / (1.0 - delta)
 
-    seeds = C.derive_seeds(args.seed, members, salt=8)
-    res = C.run_ensemble(member, [(n, eta, s, frames, per_tau) for s in seeds],
-                         workers=args.workers)
+    res = C.run_calls(member, [(n, eta, s, frames, per_tau) for s in C.member_seeds(args, members)],
+                      args)
     ratios = np.array([o["ratio"] for o in res])
     mean, se = C.mean_error(ratios)
     genskog = g_contact_luding(eta)

@@ -31,14 +31,15 @@ import common as C
 
 def member(n, eta, seed, equilibrate, frames, per_frame):
     pyedmd = C.import_pyedmd()
+    s_pos, s_vel = C.gas_seeds(seed, 2)
     from pyedmd import analysis, thermo
 
     r = math.sqrt(eta / (math.pi * n))
     if eta <= 0.45:
-        pos = pyedmd.random_positions(n, r, periodic=True, seed=seed)
+        pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
     else:  # beyond random placement: a lattice, melted during the equilibration
         pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
-    gas = pyedmd.Gas(pos, pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1), r, periodic=True)
+    gas = pyedmd.Gas(pos, pyedmd.maxwell_velocities(n, 1.0, seed=s_vel), r, periodic=True)
     gas.run(mean_collisions=equilibrate)
     start = prev = gas.stats()
     snaps, zs = [], []
@@ -70,9 +71,9 @@ def main(argv=None):
         return 30.0 if eta <= 0.45 else (600.0 if eta < 0.62 else 1000.0)
 
     ex.params = dict(etas=etas, n=n, frames=frames, collisions_per_disc_between_frames=per_frame)
-    seeds = C.derive_seeds(args.seed, len(etas), salt=9)
-    res = C.run_ensemble(member, [(n, eta, seeds[k], equil(eta), frames, per_frame)
-                                  for k, eta in enumerate(etas)], workers=args.workers)
+    seeds = C.member_seeds(args, len(etas))
+    res = C.run_calls(member, [(n, eta, seeds[k], equil(eta), frames, per_frame)
+                               for k, eta in enumerate(etas)], args)
     rows = []
     for o in res:
         eta = o["eta"]

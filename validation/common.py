@@ -13,10 +13,10 @@ What is here:
 * the autocorrelation of successive samples and block averages;
 * :class:`Experiment`: a table of checks (name, measured, expected, tolerance, verdict),
   printed and written to JSON with the figures, and the exit code;
-* :func:`run_ensemble`: runs independent members of an ensemble through any
-  ``concurrent.futures.Executor`` (a 2-worker process pool by default), so that a Dask
-  (``distributed.Client.get_executor()``) or MPI (``mpi4py.futures.MPIPoolExecutor``)
-  executor can be dropped in.
+* :func:`member_seeds`, :func:`ensemble` and :func:`run_calls`: the members' seeds and the
+  ensemble runner are pyedmd's (:mod:`pyedmd.scan`), with ``--seed`` and ``--workers``;
+  any ``concurrent.futures.Executor`` (a Dask ``distributed.Client.get_executor()``, an
+  ``mpi4py.futures.MPIPoolExecutor``) can be dropped in.
 
 Every script of the suite takes ``--quick``, ``--out DIR`` (default ``<repo>/out/validation``)
 and ``--seed S``, prints its table, writes ``NN_name.json`` and PNG figures into the output
@@ -26,8 +26,8 @@ folder and exits non-zero when a check fails.
 from __future__ import annotations
 
 import argparse
-import concurrent.futures as cf
 import faulthandler
+import inspect
 import json
 import math
 import os
@@ -243,56 +243,47 @@ def block_average(values, nblocks):
 
 
 # ---------------------------------------------------------------------------------------------
-# reproducible seeds
+# seeds and ensembles: pyedmd.scan's, the ones the command line uses
 
 
-def derive_seeds(seed, count, salt=0):
-    """``count`` independent 63-bit seeds from a base seed and a salt (numpy SeedSequence)."""
-    ss = np.random.SeedSequence([int(seed), int(salt)])
-    return [int(s) & (2**63 - 1) for s in ss.generate_state(count, dtype=np.uint64)]
+def default(func, name):
+    """The default of parameter ``name`` of ``func``: a set-up constant of a pyedmd
+    experiment, read from the function that defines it."""
+    return inspect.signature(func).parameters[name].default
 
 
-# ---------------------------------------------------------------------------------------------
-# ensembles
+def member_seeds(args, count, first=0):
+    """The seeds of ensemble members ``first`` .. ``first + count - 1`` of the base seed
+    ``--seed``: ``pyedmd.scan.derive_seed(seed, k)``, the scheme of pyedmd's experiments and
+    scans, so the same base seed gives the same gases here and on the command line."""
+    from pyedmd import scan
+
+    return [scan.derive_seed(args.seed, k) for k in range(first, first + count)]
 
 
-def default_executor(workers=2):
-    """The default executor: a process pool with ``workers`` processes (each with
-    faulthandler on, so that a crash in the C library prints the Python stack to stderr)."""
-    return cf.ProcessPoolExecutor(max_workers=workers, initializer=faulthandler.enable)
+def gas_seeds(seed, count):
+    """``count`` seeds for the random choices (positions, velocities, ...) of the one gas of
+    seed ``seed``, split as pyedmd's experiments split theirs (``pyedmd.scan.derive_seeds``)."""
+    from pyedmd import scan
+
+    return scan.derive_seeds(seed, count)
 
 
-def run_ensemble(fn, args_list, executor=None, workers=2):
-    """Run ``fn(*args)`` for every ``args`` in ``args_list`` and return the results in order.
+def run_calls(fn, calls, args, executor=None):
+    """``fn`` for every call (a dict: keyword arguments; a tuple: positional ones), results
+    in order, through ``pyedmd.scan.run_calls``: on ``executor`` (any
+    ``concurrent.futures.Executor``, a Dask client, an ``MPIPoolExecutor``) or a process pool
+    of ``--workers`` processes (1: serially here)."""
+    from pyedmd import scan
 
-    ``executor`` may be any ``concurrent.futures.Executor`` (or anything with a compatible
-    ``submit``, e.g. a Dask ``distributed.Client``); ``None`` makes a
-    ``ProcessPoolExecutor(max_workers=workers)`` for this call and shuts it down afterwards.
-    ``fn`` must be picklable for a process pool (a module-level function); each member builds
-    its own gas from its arguments, so nothing but plain arguments and numpy results cross
-    process boundaries. ``workers <= 1`` without an executor runs in this process (serial).
-    """
-    args_list = [a if isinstance(a, (tuple, list)) else (a,) for a in args_list]
-    if executor is None and workers <= 1:
-        return [fn(*a) for a in args_list]
-    own = executor is None
-    ex = default_executor(workers) if own else executor
-    try:
-        futures = [ex.submit(fn, *a) for a in args_list]
-        out = []
-        for a, f in zip(args_list, futures):
-            try:
-                out.append(f.result())
-            except cf.process.BrokenProcessPool as exc:
-                raise RuntimeError(
-                    f"a worker process died while running {getattr(fn, '__name__', fn)}{tuple(a)!r} "
-                    "(or a member queued with it): most likely a crash (e.g. a segmentation fault) in "
-                    "the C library; the worker's stack, if any, is printed above (faulthandler). Rerun "
-                    "with --workers 1 to see it in the main process.") from exc
-        return out
-    finally:
-        if own:
-            ex.shutdown(wait=True)
+    return scan.run_calls(fn, calls, executor=executor, workers=args.workers, progress=False,
+                          desc=getattr(fn, "__name__", "runs"))
+
+
+def ensemble(fn, args, count, executor=None, **params):
+    """Members 0 .. ``count - 1`` of an ensemble: ``fn(**params, seed=member_seeds(args)[k])``."""
+    return run_calls(fn, [dict(params, seed=s) for s in member_seeds(args, count)], args,
+                     executor)
 
 
 # ---------------------------------------------------------------------------------------------

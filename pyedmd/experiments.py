@@ -54,8 +54,13 @@ __all__ = [
     "dissipation_clock",
     "dissipation_run",
     "mb_pdf",
+    "mb_cdf",
+    "mb_mean_speed",
     "mb_bin_probabilities",
+    "speed_densities",
+    "eq2_norms",
     "err_norms",
+    "mean_error",
     "Output",
     "OutputError",
     "PlacementError",
@@ -69,29 +74,58 @@ __all__ = [
 
 def mb_pdf(v, kT, m=1.0):
     """2D Maxwell-Boltzmann speed density p(v) = (m v / kT) exp(-m v^2 / 2 kT) (1/speed);
-    v in length/time, kT in energy, m in mass."""
+    v in length/time, kT in energy, m in mass (the report's eq. 1)."""
     v = np.asarray(v, dtype=float)
     return np.where(v >= 0, (m * v / kT) * np.exp(-m * v * v / (2.0 * kT)), 0.0)
 
 
+def mb_cdf(v, kT, m=1.0):
+    """Its exact CDF 1 - exp(-m v^2 / 2 kT) (0 for v < 0, 1 at v = inf)."""
+    v = np.asarray(v, dtype=float)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = -np.expm1(-m * v * v / (2.0 * kT))
+    return np.where(v > 0, out, 0.0)
+
+
+def mb_mean_speed(kT, m=1.0):
+    """Its mean <v> = sqrt(pi kT / 2 m) (length/time)."""
+    return math.sqrt(math.pi * kT / (2.0 * m))
+
+
 def mb_bin_probabilities(edges, kT, m=1.0):
     """Exact probability of each bin [edges[j], edges[j+1]] under the 2D Maxwell-Boltzmann
-    speed distribution (differences of its CDF 1 - exp(-m v^2 / 2 kT))."""
+    speed distribution (differences of :func:`mb_cdf`)."""
     e = np.asarray(edges, dtype=float)
-    cdf = -np.expm1(-m * e * e / (2.0 * kT))
+    cdf = mb_cdf(e, kT, m)
     cdf[np.isinf(e)] = 1.0
     return np.diff(cdf)
 
 
-def err_norms(samples, edges, kT, m=1.0):
-    """The report's eq. 2 for sampled speeds binned by ``edges``:
-    (err1, err2) = (1/2 sum |d_j - p_j|, sqrt(1/2 sum (d_j - p_j)^2)), d_j the fraction of
-    samples in bin j, p_j its exact probability (dimensionless)."""
-    counts, _ = np.histogram(np.ravel(samples), bins=edges)
-    d = counts / max(1, np.size(samples))
-    p = mb_bin_probabilities(edges, kT, m)
-    diff = d - p
+def speed_densities(samples, edges):
+    """d_j: the fraction of the samples in each bin of ``edges``."""
+    counts, _ = np.histogram(np.asarray(samples, dtype=float).ravel(), bins=edges)
+    return counts / max(1, int(np.size(samples)))
+
+
+def eq2_norms(d, p):
+    """The report's eq. 2 for bin fractions ``d`` and exact bin probabilities ``p``:
+    (err1, err2) = (1/2 sum |d_j - p_j|, sqrt(1/2 sum (d_j - p_j)^2)) (dimensionless)."""
+    diff = np.asarray(d, dtype=float) - np.asarray(p, dtype=float)
     return 0.5 * float(np.abs(diff).sum()), math.sqrt(0.5 * float((diff * diff).sum()))
+
+
+def err_norms(samples, edges, kT, m=1.0):
+    """:func:`eq2_norms` of sampled speeds binned by ``edges`` against the 2D
+    Maxwell-Boltzmann distribution at ``kT``."""
+    return eq2_norms(speed_densities(samples, edges), mb_bin_probabilities(edges, kT, m))
+
+
+def mean_error(values):
+    """(mean, standard error of the mean) of independent values (nan error for one)."""
+    a = np.asarray(values, dtype=float).ravel()
+    if a.size < 2:
+        return float(a.mean()), math.nan
+    return float(a.mean()), float(a.std(ddof=1) / math.sqrt(a.size))
 
 
 def _ks_pvalue(samples, kT, m=1.0):
@@ -99,8 +133,7 @@ def _ks_pvalue(samples, kT, m=1.0):
         from scipy import stats
     except ImportError:
         return None
-    res = stats.kstest(np.ravel(samples), lambda v: -np.expm1(-m * v * v / (2.0 * kT)))
-    return float(res.pvalue)
+    return float(stats.kstest(np.ravel(samples), lambda v: mb_cdf(v, kT, m)).pvalue)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -410,7 +443,7 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
         "samples": int(speeds.size), "sample_every": dt, "err1": e1, "err2": e2,
         "err2_ideal": math.sqrt(1.0 / (2.0 * speeds.size)), "ks_pvalue": p_ks,
         "mean_speed": float(speeds.mean()),
-        "mean_speed_expected": math.sqrt(math.pi * kT / 2.0),
+        "mean_speed_expected": mb_mean_speed(kT),
         "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
         "events_per_second": res.events_per_second, "frames": traj.n_frames,
     }
@@ -436,13 +469,6 @@ def _mixture_gas(n, fraction, seed, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0,
 
 def _mass_labels(heavy):
     return {0: "mass 1", 1: f"mass {heavy:g}"}
-
-
-def _mean_err(blocks):
-    a = np.asarray(blocks, dtype=float)
-    if a.size < 2:
-        return float(a.mean()), math.nan
-    return float(a.mean()), float(a.std(ddof=1) / math.sqrt(a.size))
 
 
 def mixture_speeds(n=4000, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0, spacing=5.0,
@@ -514,11 +540,11 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
         sel = species == s
         mean_v = speeds[:, sel].mean(axis=1)
         mean_k = (0.5 * m * speeds[:, sel] ** 2).mean(axis=1)
-        v_mean, v_err = _mean_err(mean_v)
-        k_mean, k_err = _mean_err(mean_k)
+        v_mean, v_err = mean_error(mean_v)
+        k_mean, k_err = mean_error(mean_k)
         table.append({"species": s, "mass": m, "count": int(sel.sum()),
                       "mean_speed": v_mean, "mean_speed_err": v_err,
-                      "mean_speed_expected": math.sqrt(math.pi * kT / (2.0 * m)),
+                      "mean_speed_expected": mb_mean_speed(kT, m),
                       "mean_kinetic_energy": k_mean, "mean_kinetic_energy_err": k_err,
                       "mean_kinetic_energy_expected": kT})
     fig, ax = plt.subplots(figsize=(7, 4))

@@ -70,31 +70,23 @@ def import_pyedmd():
 
 
 # ---------------------------------------------------------------------------------------------
-# the 2D Maxwell-Boltzmann speed distribution
+# the 2D Maxwell-Boltzmann speed distribution: pyedmd's (the pdf, exact CDF and bin
+# probabilities, the eq. 2 norms), with the binning and noise floors of the checks
+
+from pyedmd.experiments import (  # noqa: E402
+    eq2_norms as err_norms,
+    mb_bin_probabilities as bin_probabilities,
+    mb_cdf,
+    mb_mean_speed,
+    mb_pdf,
+    mean_error,
+    speed_densities as densities,
+)
 
 
 def mb_scale(kT, m=1.0):
     """Rayleigh scale sqrt(kT / m) of the 2D Maxwell-Boltzmann speed distribution."""
     return math.sqrt(kT / m)
-
-
-def mb_pdf(v, kT, m=1.0):
-    """p(v) = (m v / kT) exp(-m v^2 / 2kT), v >= 0 (the report's eq. 1)."""
-    v = np.asarray(v, dtype=float)
-    return np.where(v >= 0, (m * v / kT) * np.exp(-m * v * v / (2.0 * kT)), 0.0)
-
-
-def mb_cdf(v, kT, m=1.0):
-    """The exact CDF 1 - exp(-m v^2 / 2kT) (0 for v < 0, 1 at v = inf)."""
-    v = np.asarray(v, dtype=float)
-    with np.errstate(over="ignore", invalid="ignore"):
-        out = -np.expm1(-m * v * v / (2.0 * kT))
-    return np.where(v > 0, out, 0.0)
-
-
-def mb_mean_speed(kT, m=1.0):
-    """<v> = sqrt(pi kT / 2m) in 2D."""
-    return math.sqrt(math.pi * kT / (2.0 * m))
 
 
 def speed_bins(kT, m=1.0, k=40, vmax_sigmas=5.0):
@@ -103,25 +95,6 @@ def speed_bins(kT, m=1.0, k=40, vmax_sigmas=5.0):
     s = mb_scale(kT, m)
     inner = np.linspace(0.0, vmax_sigmas * s, k)
     return np.append(inner, np.inf)
-
-
-def bin_probabilities(edges, kT, m=1.0):
-    """p_j = integral of p(v) over [edges[j], edges[j+1]], exactly (differences of the CDF)."""
-    c = mb_cdf(np.asarray(edges, dtype=float), kT, m)
-    c[np.isinf(edges)] = 1.0
-    return np.diff(c)
-
-
-def densities(samples, edges):
-    """d_j: the fraction of the samples in each bin."""
-    counts, _ = np.histogram(np.asarray(samples, dtype=float).ravel(), bins=edges)
-    return counts / max(1, int(np.size(samples)))
-
-
-def err_norms(d, p):
-    """The report's eq. 2: (err1, err2) = (1/2 sum |d - p|, sqrt(1/2 sum (d - p)^2))."""
-    diff = np.asarray(d, dtype=float) - np.asarray(p, dtype=float)
-    return 0.5 * float(np.abs(diff).sum()), math.sqrt(0.5 * float((diff * diff).sum()))
 
 
 @dataclass
@@ -205,14 +178,6 @@ def effective_size(n, rho):
     correlation rho: n (1 - rho) / (1 + rho) (n for rho <= 0)."""
     rho = max(0.0, float(rho))
     return n * (1.0 - rho) / (1.0 + rho)
-
-
-def mean_error(values):
-    """(mean, standard error) of independent values."""
-    v = np.asarray(values, dtype=float).ravel()
-    if v.size < 2:
-        return float(v.mean()), float("nan")
-    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size))
 
 
 def ratio_of_means(a, b):

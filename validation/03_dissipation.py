@@ -74,12 +74,7 @@ HAFF_RUN = 3.0  # run length in units of t0 (T falls by (1 + 3)^2 = 16)
 
 
 def haff_gas(n, fraction, seed):
-    pyedmd = C.import_pyedmd()
-    pos_seed, vel_seed = C.gas_seeds(seed, 2)
-    r = math.sqrt(fraction / (math.pi * n))  # periodic unit box: n pi r^2 = fraction
-    pos = pyedmd.random_positions(n, r, periodic=True, seed=pos_seed)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=vel_seed)
-    gas = pyedmd.Gas(pos, vel, r, periodic=True)
+    gas, _ = C.periodic_gas(n, fraction, seed)
     # elastic equilibration; the collision rate is measured after the first collision per disc
     gas.run(mean_collisions=1.0)
     t1, c1 = gas.time, gas.n_collisions

@@ -78,19 +78,10 @@ def z_henderson(eta):
 
 
 def periodic_member(n, eta, seed, equilibrate, production, nblocks):
-    pyedmd = C.import_pyedmd()
-    s_pos, s_vel = C.gas_seeds(seed, 2)
-    r = math.sqrt(eta / (math.pi * n))
-    if eta <= 0.45:
-        pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
-        start = "random"
-    else:
-        pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
-        start = "lattice"
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=s_vel)
     from pyedmd import analysis
 
-    gas = pyedmd.Gas(pos, vel, r, periodic=True)
+    gas, start = C.periodic_gas(n, eta, seed)
+    r = gas.radii[0]
     psi_start = analysis.psi6(gas)[1]
     gas.run(mean_collisions=equilibrate)
     per_block = int(round(production * n / 2.0 / nblocks))

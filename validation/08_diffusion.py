@@ -69,14 +69,10 @@ def sonine_elements(samples, seed):
 
 
 def member(n, eta, seed, frames, per_tau):
-    pyedmd = C.import_pyedmd()
-    s_pos, s_vel = C.gas_seeds(seed, 2)
     from pyedmd import analysis
 
-    r = math.sqrt(eta / (math.pi * n))
-    pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=s_vel)
-    gas = pyedmd.Gas(pos, vel, r, periodic=True)
+    gas, _ = C.periodic_gas(n, eta, seed)
+    r = gas.radii[0]
     gas.run(mean_collisions=5)
     tau = gas.time * n / (2.0 * gas.n_collisions)  # mean free time
     dt, t0 = per_tau * tau, gas.time

@@ -30,16 +30,10 @@ import common as C
 
 
 def member(n, eta, seed, equilibrate, frames, per_frame):
-    pyedmd = C.import_pyedmd()
-    s_pos, s_vel = C.gas_seeds(seed, 2)
     from pyedmd import analysis, thermo
 
-    r = math.sqrt(eta / (math.pi * n))
-    if eta <= 0.45:
-        pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
-    else:  # beyond random placement: a lattice, melted during the equilibration
-        pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
-    gas = pyedmd.Gas(pos, pyedmd.maxwell_velocities(n, 1.0, seed=s_vel), r, periodic=True)
+    gas, _ = C.periodic_gas(n, eta, seed)
+    r = gas.radii[0]
     gas.run(mean_collisions=equilibrate)
     start = prev = gas.stats()
     snaps, zs = [], []

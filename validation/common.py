@@ -234,6 +234,26 @@ def gas_seeds(seed, count):
     return scan.derive_seeds(seed, count)
 
 
+RANDOM_UP_TO = 0.45  # random placement jams near a coverage of 0.55: a lattice beyond this
+
+
+def periodic_gas(n, eta, seed):
+    """The thermal gas of the equilibrium experiments: ``n`` discs of mass 1 covering the
+    fraction ``eta`` of the periodic unit box (n pi r^2 = eta), at random up to
+    ``RANDOM_UP_TO`` and on a triangular lattice (melted by the equilibration) beyond, with
+    Maxwell-Boltzmann velocities at kT = 1. Returns ``(gas, start)``, start 'random' or
+    'lattice'."""
+    pyedmd = import_pyedmd()
+    s_pos, s_vel = gas_seeds(seed, 2)
+    r = pyedmd.coverage_radius(n, eta)
+    if eta <= RANDOM_UP_TO:
+        pos, start = pyedmd.random_positions(n, r, periodic=True, seed=s_pos), "random"
+    else:
+        pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
+        start = "lattice"
+    return pyedmd.Gas(pos, pyedmd.maxwell_velocities(n, 1.0, seed=s_vel), r, periodic=True), start
+
+
 def run_calls(fn, calls, args, executor=None):
     """``fn`` for every call (a dict: keyword arguments; a tuple: positional ones), results
     in order, through ``pyedmd.scan.run_calls``: on ``executor`` (any

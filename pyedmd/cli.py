@@ -703,7 +703,7 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
          "collisions per disc before speeds are sampled")
     p.add_argument("--sample-every", type=_pos_float, default=None,
                    help="interval between speed samples and trajectory frames (time; "
-                        "default: 5 mean free times)")
+                        f"default: {_default(ex.maxwell, 'spacing'):g} mean free times)")
     p.set_defaults(func=cmd_maxwell)
 
     p = sub.add_parser(
@@ -722,7 +722,8 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
     _arg(p, "--samples", ex.mixture, "samples", _pos_int, "number of sample times, "
          f"{_default(ex.mixture, 'spacing'):g} collisions per disc apart")
     p.add_argument("--sample-every", type=_pos_float, default=None,
-                   help="interval between samples (time; default: 5 mean free times)")
+                   help="interval between samples (time; default: "
+                        f"{_default(ex.mixture, 'spacing'):g} mean free times)")
     p.set_defaults(func=cmd_mixture)
 
     p = sub.add_parser(
@@ -751,9 +752,12 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "crater", formatter_class=fmt, help="experiment 4: crater formation by an impact",
         description="Experiment 4 (report sec. 6, Figs. 4-6): a bed of N discs (mass 1) at "
-        "rest in [0,1] x [0,0.5] at the report's wall-margin fraction 0.5 (eq. 3), a "
-        "projectile of 5x the bed radius and mass --mass from (0.5, 0.75) at velocity "
-        "(0, -v0), restitution 0.5 everywhere, stopped when --stop of the energy is "
+        "rest in [0,1] x [0,0.5] at the report's wall-margin fraction "
+        f"{_default(ex.crater_gas, 'fraction'):g} (eq. 3), a projectile of "
+        f"{_default(ex.crater_gas, 'size_ratio'):g}x the bed radius and mass --mass from "
+        "(0.5, 0.75) at velocity (0, -v0), restitution "
+        f"{_default(ex.crater_gas, 'restitution'):g} everywhere, stopped when --stop of the "
+        "energy is "
         "dissipated. Crater size = bed discs hit. Writes crater_initial.png, crater_bed.png "
         "(coloured by collision count on a log scale, never-hit discs grey), crater.extxyz, "
         "crater.json; --movie adds a video, --masses a mass scan (crater_scan.csv, "

@@ -368,7 +368,7 @@ def delta_bins(v0, per_v0=20, upto=3.0):
 
 
 def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
-            sample_every=None, bins=40, progress="auto", checkpoint=None, lattice=False,
+            sample_every=None, spacing=5.0, bins=40, progress="auto", checkpoint=None, lattice=False,
             force=False):
     """Experiment 1 (report sec. 3, Fig. 1): relaxation to the Maxwell-Boltzmann distribution.
 
@@ -376,8 +376,8 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     on a triangular lattice instead of at random), in a unit box with walls at the report's
     wall-margin fraction ``fraction`` (eq. 3, :func:`pyedmd.packing_radius`; the JSON has
     the resulting ``coverage``), run to ``end`` collisions per disc. Frames
-    and speed samples are taken every ``sample_every`` (time; default: 5 collisions per disc,
-    so successive samples are nearly independent); speeds sampled after ``equilibrate``
+    and speed samples are taken every ``sample_every`` (time; default: ``spacing`` collisions
+    per disc, so successive samples are nearly independent); speeds sampled after ``equilibrate``
     collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
     distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in 2D).
 
@@ -394,7 +394,8 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     kT = 0.5 * v0 * v0
     v_init = np.hypot(*gas.velocities.T)
     omega = _collision_rate(gas)
-    dt = _positive("sample_every", sample_every) if sample_every is not None else 5.0 / omega
+    dt = _positive("sample_every", sample_every) if sample_every is not None else \
+        _positive("spacing", spacing) / omega
     samples = []
     limit = FrameLimit(gas, "--sample-every", force, o.dir)
     limit.check_ahead((end - 2.0 * gas.n_collisions / n) / max(omega, 1e-300) / dt)
@@ -471,19 +472,43 @@ def _mass_labels(heavy):
     return {0: "mass 1", 1: f"mass {heavy:g}"}
 
 
+def _mixture_sample(gas, equilibrate, spacing, samples, sample_every=None, on_frame=None,
+                    progress=False, checkpoint=None):
+    """Experiment 2's run: ``gas`` to ``equilibrate`` collisions per disc, then its speeds at
+    ``samples`` times ``sample_every`` apart (time; default: ``spacing`` mean free times of
+    the equilibrated gas), on the multiples of that interval (the sample clock of
+    ``Gas.run``). ``on_frame(gas)`` is called after the equilibration and at every sample.
+    Returns (speeds (samples, n), the interval)."""
+    _progress.run(gas, mean_collisions=equilibrate, progress=progress,
+                  desc="mixture: equilibrate", checkpoint=checkpoint)
+    if on_frame is not None:
+        on_frame(gas)
+    dt = _positive("sample_every", sample_every) if sample_every is not None else \
+        _positive("spacing", spacing) / _collision_rate(gas)
+    rows = []
+
+    def on_sample(g):
+        if on_frame is not None:
+            on_frame(g)
+        v = g.velocities
+        rows.append(np.hypot(v[:, 0], v[:, 1]))
+
+    # sample_every counts multiples of dt from time 0: shift the end so that exactly
+    # `samples` multiples lie after the current time
+    k0 = math.floor(gas.time / dt)
+    _progress.run(gas, until=(k0 + samples) * dt, sample_every=dt, on_sample=on_sample,
+                  progress=progress, desc="mixture: sample", checkpoint=checkpoint)
+    return np.array(rows), dt
+
+
 def mixture_speeds(n=4000, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0, spacing=5.0,
                    samples=8, seed=0):
-    """One ensemble member of experiment 2: the mixture of :func:`mixture` run to
-    ``equilibrate`` collisions per disc, then the speeds at ``samples`` times ``spacing``
-    collisions per disc apart. Returns a dict with ``speeds`` (samples, n), ``times``,
-    ``species``, ``masses``, ``kT`` (= E / N), ``mean_collisions`` and ``energy_drift``
-    (|K / K0 - 1|)."""
+    """One ensemble member of experiment 2: the gas and the run of :func:`mixture` (without
+    its files). Returns a dict with ``speeds`` (samples, n), ``sample_every``, ``species``,
+    ``masses``, ``kT`` (= E / N), ``mean_collisions`` and ``energy_drift`` (|K / K0 - 1|)."""
     gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy)
-    gas.run(mean_collisions=equilibrate)
-    dt = spacing / _collision_rate(gas)
-    times = [gas.time + (k + 1) * dt for k in range(samples)]
-    speeds = [np.hypot(*g.velocities.T) for g in gas.sample(times)]
-    return {"speeds": np.array(speeds), "times": np.array(times), "species": gas.species,
+    speeds, dt = _mixture_sample(gas, equilibrate, spacing, samples)
+    return {"speeds": speeds, "sample_every": dt, "species": gas.species,
             "masses": gas.masses, "kT": gas.initial_kinetic_energy / n, "seed": seed,
             "mean_collisions": 2.0 * gas.n_collisions / n,
             "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0)}
@@ -516,25 +541,8 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     kT = gas.initial_kinetic_energy / n
     with o.trajectory("mixture.extxyz") as traj:
         traj(gas)
-        _progress.run(gas, mean_collisions=equilibrate, progress=progress,
-                      desc="mixture: equilibrate", checkpoint=checkpoint)
-        traj(gas)
-        omega = _collision_rate(gas)
-        dt = _positive("sample_every", sample_every) if sample_every is not None else \
-            _positive("spacing", spacing) / omega
-        rows = []
-
-        def on_sample(g):
-            traj(g)
-            v = g.velocities
-            rows.append(np.hypot(v[:, 0], v[:, 1]))
-
-        # sample_every counts multiples of dt from time 0: shift the end so that exactly
-        # `samples` multiples lie after the current time
-        k0 = math.floor(gas.time / dt)
-        _progress.run(gas, until=(k0 + samples) * dt, sample_every=dt, on_sample=on_sample,
-                      progress=progress, desc="mixture: sample", checkpoint=checkpoint)
-    speeds = np.array(rows)  # (samples, n)
+        speeds, dt = _mixture_sample(gas, equilibrate, spacing, samples, sample_every,
+                                     on_frame=traj, progress=progress, checkpoint=checkpoint)
     table = []
     for s, m in ((0, 1.0), (1, heavy)):
         sel = species == s
@@ -713,8 +721,11 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
 # experiment 4: crater
 
 
+_CRATER_FRACTION = 0.5  # the bed's wall-margin fraction (report sec. 6)
+
+
 def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.5,
-               tc_rel=1e-5, fraction=0.5, lattice=False):
+               tc_rel=1e-5, fraction=_CRATER_FRACTION, lattice=False):
     """The crater set-up: a bed of ``n`` discs at rest in [0, 1] x [0, 0.5] of a closed unit
     box at the report's wall-margin fraction ``fraction`` (radius r from its eq. 3), placed
     at random (seed) or, with ``lattice``, on a triangular lattice, and a projectile (the
@@ -834,7 +845,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     o.savefig(fig, "crater_bed.png")
     summary = {
         "experiment": "crater", "n": n, "seed": seed, "mass": mass, "v0": v0, "stop": stop,
-        "radius": r, "wall_margin_fraction": 0.5,
+        "radius": r, "wall_margin_fraction": _CRATER_FRACTION,
         "bed_coverage": float(n * math.pi * r * r / 0.5), "coverage": _coverage(gas),
         "placement": "lattice" if lattice else "random", "size": size, "time": gas.time,
         "reason": res.reason, "n_collisions": gas.n_collisions, "frames": traj.n_frames,

@@ -108,3 +108,14 @@ def test_run_calls_keeps_order_and_reports_failures(workers):
     with pytest.raises(scan.RunError, match="1 of 2 runs failed") as e:
         scan.run_calls(_boom, [{"x": 1}, (2,)], workers=workers, progress=False)
     assert e.value.row == {"x": 1} and "boom 1" in str(e.value)
+
+
+def test_mixture_command_samples_the_validation_member(tmp_path):
+    """`pyedmd mixture` and validation/02_mixture.py's members share the gas and the run."""
+    kw = dict(n=200, equilibrate=3.0, spacing=1.0, samples=3)
+    s = experiments.mixture(tmp_path / "m", progress=False, **kw)
+    m = experiments.mixture_speeds(seed=scan.derive_seed(1, 0), **kw)
+    assert m["sample_every"] == s["sample_every"]
+    for row in s["table"]:
+        sel = m["species"] == row["species"]
+        assert row["mean_speed"] == float(m["speeds"][:, sel].mean(axis=1).mean())

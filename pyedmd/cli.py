@@ -591,6 +591,23 @@ def _arg(p, flag, func, param, kind, what):
     p.add_argument(flag, type=kind, default=d, help=f"{what} (default {d:g})")
 
 
+def _gas_opts(p, func, name, heavy=False):
+    """The options of the experiments' speed gas (:func:`pyedmd.experiments.maxwell`'s, and
+    with ``heavy`` the two-mass mixture's): discs, seed, output, wall-margin fraction, v0."""
+    _common(p, func, f"edmd-{name}")
+    _fraction_opt(p, func)
+    _arg(p, "--v0", func, "v0", _pos_float, _V0)
+    if heavy:
+        _arg(p, "--heavy", func, "heavy", _pos_float, _HEAVY)
+
+
+def _sample_every_opt(p, func, what):
+    """--sample-every (time), by default ``spacing`` mean free times of ``func``."""
+    p.add_argument("--sample-every", type=_pos_float, default=None,
+                   help=f"{what} (time; default: {_default(func, 'spacing'):g} mean free "
+                        "times)")
+
+
 def _common(p, func, out_default, n_help="number of discs"):
     n = _default(func, "n")
     seed = _default(func, "seed")
@@ -694,16 +711,12 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
         "eq. 2, a KS test). Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
         "maxwell.json.", epilog=EPILOG_UNITS)
-    _common(p, ex.maxwell, "edmd-maxwell")
-    _fraction_opt(p, ex.maxwell)
-    _arg(p, "--v0", ex.maxwell, "v0", _pos_float, _V0)
+    _gas_opts(p, ex.maxwell, "maxwell")
     _arg(p, "--collisions", ex.maxwell, "end", _nonneg_float,
          "stop at this mean number of collisions per disc since the start")
     _arg(p, "--equilibrate", ex.maxwell, "equilibrate", _nonneg_float,
          "collisions per disc before speeds are sampled")
-    p.add_argument("--sample-every", type=_pos_float, default=None,
-                   help="interval between speed samples and trajectory frames (time; "
-                        f"default: {_default(ex.maxwell, 'spacing'):g} mean free times)")
+    _sample_every_opt(p, ex.maxwell, "interval between speed samples and trajectory frames")
     p.set_defaults(func=cmd_maxwell)
 
     p = sub.add_parser(
@@ -713,17 +726,12 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "and mean kinetic energy per species with standard errors against kT = E/N. Writes "
         "mixture_speeds.png, mixture_final.png, mixture.extxyz, mixture.json.",
         epilog=EPILOG_UNITS)
-    _common(p, ex.mixture, "edmd-mixture")
-    _fraction_opt(p, ex.mixture)
-    _arg(p, "--v0", ex.mixture, "v0", _pos_float, _V0)
-    _arg(p, "--heavy", ex.mixture, "heavy", _pos_float, _HEAVY)
+    _gas_opts(p, ex.mixture, "mixture", heavy=True)
     _arg(p, "--equilibrate", ex.mixture, "equilibrate", _nonneg_float,
          "collisions per disc before sampling")
     _arg(p, "--samples", ex.mixture, "samples", _pos_int, "number of sample times, "
          f"{_default(ex.mixture, 'spacing'):g} collisions per disc apart")
-    p.add_argument("--sample-every", type=_pos_float, default=None,
-                   help="interval between samples (time; default: "
-                        f"{_default(ex.mixture, 'spacing'):g} mean free times)")
+    _sample_every_opt(p, ex.mixture, "interval between samples")
     p.set_defaults(func=cmd_mixture)
 
     p = sub.add_parser(
@@ -733,10 +741,7 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "discs against time, in units of the mean free time tau of the elastic gas. Writes "
         "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.",
         epilog=EPILOG_UNITS)
-    _common(p, ex.dissipation, "edmd-dissipation")
-    _fraction_opt(p, ex.dissipation)
-    _arg(p, "--v0", ex.dissipation, "v0", _pos_float, _V0)
-    _arg(p, "--heavy", ex.dissipation, "heavy", _pos_float, _HEAVY)
+    _gas_opts(p, ex.dissipation, "dissipation", heavy=True)
     d = _default(ex.dissipation, "restitutions")
     p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
                    metavar="XI", help="restitutions, dimensionless in [0, 1] (default "

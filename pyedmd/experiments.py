@@ -438,7 +438,8 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     plot_fig, _, _ = plot.plot_discs(gas, color_by="speed")
     o.savefig(plot_fig, "maxwell_final.png")
     summary = {
-        "experiment": "maxwell", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "experiment": "maxwell", "n": n, "seed": seed, "gas_seed": _single(seed),
+        "wall_margin_fraction": fraction,
         "coverage": _coverage(gas), "placement": "lattice" if lattice else "random", "v0": v0,
         "kT": kT, "mean_collisions": 2.0 * gas.n_collisions / n, "time": gas.time,
         "samples": int(speeds.size), "sample_every": dt, "err1": e1, "err2": e2,
@@ -572,7 +573,8 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     pfig, _, _ = plot.plot_discs(gas, color_by="species", labels=_mass_labels(heavy))
     o.savefig(pfig, "mixture_final.png")
     summary = {
-        "experiment": "mixture", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "experiment": "mixture", "n": n, "seed": seed, "gas_seed": _single(seed),
+        "wall_margin_fraction": fraction,
         "coverage": _coverage(gas), "placement": "lattice" if lattice else "random",
         "errors": "standard error of the mean over the sample times",
         "v0": v0, "heavy": heavy, "kT": kT, "table": table,
@@ -706,7 +708,8 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
     axes[0][0].legend(fontsize="small")
     o.savefig(fig, "dissipation_energy.png")
     summary = {
-        "experiment": "dissipation", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "experiment": "dissipation", "n": n, "seed": seed, "gas_seed": _single(seed),
+        "wall_margin_fraction": fraction,
         "coverage": clock["coverage"], "placement": "lattice" if lattice else "random",
         "v0": v0, "heavy": heavy, "mean_free_time": tau, "sample_every": dt,
         "restitutions": list(restitutions),
@@ -844,7 +847,8 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
               f"(t = {gas.time:.3g})")
     o.savefig(fig, "crater_bed.png")
     summary = {
-        "experiment": "crater", "n": n, "seed": seed, "mass": mass, "v0": v0, "stop": stop,
+        "experiment": "crater", "n": n, "seed": seed, "gas_seed": _single(seed), "mass": mass,
+        "v0": v0, "stop": stop,
         "radius": r, "wall_margin_fraction": _CRATER_FRACTION,
         "bed_coverage": float(n * math.pi * r * r / 0.5), "coverage": _coverage(gas),
         "placement": "lattice" if lattice else "random", "size": size, "time": gas.time,

@@ -39,7 +39,7 @@ def test_crater_command_bed_is_the_first_scan_and_validation_bed(tmp_path, commo
                            masses=[3.0], beds=2, workers=1, progress=False)
     bed0 = common.member_seeds(argparse.Namespace(seed=5), 1)[0]
     alone = experiments.crater_impact(n=150, mass=3.0, seed=bed0)
-    assert s["scan_rows"][0]["seed"] == bed0
+    assert s["scan_rows"][0]["seed"] == bed0 == s["gas_seed"]
     assert s["scan_rows"][0]["state_hash"] == alone["state_hash"]
     assert (s["size"], s["n_collisions"], s["time"]) == \
         (alone["size"], alone["n_collisions"], alone["time"])

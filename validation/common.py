@@ -4,15 +4,16 @@ What is here:
 
 * the 2D Maxwell-Boltzmann speed distribution p(v) = (m v / kT) exp(-m v^2 / 2kT) (a
   Rayleigh distribution of scale sqrt(kT/m)): pdf, exact CDF 1 - exp(-m v^2 / 2kT), exact bin
-  probabilities;
-* the report's error norms (its eq. 2), err1 = 1/2 sum |d_j - p_j| and
-  err2 = sqrt(1/2 sum (d_j - p_j)^2), and their noise floors: the distribution of the same
+  probabilities, and the report's error norms (its eq. 2), err1 = 1/2 sum |d_j - p_j| and
+  err2 = sqrt(1/2 sum (d_j - p_j)^2), all from ``pyedmd.experiments``; here the binning
+  of the checks and the norms' noise floors: the distribution of the same
   norms for the same number of independent samples drawn from the exact distribution
   (scipy.stats.rayleigh);
 * a Kolmogorov-Smirnov test against the exact CDF (scipy.stats.kstest);
 * the autocorrelation of successive samples and block averages;
 * :class:`Experiment`: a table of checks (name, measured, expected, tolerance, verdict),
   printed and written to JSON with the figures, and the exit code;
+* :func:`periodic_gas`: the thermal gas of the equilibrium experiments (06, 08, 09, Haff);
 * :func:`member_seeds`, :func:`ensemble` and :func:`run_calls`: the members' seeds and the
   ensemble runner are pyedmd's (:mod:`pyedmd.scan`), with ``--seed`` and ``--workers``;
   any ``concurrent.futures.Executor`` (a Dask ``distributed.Client.get_executor()``, an

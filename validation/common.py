@@ -74,7 +74,7 @@ def import_pyedmd():
 # the 2D Maxwell-Boltzmann speed distribution: pyedmd's (the pdf, exact CDF and bin
 # probabilities, the eq. 2 norms), with the binning and noise floors of the checks
 
-from pyedmd.experiments import (  # noqa: E402
+from pyedmd.experiments import (  # noqa: E402, F401 (the scripts use them as C.name)
     eq2_norms as err_norms,
     mb_bin_probabilities as bin_probabilities,
     mb_cdf,

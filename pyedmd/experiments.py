@@ -368,8 +368,8 @@ def delta_bins(v0, per_v0=20, upto=3.0):
 
 
 def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
-            sample_every=None, spacing=5.0, bins=40, progress="auto", checkpoint=None, lattice=False,
-            force=False):
+            sample_every=None, spacing=5.0, bins=40, progress="auto", checkpoint=None,
+            lattice=False, force=False):
     """Experiment 1 (report sec. 3, Fig. 1): relaxation to the Maxwell-Boltzmann distribution.
 
     ``n`` discs of mass 1 at speed ``v0`` (length/time) in random directions (``lattice``:
@@ -377,8 +377,8 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     wall-margin fraction ``fraction`` (eq. 3, :func:`pyedmd.packing_radius`; the JSON has
     the resulting ``coverage``), run to ``end`` collisions per disc. Frames
     and speed samples are taken every ``sample_every`` (time; default: ``spacing`` collisions
-    per disc, so successive samples are nearly independent); speeds sampled after ``equilibrate``
-    collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
+    per disc, so successive samples are nearly independent); speeds sampled after
+    ``equilibrate`` collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
     distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in 2D).
 
     Writes into ``out``: ``maxwell_speeds.png`` (the initial delta and the final histogram

@@ -119,3 +119,14 @@ def test_mixture_command_samples_the_validation_member(tmp_path):
     for row in s["table"]:
         sel = m["species"] == row["species"]
         assert row["mean_speed"] == float(m["speeds"][:, sel].mean(axis=1).mean())
+
+
+def _die(x):
+    import os
+
+    os._exit(3)  # a crash in the C library looks like this to the pool
+
+
+def test_run_calls_names_a_crashed_worker():
+    with pytest.raises(RuntimeError, match="worker process died while running _die"):
+        scan.run_calls(_die, [(1,), (2,)], workers=2, progress=False)

@@ -35,8 +35,11 @@ def test_validation_members_are_the_scans_members(common):
 def test_crater_command_bed_is_the_first_scan_and_validation_bed(tmp_path, common):
     """`pyedmd crater --seed S` impacts bed 0 of the scan `--beds` and of
     validation/04_crater.py with --seed S (before, the three used three different seeds)."""
+    # frames every 0.5 fall after the impact's end: no sample synchronises the discs (which
+    # changes their round-off), so the command's run is bitwise the scan's
     s = experiments.crater(tmp_path / "c", n=150, seed=5, mass=3.0, sample_every=0.5,
                            masses=[3.0], beds=2, workers=1, progress=False)
+    assert s["time"] < 0.5
     bed0 = common.member_seeds(argparse.Namespace(seed=5), 1)[0]
     alone = experiments.crater_impact(n=150, mass=3.0, seed=bed0)
     assert s["scan_rows"][0]["seed"] == bed0 == s["gas_seed"]

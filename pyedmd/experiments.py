@@ -49,6 +49,7 @@ __all__ = [
     "crater_run",
     "crater_gas",
     "crater_size",
+    "tc_share",
     "equilibrium_speeds",
     "mixture_speeds",
     "dissipation_clock",
@@ -322,6 +323,12 @@ def _speed_gas(n, fraction, seed, masses=1.0, species=None, v0=1.0, restitution=
     vel = pyedmd.isotropic_velocities(n, v0, seed=s_vel)
     return pyedmd.Gas(pos, vel, r, masses=masses, species=species, restitution=restitution,
                       wall_restitution=restitution, wall_tangential=restitution, tc=tc)
+
+
+def tc_share(stats):
+    """The share of all collisions (disc-disc and wall: the TC model acts on both) that the
+    TC model made elastic, from a :meth:`pyedmd.Gas.stats` record (dimensionless)."""
+    return stats.n_tc_elastic / max(1, stats.n_collisions + stats.n_wall_collisions)
 
 
 def _collision_rate(gas, per_disc=1.0):
@@ -638,7 +645,7 @@ def dissipation_run(n=2000, fraction=0.1, v0=1.0, heavy=4.0, restitution=1.0, tc
     return {"rows": np.array(rows), "K0": st.initial_kinetic_energy,
             "energy_balance": (st.kinetic_energy + st.dissipated_energy) /
             st.initial_kinetic_energy - 1.0,
-            "tc_share": st.n_tc_elastic / max(1, st.n_collisions + st.n_wall_collisions),
+            "tc_share": tc_share(st),
             "mean_collisions": 2.0 * st.n_collisions / n}
 
 

@@ -60,8 +60,8 @@ MAX_COLLISIONS = 2_000_000
 
 
 def impact(n, seed, mass, v0=V0, tc_rel=TC_REL, keep_state=False):
-    """One impact (``pyedmd.experiments.crater_run``, the run of ``python -m pyedmd crater``);
-    returns the crater size and the final state summary."""
+    """One impact (``pyedmd.experiments.crater_run``, the run of the mass scans of ``python -m
+    pyedmd crater --masses``); returns the crater size and the final state summary."""
     # the collision cap only guards against a broken engine that never dissipates 90 % (normal
     # runs need < 10^5 collisions); a run stopped by it fails the 'stopped at 90 %' check
     gas, bed, r, res = experiments.crater_run(n, mass, v0, seed, STOP, SIZE_RATIO, XI, tc_rel,
@@ -81,7 +81,7 @@ def impact(n, seed, mass, v0=V0, tc_rel=TC_REL, keep_state=False):
         "dissipated_fraction": st.dissipated_energy / st.initial_kinetic_energy,
         "accounts": abs(st.kinetic_energy + st.dissipated_energy - st.initial_kinetic_energy)
         / st.initial_kinetic_energy,
-        "tc_share": st.n_tc_elastic / max(1, st.n_collisions + st.n_wall_collisions),
+        "tc_share": experiments.tc_share(st),
         "overlap": C.overlap_report(final, radii, (1.0, 1.0), False)[:2],
     }
     if keep_state:

@@ -29,6 +29,7 @@ import sys
 import numpy as np
 
 import common as C
+from pyedmd import experiments
 
 N = 10_000
 PACKING = 0.3
@@ -92,7 +93,7 @@ def member(name, periodic, xi, wall, total, seed):
         "name": name, "rows": np.array(rows, dtype=float), "n_collisions": st.n_collisions,
         "sum_counts": int(cc.sum()), "n_wall": st.n_wall_collisions, "sum_wall": int(wc.sum()),
         "pair_overlap": pair_ov, "wall_overlap": wall_ov, "min_gap": min_gap,
-        "engine_max_overlap": st.max_overlap, "tc_share": st.n_tc_elastic / max(1, st.n_collisions),
+        "engine_max_overlap": st.max_overlap, "tc_share": experiments.tc_share(st),
         "elastic": xi == 1.0 and wall == (1.0, 1.0), "periodic": periodic,
         "periodic_impulse": [float(abs(per_axis_j[0])) if px else 0.0, float(abs(per_axis_j[1])) if py else 0.0],
         "K_final": st.kinetic_energy / st.initial_kinetic_energy, "time": st.time,

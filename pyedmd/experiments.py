@@ -15,8 +15,12 @@ them as well).
 * :func:`crater` (sec. 6, Figs. 4-6): a projectile into a bed of discs at rest; crater size
   (bed discs that collided), optionally against projectile mass through :mod:`pyedmd.scan`.
 
-Building blocks that run one gas and return plain numbers (picklable, for scans):
-:func:`crater_impact`, :func:`equilibrium_speeds`.
+Building blocks that run one gas and return numbers (picklable, for scans and ensembles;
+the validation's ensembles are made of them): :func:`equilibrium_speeds` (experiment 1),
+:func:`mixture_speeds` (2), :func:`dissipation_clock` and :func:`dissipation_run` (3),
+:func:`crater_gas`, :func:`crater_run`, :func:`crater_impact` and :func:`crater_size` (4).
+Each takes the seed of its gas; the experiments above take a base seed and give their k-th
+gas the seed ``pyedmd.scan.derive_seed(seed, k)`` (a single run: k = 0).
 
 Units: the experiments use the report's dimensionless units: lengths in box widths (unit
 box), masses in units of the light disc's mass m, speeds in units of v0 (the initial speed),
@@ -43,11 +47,22 @@ __all__ = [
     "dissipation",
     "crater",
     "crater_impact",
+    "crater_run",
     "crater_gas",
+    "crater_size",
+    "tc_share",
     "equilibrium_speeds",
+    "mixture_speeds",
+    "dissipation_clock",
+    "dissipation_run",
     "mb_pdf",
+    "mb_cdf",
+    "mb_mean_speed",
     "mb_bin_probabilities",
+    "speed_densities",
+    "eq2_norms",
     "err_norms",
+    "mean_error",
     "Output",
     "OutputError",
     "PlacementError",
@@ -61,29 +76,58 @@ __all__ = [
 
 def mb_pdf(v, kT, m=1.0):
     """2D Maxwell-Boltzmann speed density p(v) = (m v / kT) exp(-m v^2 / 2 kT) (1/speed);
-    v in length/time, kT in energy, m in mass."""
+    v in length/time, kT in energy, m in mass (the report's eq. 1)."""
     v = np.asarray(v, dtype=float)
     return np.where(v >= 0, (m * v / kT) * np.exp(-m * v * v / (2.0 * kT)), 0.0)
 
 
+def mb_cdf(v, kT, m=1.0):
+    """Its exact CDF 1 - exp(-m v^2 / 2 kT) (0 for v < 0, 1 at v = inf)."""
+    v = np.asarray(v, dtype=float)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = -np.expm1(-m * v * v / (2.0 * kT))
+    return np.where(v > 0, out, 0.0)
+
+
+def mb_mean_speed(kT, m=1.0):
+    """Its mean <v> = sqrt(pi kT / 2 m) (length/time)."""
+    return math.sqrt(math.pi * kT / (2.0 * m))
+
+
 def mb_bin_probabilities(edges, kT, m=1.0):
     """Exact probability of each bin [edges[j], edges[j+1]] under the 2D Maxwell-Boltzmann
-    speed distribution (differences of its CDF 1 - exp(-m v^2 / 2 kT))."""
+    speed distribution (differences of :func:`mb_cdf`)."""
     e = np.asarray(edges, dtype=float)
-    cdf = -np.expm1(-m * e * e / (2.0 * kT))
+    cdf = mb_cdf(e, kT, m)
     cdf[np.isinf(e)] = 1.0
     return np.diff(cdf)
 
 
-def err_norms(samples, edges, kT, m=1.0):
-    """The report's eq. 2 for sampled speeds binned by ``edges``:
-    (err1, err2) = (1/2 sum |d_j - p_j|, sqrt(1/2 sum (d_j - p_j)^2)), d_j the fraction of
-    samples in bin j, p_j its exact probability (dimensionless)."""
-    counts, _ = np.histogram(np.ravel(samples), bins=edges)
-    d = counts / max(1, np.size(samples))
-    p = mb_bin_probabilities(edges, kT, m)
-    diff = d - p
+def speed_densities(samples, edges):
+    """d_j: the fraction of the samples in each bin of ``edges``."""
+    counts, _ = np.histogram(np.asarray(samples, dtype=float).ravel(), bins=edges)
+    return counts / max(1, int(np.size(samples)))
+
+
+def eq2_norms(d, p):
+    """The report's eq. 2 for bin fractions ``d`` and exact bin probabilities ``p``:
+    (err1, err2) = (1/2 sum |d_j - p_j|, sqrt(1/2 sum (d_j - p_j)^2)) (dimensionless)."""
+    diff = np.asarray(d, dtype=float) - np.asarray(p, dtype=float)
     return 0.5 * float(np.abs(diff).sum()), math.sqrt(0.5 * float((diff * diff).sum()))
+
+
+def err_norms(samples, edges, kT, m=1.0):
+    """:func:`eq2_norms` of sampled speeds binned by ``edges`` against the 2D
+    Maxwell-Boltzmann distribution at ``kT``."""
+    return eq2_norms(speed_densities(samples, edges), mb_bin_probabilities(edges, kT, m))
+
+
+def mean_error(values):
+    """(mean, standard error of the mean) of independent values (nan error for one)."""
+    a = np.asarray(values, dtype=float).ravel()
+    if a.size < 2:
+        return float(a.mean()), math.nan
+    return float(a.mean()), float(a.std(ddof=1) / math.sqrt(a.size))
 
 
 def _ks_pvalue(samples, kT, m=1.0):
@@ -91,15 +135,23 @@ def _ks_pvalue(samples, kT, m=1.0):
         from scipy import stats
     except ImportError:
         return None
-    res = stats.kstest(np.ravel(samples), lambda v: -np.expm1(-m * v * v / (2.0 * kT)))
-    return float(res.pvalue)
+    return float(stats.kstest(np.ravel(samples), lambda v: mb_cdf(v, kT, m)).pvalue)
 
 
 def _seeds(seed, k):
     """k independent 63-bit seeds from one (numpy SeedSequence)."""
+    from .scan import derive_seeds
+
+    return derive_seeds(seed, k)
+
+
+def _single(seed):
+    """The seed of the gas of a single run from base seed ``seed``: member 0 of the ensemble
+    of that base seed (:mod:`pyedmd.scan`'s scheme), so that a run on the command line builds
+    the same gas as the first member of a scan or of the validation with the same seed."""
     from .scan import derive_seed
 
-    return [derive_seed(seed, j) for j in range(k)]
+    return derive_seed(seed, 0)
 
 
 def _mpl():
@@ -175,20 +227,37 @@ def _speed_gas(n, fraction, seed, masses=1.0, species=None, v0=1.0, restitution=
                       wall_restitution=restitution, wall_tangential=restitution, tc=tc)
 
 
+def tc_share(stats):
+    """The share of all collisions (disc-disc and wall: the TC model acts on both) that the
+    TC model made elastic, from a :meth:`pyedmd.Gas.stats` record (dimensionless)."""
+    return stats.n_tc_elastic / max(1, stats.n_collisions + stats.n_wall_collisions)
+
+
 def equilibrium_speeds(n=4000, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0, samples=8,
                        seed=0):
     """One ensemble member of experiment 1: ``n`` discs at speed ``v0`` (length/time) in a
     closed unit box at packing fraction ``fraction``, run to ``end`` collisions per disc; the
     speeds at ``samples`` times evenly spaced after ``equilibrate`` collisions per disc.
-    Returns a dict with ``speeds`` (samples, n), ``times`` and ``kT`` (= m v0^2 / 2)."""
+    Returns a dict with ``speeds`` (samples, n), ``times``, ``kT`` (= m v0^2 / 2),
+    ``v_init`` (the initial speeds), ``counts`` (every disc's collision count after the
+    equilibration and at each sample: (samples + 1, n)), ``omega`` (collisions per disc per
+    unit time after the equilibration), ``mean_collisions`` (at the end), ``energy_drift``
+    (|K / K0 - 1|) and ``radius``."""
     gas = _speed_gas(n, fraction, seed, v0=v0)
+    v_init = np.hypot(*gas.velocities.T)
     gas.run(mean_collisions=equilibrate)
     omega = _collision_rate(gas)
     dt = (end - equilibrate) / samples / omega
     times = [gas.time + (k + 1) * dt for k in range(samples)]
-    speeds = [np.hypot(*g.velocities.T) for g in gas.sample(times)]
+    speeds, counts = [], [gas.collision_counts.astype(np.int64)]
+    for g in gas.sample(times):
+        speeds.append(np.hypot(*g.velocities.T))
+        counts.append(g.collision_counts.astype(np.int64))
     return {"speeds": np.array(speeds), "times": np.array(times), "kT": 0.5 * v0 * v0,
-            "seed": seed}
+            "seed": seed, "v_init": v_init, "counts": np.array(counts), "omega": omega,
+            "mean_collisions": 2.0 * gas.n_collisions / n,
+            "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
+            "radius": float(gas.radii[0])}
 
 
 def delta_bins(v0, per_v0=20, upto=3.0):
@@ -199,17 +268,17 @@ def delta_bins(v0, per_v0=20, upto=3.0):
 
 
 def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
-            sample_every=None, bins=40, progress="auto", checkpoint=None, lattice=False,
-            force=False):
+            sample_every=None, spacing=5.0, bins=40, progress="auto", checkpoint=None,
+            lattice=False, force=False):
     """Experiment 1 (report sec. 3, Fig. 1): relaxation to the Maxwell-Boltzmann distribution.
 
     ``n`` discs of mass 1 at speed ``v0`` (length/time) in random directions (``lattice``:
     on a triangular lattice instead of at random), in a unit box with walls at the report's
     wall-margin fraction ``fraction`` (eq. 3, :func:`pyedmd.packing_radius`; the JSON has
     the resulting ``coverage``), run to ``end`` collisions per disc. Frames
-    and speed samples are taken every ``sample_every`` (time; default: 5 collisions per disc,
-    so successive samples are nearly independent); speeds sampled after ``equilibrate``
-    collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
+    and speed samples are taken every ``sample_every`` (time; default: ``spacing`` collisions
+    per disc, so successive samples are nearly independent); speeds sampled after
+    ``equilibrate`` collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
     distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in 2D).
 
     Writes into ``out``: ``maxwell_speeds.png`` (the initial delta and the final histogram
@@ -221,11 +290,12 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     from .io import FrameLimit
 
     o = Output(out, force=force)
-    gas = _speed_gas(n, fraction, seed, v0=v0, lattice=lattice)
+    gas = _speed_gas(n, fraction, _single(seed), v0=v0, lattice=lattice)
     kT = 0.5 * v0 * v0
     v_init = np.hypot(*gas.velocities.T)
     omega = _collision_rate(gas)
-    dt = _positive("sample_every", sample_every) if sample_every is not None else 5.0 / omega
+    dt = _positive("sample_every", sample_every) if sample_every is not None else \
+        _positive("spacing", spacing) / omega
     samples = []
     limit = FrameLimit(gas, "--sample-every", force, o.dir)
     limit.check_ahead((end - 2.0 * gas.n_collisions / n) / max(omega, 1e-300) / dt)
@@ -268,13 +338,14 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     plot_fig, _, _ = plot.plot_discs(gas, color_by="speed")
     o.savefig(plot_fig, "maxwell_final.png")
     summary = {
-        "experiment": "maxwell", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "experiment": "maxwell", "n": n, "seed": seed, "gas_seed": _single(seed),
+        "wall_margin_fraction": fraction,
         "coverage": _coverage(gas), "placement": "lattice" if lattice else "random", "v0": v0,
         "kT": kT, "mean_collisions": 2.0 * gas.n_collisions / n, "time": gas.time,
         "samples": int(speeds.size), "sample_every": dt, "err1": e1, "err2": e2,
         "err2_ideal": math.sqrt(1.0 / (2.0 * speeds.size)), "ks_pvalue": p_ks,
         "mean_speed": float(speeds.mean()),
-        "mean_speed_expected": math.sqrt(math.pi * kT / 2.0),
+        "mean_speed_expected": mb_mean_speed(kT),
         "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
         "events_per_second": res.events_per_second, "frames": traj.n_frames,
     }
@@ -302,11 +373,46 @@ def _mass_labels(heavy):
     return {0: "mass 1", 1: f"mass {heavy:g}"}
 
 
-def _mean_err(blocks):
-    a = np.asarray(blocks, dtype=float)
-    if a.size < 2:
-        return float(a.mean()), math.nan
-    return float(a.mean()), float(a.std(ddof=1) / math.sqrt(a.size))
+def _mixture_sample(gas, equilibrate, spacing, samples, sample_every=None, on_frame=None,
+                    progress=False, checkpoint=None):
+    """Experiment 2's run: ``gas`` to ``equilibrate`` collisions per disc, then its speeds at
+    ``samples`` times ``sample_every`` apart (time; default: ``spacing`` mean free times of
+    the equilibrated gas), on the multiples of that interval (the sample clock of
+    ``Gas.run``). ``on_frame(gas)`` is called after the equilibration and at every sample.
+    Returns (speeds (samples, n), the interval)."""
+    _progress.run(gas, mean_collisions=equilibrate, progress=progress,
+                  desc="mixture: equilibrate", checkpoint=checkpoint)
+    if on_frame is not None:
+        on_frame(gas)
+    dt = _positive("sample_every", sample_every) if sample_every is not None else \
+        _positive("spacing", spacing) / _collision_rate(gas)
+    rows = []
+
+    def on_sample(g):
+        if on_frame is not None:
+            on_frame(g)
+        v = g.velocities
+        rows.append(np.hypot(v[:, 0], v[:, 1]))
+
+    # sample_every counts multiples of dt from time 0: shift the end so that exactly
+    # `samples` multiples lie after the current time
+    k0 = math.floor(gas.time / dt)
+    _progress.run(gas, until=(k0 + samples) * dt, sample_every=dt, on_sample=on_sample,
+                  progress=progress, desc="mixture: sample", checkpoint=checkpoint)
+    return np.array(rows), dt
+
+
+def mixture_speeds(n=4000, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0, spacing=5.0,
+                   samples=8, seed=0):
+    """One ensemble member of experiment 2: the gas and the run of :func:`mixture` (without
+    its files). Returns a dict with ``speeds`` (samples, n), ``sample_every``, ``species``,
+    ``masses``, ``kT`` (= E / N), ``mean_collisions`` and ``energy_drift`` (|K / K0 - 1|)."""
+    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy)
+    speeds, dt = _mixture_sample(gas, equilibrate, spacing, samples)
+    return {"speeds": speeds, "sample_every": dt, "species": gas.species,
+            "masses": gas.masses, "kT": gas.initial_kinetic_energy / n, "seed": seed,
+            "mean_collisions": 2.0 * gas.n_collisions / n,
+            "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0)}
 
 
 def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20.0,
@@ -331,40 +437,23 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     from . import plot
 
     o = Output(out, force=force)
-    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
+    gas = _mixture_gas(n, fraction, _single(seed), v0=v0, heavy=heavy, lattice=lattice)
     species = gas.species
     kT = gas.initial_kinetic_energy / n
     with o.trajectory("mixture.extxyz") as traj:
         traj(gas)
-        _progress.run(gas, mean_collisions=equilibrate, progress=progress,
-                      desc="mixture: equilibrate", checkpoint=checkpoint)
-        traj(gas)
-        omega = _collision_rate(gas)
-        dt = _positive("sample_every", sample_every) if sample_every is not None else \
-            _positive("spacing", spacing) / omega
-        rows = []
-
-        def on_sample(g):
-            traj(g)
-            v = g.velocities
-            rows.append(np.hypot(v[:, 0], v[:, 1]))
-
-        # sample_every counts multiples of dt from time 0: shift the end so that exactly
-        # `samples` multiples lie after the current time
-        k0 = math.floor(gas.time / dt)
-        _progress.run(gas, until=(k0 + samples) * dt, sample_every=dt, on_sample=on_sample,
-                      progress=progress, desc="mixture: sample", checkpoint=checkpoint)
-    speeds = np.array(rows)  # (samples, n)
+        speeds, dt = _mixture_sample(gas, equilibrate, spacing, samples, sample_every,
+                                     on_frame=traj, progress=progress, checkpoint=checkpoint)
     table = []
     for s, m in ((0, 1.0), (1, heavy)):
         sel = species == s
         mean_v = speeds[:, sel].mean(axis=1)
         mean_k = (0.5 * m * speeds[:, sel] ** 2).mean(axis=1)
-        v_mean, v_err = _mean_err(mean_v)
-        k_mean, k_err = _mean_err(mean_k)
+        v_mean, v_err = mean_error(mean_v)
+        k_mean, k_err = mean_error(mean_k)
         table.append({"species": s, "mass": m, "count": int(sel.sum()),
                       "mean_speed": v_mean, "mean_speed_err": v_err,
-                      "mean_speed_expected": math.sqrt(math.pi * kT / (2.0 * m)),
+                      "mean_speed_expected": mb_mean_speed(kT, m),
                       "mean_kinetic_energy": k_mean, "mean_kinetic_energy_err": k_err,
                       "mean_kinetic_energy_expected": kT})
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -384,7 +473,8 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
     pfig, _, _ = plot.plot_discs(gas, color_by="species", labels=_mass_labels(heavy))
     o.savefig(pfig, "mixture_final.png")
     summary = {
-        "experiment": "mixture", "n": n, "seed": seed, "wall_margin_fraction": fraction,
+        "experiment": "mixture", "n": n, "seed": seed, "gas_seed": _single(seed),
+        "wall_margin_fraction": fraction,
         "coverage": _coverage(gas), "placement": "lattice" if lattice else "random",
         "errors": "standard error of the mean over the sample times",
         "v0": v0, "heavy": heavy, "kT": kT, "table": table,
@@ -400,6 +490,56 @@ def mixture(out, n=4000, seed=1, fraction=0.1, v0=1.0, heavy=4.0, equilibrate=20
 
 # ---------------------------------------------------------------------------------------------
 # experiment 3: dissipation
+
+
+def dissipation_clock(n=2000, fraction=0.1, v0=1.0, heavy=4.0, collision_times=20.0,
+                      per_collision_time=20, tc_rel=1e-4, seed=0, lattice=False):
+    """The time scales of experiment 3 from the elastic mixture of base seed ``seed``: its
+    mean free time ``tau`` (the inverse collision rate over its first 2 collisions per
+    disc), the run's end ``t_end`` = ``collision_times`` tau, the sample interval ``dt`` =
+    tau / ``per_collision_time`` and the TC-model time ``tc`` = ``tc_rel`` tau (a dict)."""
+    probe = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
+    tau = 1.0 / _collision_rate(probe, per_disc=2.0)
+    return {"tau": tau, "t_end": collision_times * tau, "dt": tau / per_collision_time,
+            "tc": tc_rel * tau, "coverage": _coverage(probe)}
+
+
+def dissipation_run(n=2000, fraction=0.1, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0,
+                    until=1.0, sample_every=0.05, seed=0, lattice=False, on_sample=None,
+                    progress=False, desc="dissipation", checkpoint=None):
+    """One run of experiment 3: the mixture of :func:`mixture` at restitution
+    ``restitution`` (disc-disc and the walls' normal and tangential factors; the TC model
+    with time ``tc`` only when inelastic), run to time ``until`` and sampled every
+    ``sample_every`` (and at the start); ``on_sample(gas)`` is called at every sample.
+
+    Returns a dict: ``rows`` (one per sample: time, mean kinetic energy of the light, the
+    heavy and all discs, total kinetic energy K, dissipated energy D, collisions), ``K0``,
+    ``energy_balance`` ((K + D) / K0 - 1 at the end), ``tc_share`` (the share of collisions
+    made elastic by the TC model), ``mean_collisions`` (per disc)."""
+    gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, restitution=restitution,
+                       tc=tc if restitution < 1.0 else 0.0, lattice=lattice)
+    light = gas.species == 0
+    m = gas.masses
+    rows = []
+
+    def record(g):
+        v = g.velocities
+        ke = 0.5 * m * (v * v).sum(axis=1)
+        st = g.stats()
+        rows.append((g.time, ke[light].mean(), ke[~light].mean(), ke.mean(), st.kinetic_energy,
+                     st.dissipated_energy, st.n_collisions))
+        if on_sample is not None:
+            on_sample(g)
+
+    record(gas)
+    _progress.run(gas, until=until, sample_every=sample_every, on_sample=record,
+                  progress=progress, desc=desc, checkpoint=checkpoint)
+    st = gas.stats()
+    return {"rows": np.array(rows), "K0": st.initial_kinetic_energy,
+            "energy_balance": (st.kinetic_energy + st.dissipated_energy) /
+            st.initial_kinetic_energy - 1.0,
+            "tc_share": tc_share(st),
+            "mean_collisions": 2.0 * st.n_collisions / n}
 
 
 def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
@@ -430,42 +570,30 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
         if not 0.0 <= float(xi) <= 1.0:
             raise ValueError(f"every restitution must be in [0, 1], got {xi!r}")
     o = Output(out, force=force)
-    probe = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, lattice=lattice)
-    omega = _collision_rate(probe, per_disc=2.0)
-    tau = 1.0 / omega
-    dt = tau / per_collision_time
-    t_end = collision_times * tau
+    seed0 = _single(seed)
+    clock = dissipation_clock(n, fraction, v0, heavy, collision_times, per_collision_time,
+                              tc_rel, seed0, lattice)
+    tau, dt = clock["tau"], clock["dt"]
     every = max(1, int(round(frame_every * per_collision_time)))
     series = {}
     for xi in restitutions:
-        gas = _mixture_gas(n, fraction, seed, v0=v0, heavy=heavy, restitution=xi,
-                           tc=tc_rel * tau if xi < 1.0 else 0.0, lattice=lattice)
-        light = gas.species == 0
-        m = gas.masses
-        rows = []
-        name = f"dissipation_xi{xi:g}.extxyz"
-        with o.trajectory(name) as traj:
+        with o.trajectory(f"dissipation_xi{xi:g}.extxyz") as traj:
+            frames = []
 
-            def record(g):
-                v = g.velocities
-                ke = 0.5 * m * (v * v).sum(axis=1)
-                rows.append((g.time, ke[light].mean(), ke[~light].mean(), ke.mean()))
-                if (len(rows) - 1) % every == 0:
+            def frame(g):
+                if len(frames) % every == 0:
                     traj(g)
+                frames.append(g.time)
 
-            record(gas)
-            _progress.run(gas, until=t_end, sample_every=dt, on_sample=record,
-                          progress=progress, desc=f"dissipation ξ={xi:g}",
-                          checkpoint=checkpoint)
-        a = np.array(rows)
-        st = gas.stats()
+            run = dissipation_run(n, fraction, v0, heavy, xi, clock["tc"], clock["t_end"], dt,
+                                  seed0, lattice, on_sample=frame, progress=progress,
+                                  desc=f"dissipation ξ={xi:g}", checkpoint=checkpoint)
+        a = run["rows"]
         series[xi] = {
             "time": a[:, 0], "light": a[:, 1], "heavy": a[:, 2], "all": a[:, 3],
             "final_ratio_heavy_light": float(a[-1, 2] / a[-1, 1]),
-            "energy_balance": (st.kinetic_energy + st.dissipated_energy) /
-            st.initial_kinetic_energy - 1.0,
-            "tc_share": st.n_tc_elastic / max(1, st.n_collisions + st.n_wall_collisions),
-            "mean_collisions": 2.0 * st.n_collisions / n,
+            "energy_balance": run["energy_balance"], "tc_share": run["tc_share"],
+            "mean_collisions": run["mean_collisions"],
         }
     k = len(restitutions)
     fig, axes = plt.subplots(1, k, figsize=(4.2 * k, 3.6), sharey=True, squeeze=False)
@@ -480,8 +608,9 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
     axes[0][0].legend(fontsize="small")
     o.savefig(fig, "dissipation_energy.png")
     summary = {
-        "experiment": "dissipation", "n": n, "seed": seed, "wall_margin_fraction": fraction,
-        "coverage": _coverage(probe), "placement": "lattice" if lattice else "random",
+        "experiment": "dissipation", "n": n, "seed": seed, "gas_seed": _single(seed),
+        "wall_margin_fraction": fraction,
+        "coverage": clock["coverage"], "placement": "lattice" if lattice else "random",
         "v0": v0, "heavy": heavy, "mean_free_time": tau, "sample_every": dt,
         "restitutions": list(restitutions),
         "runs": {f"{xi:g}": s for xi, s in series.items()},
@@ -495,8 +624,11 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
 # experiment 4: crater
 
 
+_CRATER_FRACTION = 0.5  # the bed's wall-margin fraction (report sec. 6)
+
+
 def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.5,
-               tc_rel=1e-5, fraction=0.5, lattice=False):
+               tc_rel=1e-5, fraction=_CRATER_FRACTION, lattice=False):
     """The crater set-up: a bed of ``n`` discs at rest in [0, 1] x [0, 0.5] of a closed unit
     box at the report's wall-margin fraction ``fraction`` (radius r from its eq. 3), placed
     at random (seed) or, with ``lattice``, on a triangular lattice, and a projectile (the
@@ -526,18 +658,32 @@ def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.
     return gas, bed, r
 
 
+def crater_size(gas, n):
+    """The crater size: the number of bed discs (the first ``n``) that collided at least
+    once (a disc at rest moves only when hit)."""
+    return int(np.count_nonzero(gas.collision_counts[:n]))
+
+
+def crater_run(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0, restitution=0.5,
+               tc_rel=1e-5, collisions=None):
+    """One impact (see :func:`crater_gas`), run until the fraction ``stop`` of the initial
+    energy is dissipated (or ``collisions`` collisions, a guard). Returns ``(gas, bed
+    positions, r, run result)``."""
+    gas, bed, r = crater_gas(n, mass, v0, seed, size_ratio, restitution, tc_rel)
+    res = gas.run(dissipated=stop, collisions=collisions)
+    return gas, bed, r, res
+
+
 def crater_impact(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0,
                   restitution=0.5, tc_rel=1e-5):
-    """One impact (see :func:`crater_gas`), run until the fraction ``stop`` of the initial
-    energy is dissipated. Returns plain numbers: ``size`` (bed discs that collided at least
-    once: the crater size), ``time`` (time), ``n_collisions``, ``dissipated_fraction``,
+    """One impact (:func:`crater_run`). Returns plain numbers: ``size`` (the crater size,
+    :func:`crater_size`), ``time`` (time), ``n_collisions``, ``dissipated_fraction``,
     ``reason``, ``state_hash`` (proves a rerun is bitwise identical). Picklable: the unit of
     :mod:`pyedmd.scan` crater scans."""
-    gas, _, r = crater_gas(n, mass, v0, seed, size_ratio, restitution, tc_rel)
-    res = gas.run(dissipated=stop)
+    gas, _, r, res = crater_run(n, mass, v0, seed, stop, size_ratio, restitution, tc_rel)
     st = gas.stats()
     return {
-        "size": int(np.count_nonzero(gas.collision_counts[:n])),
+        "size": crater_size(gas, n),
         "time": st.time,
         "n_collisions": st.n_collisions,
         "dissipated_fraction": st.dissipated_energy / st.initial_kinetic_energy,
@@ -553,7 +699,8 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     """Experiment 4 (report sec. 6, Figs. 4-6): crater formation.
 
     One impact of a projectile of mass ``mass`` (radius 5 r, bed discs mass 1) at speed
-    ``v0`` (length/time) into a bed of ``n`` discs (see :func:`crater_gas`), stopped when
+    ``v0`` (length/time) into a bed of ``n`` discs (see :func:`crater_gas`; the bed is the
+    first of the scan's beds), stopped when
     the fraction ``stop`` of the initial energy is dissipated, with a trajectory frame every
     ``sample_every`` (time). Writes ``crater.extxyz``, ``crater_initial.png``,
     ``crater_bed.png`` (the final bed coloured by collision count), ``crater.json`` and,
@@ -575,7 +722,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     o = Output(out, force=force)
     if movie:
         movie_path = o.name(movie)
-    gas, bed, r = crater_gas(n, mass, v0, seed, lattice=lattice)
+    gas, bed, r = crater_gas(n, mass, v0, _single(seed), lattice=lattice)
     labels = {0: "bed", 1: "projectile"}
     fig, _, _ = plot.plot_discs(gas, color_by="species", labels=labels,
                                 title=f"before impact: {n} bed discs, projectile mass {mass:g}")
@@ -593,15 +740,16 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
         res = _progress.run(gas, dissipated=stop, sample_every=sample_every,
                             on_sample=on_sample, progress=progress, desc="crater",
                             checkpoint=checkpoint)
-    size = int(np.count_nonzero(gas.collision_counts[:n]))
+    size = crater_size(gas, n)
     fig, _, _ = plot.plot_discs(
         gas, color_by="collisions",
         title=f"projectile mass {mass:g}, v0 = {v0:g}: crater size {size} "
               f"(t = {gas.time:.3g})")
     o.savefig(fig, "crater_bed.png")
     summary = {
-        "experiment": "crater", "n": n, "seed": seed, "mass": mass, "v0": v0, "stop": stop,
-        "radius": r, "wall_margin_fraction": 0.5,
+        "experiment": "crater", "n": n, "seed": seed, "gas_seed": _single(seed), "mass": mass,
+        "v0": v0, "stop": stop,
+        "radius": r, "wall_margin_fraction": _CRATER_FRACTION,
         "bed_coverage": float(n * math.pi * r * r / 0.5), "coverage": _coverage(gas),
         "placement": "lattice" if lattice else "random", "size": size, "time": gas.time,
         "reason": res.reason, "n_collisions": gas.n_collisions, "frames": traj.n_frames,

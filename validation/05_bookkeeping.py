@@ -29,6 +29,7 @@ import sys
 import numpy as np
 
 import common as C
+from pyedmd import experiments
 
 N = 10_000
 PACKING = 0.3
@@ -45,7 +46,8 @@ TOL = 1e-12
 
 def member(name, periodic, xi, wall, total, seed):
     pyedmd = C.import_pyedmd()
-    rng = np.random.default_rng(seed)
+    s_rng, s_pos, s_vel = C.gas_seeds(seed, 3)
+    rng = np.random.default_rng(s_rng)
     n_big = 5
     kind = rng.random(N)
     radii = np.where(kind < 0.5, 1.0, 1.5)
@@ -54,8 +56,8 @@ def member(name, periodic, xi, wall, total, seed):
     r0 = math.sqrt(PACKING / (math.pi * np.sum(radii**2)))
     radii *= r0
     masses = rng.uniform(0.5, 2.0, N)
-    pos = pyedmd.random_positions(N, radii, periodic=periodic, seed=seed + 1)
-    vel = pyedmd.maxwell_velocities(N, 1.0, masses=masses, seed=seed + 2)
+    pos = pyedmd.random_positions(N, radii, periodic=periodic, seed=s_pos)
+    vel = pyedmd.maxwell_velocities(N, 1.0, masses=masses, seed=s_vel)
     vel[:, 0] += 0.1  # a non-zero total momentum, so that its conservation means something
     gas = pyedmd.Gas(pos, vel, radii, masses=masses, periodic=periodic, restitution=xi,
                      wall_restitution=wall[0], wall_tangential=wall[1])
@@ -91,7 +93,7 @@ def member(name, periodic, xi, wall, total, seed):
         "name": name, "rows": np.array(rows, dtype=float), "n_collisions": st.n_collisions,
         "sum_counts": int(cc.sum()), "n_wall": st.n_wall_collisions, "sum_wall": int(wc.sum()),
         "pair_overlap": pair_ov, "wall_overlap": wall_ov, "min_gap": min_gap,
-        "engine_max_overlap": st.max_overlap, "tc_share": st.n_tc_elastic / max(1, st.n_collisions),
+        "engine_max_overlap": st.max_overlap, "tc_share": experiments.tc_share(st),
         "elastic": xi == 1.0 and wall == (1.0, 1.0), "periodic": periodic,
         "periodic_impulse": [float(abs(per_axis_j[0])) if px else 0.0, float(abs(per_axis_j[1])) if py else 0.0],
         "K_final": st.kinetic_energy / st.initial_kinetic_energy, "time": st.time,
@@ -104,8 +106,8 @@ def main(argv=None):
     ex = C.Experiment("05_bookkeeping", "Bookkeeping: energy, momentum, counts, overlaps", args)
     total = 1_000_000 if ex.quick else 10_000_000
     ex.params = dict(discs=N, packing=PACKING, collisions=total, configs=[c[0] for c in CONFIGS])
-    seeds = C.derive_seeds(args.seed, len(CONFIGS), salt=5)
-    res = C.run_ensemble(member, [c + (total, s) for c, s in zip(CONFIGS, seeds)], workers=args.workers)
+    seeds = C.member_seeds(args, len(CONFIGS))
+    res = C.run_calls(member, [c + (total, s) for c, s in zip(CONFIGS, seeds)], args)
     table = []
     for r in res:
         rows = r["rows"]

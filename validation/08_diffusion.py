@@ -69,13 +69,10 @@ def sonine_elements(samples, seed):
 
 
 def member(n, eta, seed, frames, per_tau):
-    pyedmd = C.import_pyedmd()
     from pyedmd import analysis
 
-    r = math.sqrt(eta / (math.pi * n))
-    pos = pyedmd.random_positions(n, r, periodic=True, seed=seed)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
-    gas = pyedmd.Gas(pos, vel, r, periodic=True)
+    gas, _ = C.periodic_gas(n, eta, seed)
+    r = gas.radii[0]
     gas.run(mean_collisions=5)
     tau = gas.time * n / (2.0 * gas.n_collisions)  # mean free time
     dt, t0 = per_tau * tau, gas.time
@@ -114,9 +111,8 @@ def main(argv=None):
     delta = SONINE["b01"] ** 2 / (SONINE["b00"] * SONINE["b11"])
     second = 1.0 / (1.0 - delta)
 
-    seeds = C.derive_seeds(args.seed, members, salt=8)
-    res = C.run_ensemble(member, [(n, eta, s, frames, per_tau) for s in seeds],
-                         workers=args.workers)
+    res = C.run_calls(member, [(n, eta, s, frames, per_tau) for s in C.member_seeds(args, members)],
+                      args)
     ratios = np.array([o["ratio"] for o in res])
     mean, se = C.mean_error(ratios)
     genskog = g_contact_luding(eta)

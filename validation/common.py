@@ -4,19 +4,20 @@ What is here:
 
 * the 2D Maxwell-Boltzmann speed distribution p(v) = (m v / kT) exp(-m v^2 / 2kT) (a
   Rayleigh distribution of scale sqrt(kT/m)): pdf, exact CDF 1 - exp(-m v^2 / 2kT), exact bin
-  probabilities;
-* the report's error norms (its eq. 2), err1 = 1/2 sum |d_j - p_j| and
-  err2 = sqrt(1/2 sum (d_j - p_j)^2), and their noise floors: the distribution of the same
+  probabilities, and the report's error norms (its eq. 2), err1 = 1/2 sum |d_j - p_j| and
+  err2 = sqrt(1/2 sum (d_j - p_j)^2), all from ``pyedmd.experiments``; here the binning
+  of the checks and the norms' noise floors: the distribution of the same
   norms for the same number of independent samples drawn from the exact distribution
   (scipy.stats.rayleigh);
 * a Kolmogorov-Smirnov test against the exact CDF (scipy.stats.kstest);
 * the autocorrelation of successive samples and block averages;
 * :class:`Experiment`: a table of checks (name, measured, expected, tolerance, verdict),
   printed and written to JSON with the figures, and the exit code;
-* :func:`run_ensemble`: runs independent members of an ensemble through any
-  ``concurrent.futures.Executor`` (a 2-worker process pool by default), so that a Dask
-  (``distributed.Client.get_executor()``) or MPI (``mpi4py.futures.MPIPoolExecutor``)
-  executor can be dropped in.
+* :func:`periodic_gas`: the thermal gas of the equilibrium experiments (06, 08, 09, Haff);
+* :func:`member_seeds`, :func:`ensemble` and :func:`run_calls`: the members' seeds and the
+  ensemble runner are pyedmd's (:mod:`pyedmd.scan`), with ``--seed`` and ``--workers``;
+  any ``concurrent.futures.Executor`` (a Dask ``distributed.Client.get_executor()``, an
+  ``mpi4py.futures.MPIPoolExecutor``) can be dropped in.
 
 Every script of the suite takes ``--quick``, ``--out DIR`` (default ``<repo>/out/validation``)
 and ``--seed S``, prints its table, writes ``NN_name.json`` and PNG figures into the output
@@ -26,8 +27,8 @@ folder and exits non-zero when a check fails.
 from __future__ import annotations
 
 import argparse
-import concurrent.futures as cf
 import faulthandler
+import inspect
 import json
 import math
 import os
@@ -70,31 +71,24 @@ def import_pyedmd():
 
 
 # ---------------------------------------------------------------------------------------------
-# the 2D Maxwell-Boltzmann speed distribution
+# the 2D Maxwell-Boltzmann speed distribution: pyedmd's (the pdf, exact CDF and bin
+# probabilities, the eq. 2 norms), with the binning and noise floors of the checks
+
+from pyedmd.io import jsonable  # noqa: E402
+from pyedmd.experiments import (  # noqa: E402, F401 (the scripts use them as C.name)
+    eq2_norms as err_norms,
+    mb_bin_probabilities as bin_probabilities,
+    mb_cdf,
+    mb_mean_speed,
+    mb_pdf,
+    mean_error,
+    speed_densities as densities,
+)
 
 
 def mb_scale(kT, m=1.0):
     """Rayleigh scale sqrt(kT / m) of the 2D Maxwell-Boltzmann speed distribution."""
     return math.sqrt(kT / m)
-
-
-def mb_pdf(v, kT, m=1.0):
-    """p(v) = (m v / kT) exp(-m v^2 / 2kT), v >= 0 (the report's eq. 1)."""
-    v = np.asarray(v, dtype=float)
-    return np.where(v >= 0, (m * v / kT) * np.exp(-m * v * v / (2.0 * kT)), 0.0)
-
-
-def mb_cdf(v, kT, m=1.0):
-    """The exact CDF 1 - exp(-m v^2 / 2kT) (0 for v < 0, 1 at v = inf)."""
-    v = np.asarray(v, dtype=float)
-    with np.errstate(over="ignore", invalid="ignore"):
-        out = -np.expm1(-m * v * v / (2.0 * kT))
-    return np.where(v > 0, out, 0.0)
-
-
-def mb_mean_speed(kT, m=1.0):
-    """<v> = sqrt(pi kT / 2m) in 2D."""
-    return math.sqrt(math.pi * kT / (2.0 * m))
 
 
 def speed_bins(kT, m=1.0, k=40, vmax_sigmas=5.0):
@@ -103,25 +97,6 @@ def speed_bins(kT, m=1.0, k=40, vmax_sigmas=5.0):
     s = mb_scale(kT, m)
     inner = np.linspace(0.0, vmax_sigmas * s, k)
     return np.append(inner, np.inf)
-
-
-def bin_probabilities(edges, kT, m=1.0):
-    """p_j = integral of p(v) over [edges[j], edges[j+1]], exactly (differences of the CDF)."""
-    c = mb_cdf(np.asarray(edges, dtype=float), kT, m)
-    c[np.isinf(edges)] = 1.0
-    return np.diff(c)
-
-
-def densities(samples, edges):
-    """d_j: the fraction of the samples in each bin."""
-    counts, _ = np.histogram(np.asarray(samples, dtype=float).ravel(), bins=edges)
-    return counts / max(1, int(np.size(samples)))
-
-
-def err_norms(d, p):
-    """The report's eq. 2: (err1, err2) = (1/2 sum |d - p|, sqrt(1/2 sum (d - p)^2))."""
-    diff = np.asarray(d, dtype=float) - np.asarray(p, dtype=float)
-    return 0.5 * float(np.abs(diff).sum()), math.sqrt(0.5 * float((diff * diff).sum()))
 
 
 @dataclass
@@ -207,14 +182,6 @@ def effective_size(n, rho):
     return n * (1.0 - rho) / (1.0 + rho)
 
 
-def mean_error(values):
-    """(mean, standard error) of independent values."""
-    v = np.asarray(values, dtype=float).ravel()
-    if v.size < 2:
-        return float(v.mean()), float("nan")
-    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size))
-
-
 def ratio_of_means(a, b):
     """(mean(a) / mean(b), jackknife standard error) over paired block values a_k, b_k.
 
@@ -243,80 +210,71 @@ def block_average(values, nblocks):
 
 
 # ---------------------------------------------------------------------------------------------
-# reproducible seeds
+# seeds and ensembles: pyedmd.scan's, the ones the command line uses
 
 
-def derive_seeds(seed, count, salt=0):
-    """``count`` independent 63-bit seeds from a base seed and a salt (numpy SeedSequence,
-    the salt as its spawn key: see pyedmd.scan.derive_seed for why not as entropy)."""
-    ss = np.random.SeedSequence(int(seed), spawn_key=(int(salt),))
-    return [int(s) & (2**63 - 1) for s in ss.generate_state(count, dtype=np.uint64)]
+def default(func, name):
+    """The default of parameter ``name`` of ``func``: a set-up constant of a pyedmd
+    experiment, read from the function that defines it."""
+    return inspect.signature(func).parameters[name].default
 
 
-# ---------------------------------------------------------------------------------------------
-# ensembles
+def member_seeds(args, count, first=0):
+    """The seeds of ensemble members ``first`` .. ``first + count - 1`` of the base seed
+    ``--seed``: ``pyedmd.scan.derive_seed(seed, k)``, the scheme of pyedmd's experiments and
+    scans, so the same base seed gives the same gases here and on the command line."""
+    from pyedmd import scan
+
+    return [scan.derive_seed(args.seed, k) for k in range(first, first + count)]
 
 
-def default_executor(workers=2):
-    """The default executor: a process pool with ``workers`` processes (each with
-    faulthandler on, so that a crash in the C library prints the Python stack to stderr)."""
-    return cf.ProcessPoolExecutor(max_workers=workers, initializer=faulthandler.enable)
+def gas_seeds(seed, count):
+    """``count`` seeds for the random choices (positions, velocities, ...) of the one gas of
+    seed ``seed``, split as pyedmd's experiments split theirs (``pyedmd.scan.derive_seeds``)."""
+    from pyedmd import scan
+
+    return scan.derive_seeds(seed, count)
 
 
-def run_ensemble(fn, args_list, executor=None, workers=2):
-    """Run ``fn(*args)`` for every ``args`` in ``args_list`` and return the results in order.
+RANDOM_UP_TO = 0.45  # random placement jams near a coverage of 0.55: a lattice beyond this
 
-    ``executor`` may be any ``concurrent.futures.Executor`` (or anything with a compatible
-    ``submit``, e.g. a Dask ``distributed.Client``); ``None`` makes a
-    ``ProcessPoolExecutor(max_workers=workers)`` for this call and shuts it down afterwards.
-    ``fn`` must be picklable for a process pool (a module-level function); each member builds
-    its own gas from its arguments, so nothing but plain arguments and numpy results cross
-    process boundaries. ``workers <= 1`` without an executor runs in this process (serial).
-    """
-    args_list = [a if isinstance(a, (tuple, list)) else (a,) for a in args_list]
-    if executor is None and workers <= 1:
-        return [fn(*a) for a in args_list]
-    own = executor is None
-    ex = default_executor(workers) if own else executor
-    try:
-        futures = [ex.submit(fn, *a) for a in args_list]
-        out = []
-        for a, f in zip(args_list, futures):
-            try:
-                out.append(f.result())
-            except cf.process.BrokenProcessPool as exc:
-                raise RuntimeError(
-                    f"a worker process died while running {getattr(fn, '__name__', fn)}{tuple(a)!r} "
-                    "(or a member queued with it): most likely a crash (e.g. a segmentation fault) in "
-                    "the C library; the worker's stack, if any, is printed above (faulthandler). Rerun "
-                    "with --workers 1 to see it in the main process.") from exc
-        return out
-    finally:
-        if own:
-            ex.shutdown(wait=True)
+
+def periodic_gas(n, eta, seed):
+    """The thermal gas of the equilibrium experiments: ``n`` discs of mass 1 covering the
+    fraction ``eta`` of the periodic unit box (n pi r^2 = eta), at random up to
+    ``RANDOM_UP_TO`` and on a triangular lattice (melted by the equilibration) beyond, with
+    Maxwell-Boltzmann velocities at kT = 1. Returns ``(gas, start)``, start 'random' or
+    'lattice'."""
+    pyedmd = import_pyedmd()
+    s_pos, s_vel = gas_seeds(seed, 2)
+    r = pyedmd.coverage_radius(n, eta)
+    if eta <= RANDOM_UP_TO:
+        pos, start = pyedmd.random_positions(n, r, periodic=True, seed=s_pos), "random"
+    else:
+        pos = pyedmd.lattice_positions(n, r, region=(0.0, 1.0, 0.0, 1.0), periodic=True)
+        start = "lattice"
+    return pyedmd.Gas(pos, pyedmd.maxwell_velocities(n, 1.0, seed=s_vel), r, periodic=True), start
+
+
+def run_calls(fn, calls, args, executor=None):
+    """``fn`` for every call (a dict: keyword arguments; a tuple: positional ones), results
+    in order, through ``pyedmd.scan.run_calls``: on ``executor`` (any
+    ``concurrent.futures.Executor``, a Dask client, an ``MPIPoolExecutor``) or a process pool
+    of ``--workers`` processes (1: serially here)."""
+    from pyedmd import scan
+
+    return scan.run_calls(fn, calls, executor=executor, workers=args.workers, progress=False,
+                          desc=getattr(fn, "__name__", "runs"))
+
+
+def ensemble(fn, args, count, executor=None, **params):
+    """Members 0 .. ``count - 1`` of an ensemble: ``fn(**params, seed=member_seeds(args)[k])``."""
+    return run_calls(fn, [dict(params, seed=s) for s in member_seeds(args, count)], args,
+                     executor)
 
 
 # ---------------------------------------------------------------------------------------------
 # checks and reports
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.bool_,)):
-        return bool(x)
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        if math.isnan(x) or math.isinf(x):
-            return str(x)
-        return x
-    return x
 
 
 def fmt(x, digits=4):
@@ -475,7 +433,7 @@ class Experiment:
     def write_json(self):
         path = os.path.join(self.out, f"{self.key}.json")
         with open(path, "w", encoding="utf-8") as f:
-            json.dump(_jsonable(self.to_dict()), f, indent=1)
+            json.dump(jsonable(self.to_dict()), f, indent=1)
         return path
 
     def finish(self):

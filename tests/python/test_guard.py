@@ -261,6 +261,11 @@ def test_ensemble_seeds_do_not_coincide():
         import common
     finally:
         sys.path.pop(0)
-    assert common.derive_seeds(2**32 * 5 + 3, 4, salt=0) != common.derive_seeds(3, 4, salt=5)
-    many = common.derive_seeds(1, 10000, salt=3)
+    # the validation's members and gases take the package's scheme
+    class Args:
+        seed = 2**32 * 5 + 3
+    assert common.member_seeds(Args, 4) == [scan.derive_seed(Args.seed, k) for k in range(4)]
+    Args.seed = 3
+    assert common.member_seeds(Args, 4, first=5)[0] != common.member_seeds(Args, 1)[0]
+    many = common.gas_seeds(1, 10000)
     assert len(set(many)) == len(many)

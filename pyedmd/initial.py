@@ -23,7 +23,7 @@ import numpy as np
 
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .errors import OutOfMemoryError, check
-from ._convert import per_disc, periodic_mask
+from ._convert import per_disc, periodic_mask, to_double
 
 __all__ = [
     "MAX_DISCS",
@@ -83,14 +83,17 @@ def _region(region, box=None):
                              "not both")
         sides = getattr(box, "box", box)
         try:
-            lx, ly = (float(v) for v in sides)
+            lx, ly = (to_double(v) for v in sides)
         except (TypeError, ValueError):
             raise ValueError(f"box must be (Lx, Ly) or a Gas, got {box!r}") from None
         region = (0.0, lx, 0.0, ly)
     elif region is None:
         region = _UNIT_SQUARE
     try:
-        arr = np.asarray(region, dtype=np.float64)
+        try:
+            arr = np.asarray(region, dtype=np.float64)
+        except OverflowError:  # an int beyond doubles: its infinity, refused as such
+            arr = np.asarray([to_double(v) for v in region], dtype=np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"region must be (x0, x1, y0, y1), got {region!r}") from None
     if arr.shape == (2,):
@@ -180,7 +183,7 @@ def lattice_positions(n, radius, region=None, periodic=None, *, box=None):
     out, buf = _out(n, 2)
     msg = new_msg()
     code = lib.edmd_place_lattice(
-        n, float(radius), _region(region, box), periodic_mask(_periodic(periodic, box)), buf,
+        n, to_double(radius), _region(region, box), periodic_mask(_periodic(periodic, box)), buf,
         msg, MSG_SIZE
     )
     check(code, msg)
@@ -208,7 +211,7 @@ def packing_radius(n, fraction, region=None, walls=None, *, box=None):
     r = ffi.new("double *")
     msg = new_msg()
     code = lib.edmd_packing_radius(
-        n, float(fraction), _region(region, box), walls_mask(walls), r, msg, MSG_SIZE
+        n, to_double(fraction), _region(region, box), walls_mask(walls), r, msg, MSG_SIZE
     )
     check(code, msg)
     return float(r[0])
@@ -228,7 +231,7 @@ def isotropic_velocities(n, speed, seed=None):
     n = _n(n)
     out, buf = _out(n, 2)
     msg = new_msg()
-    code = lib.edmd_velocities_isotropic(n, float(speed), _seed(seed), buf, msg, MSG_SIZE)
+    code = lib.edmd_velocities_isotropic(n, to_double(speed), _seed(seed), buf, msg, MSG_SIZE)
     check(code, msg)
     return out
 
@@ -243,7 +246,7 @@ def maxwell_velocities(n, kT, masses=1.0, seed=None):
     out, buf = _out(n, 2)
     msg = new_msg()
     code = lib.edmd_velocities_maxwell(
-        n, float(kT), masses_ptr, scalar, _seed(seed), buf, msg, MSG_SIZE
+        n, to_double(kT), masses_ptr, scalar, _seed(seed), buf, msg, MSG_SIZE
     )
     del keep
     check(code, msg)

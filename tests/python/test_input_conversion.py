@@ -137,3 +137,23 @@ def test_a_path_with_a_nul_is_refused_as_open_refuses_it(walled_gas, tmp_path, m
     with pytest.raises(ValueError, match="null byte"):
         pyedmd.Gas.load(path)  # not "snap", which exists
     assert pyedmd.Gas.load("snap").state_hash() == walled_gas.state_hash()
+
+
+# ------------------------------------------------------- initial conditions with huge numbers
+
+
+@pytest.mark.parametrize("call", [
+    lambda: pyedmd.packing_radius(10, HUGE),
+    lambda: pyedmd.coverage_radius(10, HUGE),
+    lambda: pyedmd.random_positions(10, HUGE),
+    lambda: pyedmd.lattice_positions(10, HUGE),
+    lambda: pyedmd.isotropic_velocities(10, HUGE),
+    lambda: pyedmd.maxwell_velocities(10, HUGE),
+    lambda: pyedmd.random_positions(10, 0.01, box=(HUGE, 1.0)),
+    lambda: pyedmd.random_positions(10, 0.01, region=(0, HUGE, 0, 1)),
+], ids=["packing_radius", "coverage_radius", "random_positions", "lattice_positions",
+        "isotropic_velocities", "maxwell_velocities", "box", "region"])
+def test_initial_condition_helpers_refuse_huge_ints_as_their_infinity(call):
+    err = error_of(call)
+    assert isinstance(err, ValueError) and not isinstance(err, OverflowError), repr(err)
+    assert isinstance(err, errors.EdmdError) or "inf" in str(err), repr(err)

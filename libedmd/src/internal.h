@@ -55,16 +55,42 @@ typedef struct edmd__event {
     uint8_t kind, sub;
 } edmd__event;
 
+/* Every per-disc array of the handle, described once: allocation, free, clone, memory usage
+ * (sim.c), the spatial renumbering (reorder.c) and the snapshot (snapshot.c) loop over this
+ * table, so a new per-disc quantity is one row here (and its physics).
+ *   ARRAY(name, element type, elements per disc, allocation, snapshot form)
+ *     allocation: LINE (hot, 64-byte aligned inside name##_block), HOT (edmd__alloc_hot),
+ *     PLAIN (malloc);
+ *     snapshot form: BYTES (the array as it lies), EVENTS (each event's fields, packed),
+ *     FIELDS (nothing of its own: its FIELD rows store it);
+ *   FIELD(array, member): one member of an array of records, stored as an array of its own.
+ * The rows stand in the snapshot's order: a row added, moved or removed changes the snapshot
+ * format (snapshot.c, SNAP_VERSION). */
+#define EDMD__PER_DISC(ARRAY, FIELD)                                                        \
+    ARRAY(disc, edmd__disc, 1, LINE, BYTES)     /* the hot record */                        \
+    ARRAY(tally, edmd__tally, 1, HOT, FIELDS)   /* mass and collision counters */           \
+    FIELD(tally, mass)                                                                      \
+    ARRAY(species, int32_t, 1, PLAIN, BYTES)                                                \
+    ARRAY(id, int32_t, 1, PLAIN, BYTES)         /* the caller's index (ours is spatial) */  \
+    FIELD(tally, n_coll)                                                                    \
+    ARRAY(n_wall, uint64_t, 1, PLAIN, BYTES)    /* wall collisions */                       \
+    ARRAY(image, int64_t, 2, PLAIN, BYTES)      /* periodic image counts of the centre */   \
+    FIELD(tally, t_last)                                                                    \
+    FIELD(tally, tiny_streak)                                                               \
+    ARRAY(event, edmd__event, 1, HOT, EVENTS)   /* the scheduled event */
+
+/* Expansions of the table used by more than one module: the handle's members, and a row
+ * that is not of the kind a loop handles. */
+#define EDMD__MEMBER(name, type, k, alloc, snap) type *name; EDMD__BLOCK_##alloc(name)
+#define EDMD__BLOCK_LINE(name) void *name##_block;
+#define EDMD__BLOCK_HOT(name)
+#define EDMD__BLOCK_PLAIN(name)
+#define EDMD__SKIP_ARRAY(name, type, k, alloc, snap)
+#define EDMD__SKIP_FIELD(array, member)
+
 struct edmd_sim {
     size_t n;
-    edmd__disc *disc;     /* [n], 64-byte aligned inside disc_block */
-    void *disc_block;
-    edmd__tally *tally;   /* mass and collision counters */
-    int32_t *species;
-    int32_t *id;          /* the caller's index of each disc (internal order is spatial) */
-    uint64_t *n_wall;     /* wall collisions per disc */
-    int64_t *image;       /* [2n] periodic image counts of the centres (x, y) */
-    edmd__event *event;
+    EDMD__PER_DISC(EDMD__MEMBER, EDMD__SKIP_FIELD) /* [n x elements per disc] each */
 
     edmd__queue queue;
     edmd__grid grid;

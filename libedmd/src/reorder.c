@@ -33,6 +33,11 @@ static void permute(void *base, size_t size, size_t n, const int32_t *perm, unsi
     }
 }
 
+/* permute's limit, for every row of the per-disc table (a negative size fails to compile) */
+#define FITS(name, type, k, alloc, snap) typedef char fits_##name[(k) * sizeof(type) <= 64 ? 1 : -1];
+EDMD__PER_DISC(FITS, EDMD__SKIP_FIELD)
+#undef FITS
+
 int edmd__reorder(edmd_sim *sim)
 {
     size_t n = sim->n;
@@ -70,13 +75,10 @@ int edmd__reorder(edmd_sim *sim)
         if (e->pair_partner >= 0)
             e->pair_partner = perm[e->pair_partner];
     }
-    permute(sim->disc, sizeof *sim->disc, n, perm, done);
-    permute(sim->tally, sizeof *sim->tally, n, perm, done);
-    permute(sim->species, sizeof *sim->species, n, perm, done);
-    permute(sim->id, sizeof *sim->id, n, perm, done);
-    permute(sim->n_wall, sizeof *sim->n_wall, n, perm, done);
-    permute(sim->image, 2 * sizeof *sim->image, n, perm, done);
-    permute(sim->event, sizeof *sim->event, n, perm, done);
+#define PERMUTE_ARRAY(name, type, k, alloc, snap)                                           \
+    permute(sim->name, (k) * sizeof *sim->name, n, perm, done);
+    EDMD__PER_DISC(PERMUTE_ARRAY, EDMD__SKIP_FIELD)
+#undef PERMUTE_ARRAY
     permute(g->is_big, sizeof *g->is_big, n, perm, done);
     for (int32_t b = 0; b < g->nbig; ++b)
         g->big[b] = perm[g->big[b]];

@@ -97,6 +97,18 @@ edmd_stop edmd_default_stop(void)
     return s;
 }
 
+/* The allocation of one row of the per-disc table (internal.h) of `bytes` bytes. */
+#define ALLOC_PLAIN(name, bytes) sim->name = malloc(bytes);
+#define ALLOC_HOT(name, bytes) sim->name = edmd__alloc_hot(bytes);
+/* 64-byte alignment by hand (C99 has no aligned_alloc): one record, one cache line. */
+#define ALLOC_LINE(name, bytes)                                                             \
+    sim->name##_block = edmd__alloc_hot((bytes) + 63);                                      \
+    if (sim->name##_block)                                                                  \
+        sim->name = (void *)((char *)sim->name##_block +                                    \
+                             ((64 - (uintptr_t)sim->name##_block % 64) % 64));
+#define ALLOC_ARRAY(name, type, k, alloc, snap)                                             \
+    ALLOC_##alloc(name, (k) * n * sizeof *sim->name) ok = ok && sim->name;
+
 edmd_sim *edmd__alloc_sim(size_t n)
 {
     edmd_sim *sim = calloc(1, sizeof *sim);
@@ -104,36 +116,25 @@ edmd_sim *edmd__alloc_sim(size_t n)
         return NULL;
     sim->n = n;
     sim->queue.root = -1;
-    /* 64-byte alignment by hand (C99 has no aligned_alloc): one record, one cache line. */
-    sim->disc_block = edmd__alloc_hot(n * sizeof *sim->disc + 63);
-    if (sim->disc_block)
-        sim->disc = (edmd__disc *)(void *)((char *)sim->disc_block +
-                                           ((64 - (uintptr_t)sim->disc_block % 64) % 64));
-    sim->tally = edmd__alloc_hot(n * sizeof *sim->tally);
-    sim->species = malloc(n * sizeof *sim->species);
-    sim->id = malloc(n * sizeof *sim->id);
-    sim->n_wall = malloc(n * sizeof *sim->n_wall);
-    sim->image = malloc(2 * n * sizeof *sim->image);
-    sim->event = edmd__alloc_hot(n * sizeof *sim->event);
-    if (!sim->disc || !sim->tally || !sim->species || !sim->id || !sim->n_wall ||
-        !sim->image || !sim->event) {
+    int ok = 1;
+    EDMD__PER_DISC(ALLOC_ARRAY, EDMD__SKIP_FIELD)
+    if (!ok) {
         edmd_free(sim);
         return NULL;
     }
     return sim;
 }
 
+#define FREE_PLAIN(name) free(sim->name);
+#define FREE_HOT(name) free(sim->name);
+#define FREE_LINE(name) free(sim->name##_block);
+#define FREE_ARRAY(name, type, k, alloc, snap) FREE_##alloc(name)
+
 void edmd_free(edmd_sim *sim)
 {
     if (!sim)
         return;
-    free(sim->disc_block);
-    free(sim->tally);
-    free(sim->species);
-    free(sim->id);
-    free(sim->n_wall);
-    free(sim->image);
-    free(sim->event);
+    EDMD__PER_DISC(FREE_ARRAY, EDMD__SKIP_FIELD)
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
     free(sim);
@@ -480,18 +481,13 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
         return EDMD_ENOMEM;
     edmd_sim keep = *sim;
     *sim = *src; /* scalars, parameters, ledger */
-#define COPY(field) (sim->field = keep.field, memcpy(sim->field, src->field, n * sizeof *src->field))
-    sim->disc_block = keep.disc_block;
-    sim->disc = keep.disc;
-    memcpy(sim->disc, src->disc, n * sizeof *src->disc);
-    COPY(tally);
-    COPY(species);
-    COPY(id);
-    COPY(n_wall);
-    sim->image = keep.image;
-    memcpy(sim->image, src->image, 2 * n * sizeof *src->image);
-    COPY(event);
-#undef COPY
+#define KEEP_PLAIN(name)
+#define KEEP_HOT(name)
+#define KEEP_LINE(name) sim->name##_block = keep.name##_block;
+#define COPY_ARRAY(name, type, k, alloc, snap)                                              \
+    KEEP_##alloc(name) sim->name = keep.name;                                               \
+    memcpy(sim->name, src->name, (k) * n * sizeof *src->name);
+    EDMD__PER_DISC(COPY_ARRAY, EDMD__SKIP_FIELD)
     memset(&sim->queue, 0, sizeof sim->queue);
     memset(&sim->grid, 0, sizeof sim->grid);
     if (edmd__queue_copy(&sim->queue, &src->queue) != 0 ||
@@ -922,10 +918,8 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     if (!sim)
         return 0;
     size_t n = sim->n;
-    size_t per_disc = sizeof *sim->disc + sizeof *sim->tally + sizeof *sim->species +
-                      sizeof *sim->id +
-                      sizeof *sim->n_wall + 2 * sizeof *sim->image +
-                      sizeof *sim->event;
+#define ARRAY_BYTES(name, type, k, alloc, snap) + (k) * sizeof *sim->name
+    size_t per_disc = 0 EDMD__PER_DISC(ARRAY_BYTES, EDMD__SKIP_FIELD);
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */

@@ -93,20 +93,35 @@ static void get_event(cursor *c, edmd__event *e)
     get(c, &e->pair_version, sizeof e->pair_version);
 }
 
-/* A field of every tally record, as the array the format has always stored. */
-#define PUT_TALLY(field)                                                                   \
-    for (size_t i = 0; i < sim->n; ++i)                                                    \
-        put(c, &sim->tally[i].field, sizeof sim->tally[i].field);
-#define GET_TALLY(field)                                                                   \
-    for (size_t i = 0; i < sim->n; ++i)                                                    \
-        get(c, &sim->tally[i].field, sizeof sim->tally[i].field);
+/* The per-disc arrays after the scalars, in the order of the per-disc table (internal.h):
+ * each row's PUT_ or GET_ form by its snapshot form, and the bytes per disc they take. */
+#define PUT_BYTES(name, k) put(c, sim->name, (k) * sim->n * sizeof *sim->name);
+#define GET_BYTES(name, k) get(c, sim->name, (k) * sim->n * sizeof *sim->name);
+#define PUT_EVENTS(name, k)                                                                 \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        put_event(c, &sim->name[i]);
+#define GET_EVENTS(name, k)                                                                 \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        get_event(c, &sim->name[i]);
+#define PUT_FIELDS(name, k)
+#define GET_FIELDS(name, k)
+#define PUT_ARRAY(name, type, k, alloc, snap) PUT_##snap(name, k)
+#define GET_ARRAY(name, type, k, alloc, snap) GET_##snap(name, k)
+#define PUT_FIELD(array, member)                                                            \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        put(c, &sim->array[i].member, sizeof sim->array[i].member);
+#define GET_FIELD(array, member)                                                            \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        get(c, &sim->array[i].member, sizeof sim->array[i].member);
 
-/* The per-disc arrays after the scalars, in one order for writing and reading: ARRAY(p, k) a
- * plain array of k entries per disc, TALLY(field) a field of the tally records, EVENTS the
- * events. */
-#define DISC_ARRAYS(ARRAY, TALLY, EVENTS)                                                   \
-    ARRAY(sim->disc, 1) TALLY(mass) ARRAY(sim->species, 1) ARRAY(sim->id, 1) TALLY(n_coll)  \
-    ARRAY(sim->n_wall, 1) ARRAY(sim->image, 2) TALLY(t_last) TALLY(tiny_streak) EVENTS
+#define SIZE_BYTES(type, k) + (k) * sizeof(type)
+#define SIZE_EVENTS(type, k) + EVENT_BYTES
+#define SIZE_FIELDS(type, k)
+#define SIZE_ARRAY(name, type, k, alloc, snap) SIZE_##snap(type, k)
+#define SIZE_FIELD(array, member) + sizeof(((edmd_sim *)0)->array->member)
+/* kind u8 | sub u8 | partner i32 | partner version u32 (put_event) */
+#define EVENT_BYTES (2 + sizeof(int32_t) + sizeof(uint32_t))
+static const size_t disc_bytes = 0 EDMD__PER_DISC(SIZE_ARRAY, SIZE_FIELD);
 
 static void write_payload(const edmd_sim *sim, cursor *c)
 {
@@ -117,13 +132,7 @@ static void write_payload(const edmd_sim *sim, cursor *c)
 #define PUT(f) put(c, &(f), sizeof(f));
     FIELDS(PUT, 0)
 #undef PUT
-#define PUT_ARRAY(p, k) put(c, p, (k) * sim->n * sizeof *(p));
-#define PUT_EVENTS                                                                          \
-    for (size_t i = 0; i < sim->n; ++i)                                                     \
-        put_event(c, &sim->event[i]);
-    DISC_ARRAYS(PUT_ARRAY, PUT_TALLY, PUT_EVENTS)
-#undef PUT_ARRAY
-#undef PUT_EVENTS
+    EDMD__PER_DISC(PUT_ARRAY, PUT_FIELD)
     put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     put(c, sim->grid.is_big, sim->n);
     put(c, sim->queue.node, sim->n * sizeof *sim->queue.node);
@@ -420,13 +429,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     memset(&sim->queue, 0, sizeof sim->queue);
 
     /* the per-disc arrays (all allocated already: the cursor refuses what is not there) */
-#define GET_ARRAY(p, k) get(c, p, (k) * sim->n * sizeof *(p));
-#define GET_EVENTS                                                                          \
-    for (size_t i = 0; i < sim->n; ++i)                                                     \
-        get_event(c, &sim->event[i]);
-    DISC_ARRAYS(GET_ARRAY, GET_TALLY, GET_EVENTS)
-#undef GET_ARRAY
-#undef GET_EVENTS
+    EDMD__PER_DISC(GET_ARRAY, GET_FIELD)
     if (c->bad)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "snapshot payload does not match its header");
@@ -533,7 +536,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     get(&c, &n, sizeof n);
     get(&c, &nslot, sizeof nslot);
     if (c.bad || n == 0 || n > (uint64_t)INT32_MAX - 1 || nslot == 0 || (nslot & (nslot - 1)) ||
-        nslot > (uint64_t)1 << 31 || n * 64 > payload)
+        nslot > (uint64_t)1 << 31 || n > payload / disc_bytes)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot has an impossible size (N = %llu)",
                     (unsigned long long)n);
 

@@ -131,12 +131,35 @@ static double rebase_time(const edmd_sim *sim, double crossing)
     return at > floor ? at : floor;
 }
 
-/* edmd__rebase, keeping the internal time *t0 of the stall window where it was. */
-static void rebase(edmd_sim *sim, double *t0)
+/* A run's stop criteria with what they count from: the counters at its start and the end time
+ * in internal time (+inf when off; it moves with every rebase). */
+typedef struct goal {
+    const edmd_stop *stop;
+    uint64_t coll0, events0;
+    double until;
+} goal;
+
+/* The end time in internal time: exact, as the origin has few significant bits (edmd__rebase). */
+static double end_time(const edmd_sim *sim, const edmd_stop *stop)
+{
+    return stop->use_until ? stop->until - sim->origin : INFINITY;
+}
+
+/* The internal time beyond which the event loop takes no event before it looks again: the
+ * end, or the rebase point `rebase_at` when that comes first. */
+static double horizon_at(double rebase_at, const goal *g)
+{
+    return rebase_at < g->until ? rebase_at : g->until;
+}
+
+/* edmd__rebase, keeping the internal time *t0 of the stall window where it was and the end
+ * time with it. */
+static void rebase(edmd_sim *sim, double *t0, goal *g)
 {
     double origin = sim->origin;
     edmd__rebase(sim);
     *t0 -= sim->origin - origin;
+    g->until = end_time(sim, g->stop);
 }
 
 /* A window of `events` events that began at internal time t0 advanced the time by less than
@@ -297,25 +320,29 @@ static void cross_event(edmd_sim *sim, int32_t i, int side)
     edmd__predict(sim, i);
 }
 
-static int check_stop(const edmd_sim *sim, const edmd_stop *stop, uint64_t coll0,
-                      edmd_stop_reason *why)
+/* The one decision whether a run stops by its counts, taken before every event (so after
+ * every event of any kind that can change a count: a pair event any of them, a wall event the
+ * dissipated energy), or by an interrupt, looked at every INTERRUPT_EVERY events. Criteria
+ * met at once are reported in this order. The end time is no decision of this kind: no event
+ * beyond it is ever taken (edmd_run's horizon), and the run ends there when it is the next. */
+static inline edmd_stop_reason stop_reason(const edmd_sim *sim, const goal *g)
 {
     const edmd__ledger *l = &sim->ledger;
-    if (stop->use_collisions && l->n_collisions - coll0 >= stop->collisions) {
-        *why = EDMD_STOP_COLLISIONS;
-        return 1;
-    }
+    const edmd_stop *stop = g->stop;
+    if (stop->use_collisions && l->n_collisions - g->coll0 >= stop->collisions)
+        return EDMD_STOP_COLLISIONS;
     if (stop->use_mean_collisions &&
-        2.0 * (double)l->n_collisions >= stop->mean_collisions * (double)sim->n) {
-        *why = EDMD_STOP_MEAN_COLLISIONS;
-        return 1;
-    }
+        2.0 * (double)l->n_collisions >= stop->mean_collisions * (double)sim->n)
+        return EDMD_STOP_MEAN_COLLISIONS;
     if (stop->use_dissipated &&
-        edmd__sum_value(&l->dissipated) >= stop->dissipated * l->initial_kinetic_energy) {
-        *why = EDMD_STOP_DISSIPATED;
-        return 1;
-    }
-    return 0;
+        edmd__sum_value(&l->dissipated) >= stop->dissipated * l->initial_kinetic_energy)
+        return EDMD_STOP_DISSIPATED;
+    if (stop->use_events && l->n_events - g->events0 >= stop->events)
+        return EDMD_STOP_EVENTS;
+    if (((l->n_events - g->events0) & (INTERRUPT_EVERY - 1)) == INTERRUPT_EVERY - 1 &&
+        sim->interrupt)
+        return EDMD_STOP_INTERRUPTED;
+    return EDMD_STOP_NONE;
 }
 
 static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
@@ -391,10 +418,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     sim->interrupt = 0;
     edmd__set_recheck(sim);
 
-    /* exact: the origin has few significant bits (see edmd__rebase) */
-    double until = stop->use_until ? stop->until - sim->origin : INFINITY;
-    const uint64_t coll0 = sim->ledger.n_collisions;
-    const uint64_t events0 = sim->ledger.n_events;
+    goal g;
+    g.stop = stop;
+    g.coll0 = sim->ledger.n_collisions;
+    g.events0 = sim->ledger.n_events;
+    g.until = end_time(sim, stop);
     double tiny = collapse_threshold(sim);
     uint64_t next_refresh = sim->ledger.n_collisions + sim->n;
     /* the no-progress window: it opens at the first housekeeping point of the run */
@@ -407,20 +435,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     /* events beyond `horizon` (internal time) are the end time's or need a rebase first */
     double crossing = motion_scales(sim).crossing;
     double rebase_at = rebase_time(sim, crossing);
-    double horizon = rebase_at < until ? rebase_at : until;
+    double horizon = horizon_at(rebase_at, &g);
 
-    if (check_stop(sim, stop, coll0, &reason))
-        goto done;
     for (;;) {
-        if (stop->use_events && sim->ledger.n_events - events0 >= stop->events) {
-            reason = EDMD_STOP_EVENTS;
+        if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE)
             break;
-        }
-        if (((sim->ledger.n_events - events0) & (INTERRUPT_EVERY - 1)) == INTERRUPT_EVERY - 1 &&
-            sim->interrupt) {
-            reason = EDMD_STOP_INTERRUPTED;
-            break;
-        }
         if (sim->ledger.n_events >= sim->next_reorder) {
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);
@@ -439,14 +458,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                 stall_scale = scales.kinetic;
                 stall_dissipated = dissipated;
             }
-            if (sim->time > REBASE_AFTER * mean_free_time(sim)) {
-                rebase(sim, &stall_t0);
-                if (stop->use_until)
-                    until = stop->until - sim->origin;
-            }
+            if (sim->time > REBASE_AFTER * mean_free_time(sim))
+                rebase(sim, &stall_t0, &g);
             crossing = scales.crossing;
             rebase_at = rebase_time(sim, crossing);
-            horizon = rebase_at < until ? rebase_at : until;
+            horizon = horizon_at(rebase_at, &g);
             sim->next_reorder = sim->ledger.n_events + (uint64_t)sim->n * EDMD__REORDER_EVERY;
         }
         int32_t i = edmd__queue_top(&sim->queue);
@@ -456,8 +472,8 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
 #endif
         double t = edmd__queue_key(&sim->queue, i);
         if (t > horizon) {
-            if (stop->use_until && t > until) {
-                edmd__sync_all(sim, until);
+            if (t > g.until) {
+                edmd__sync_all(sim, g.until);
                 reason = EDMD_STOP_UNTIL;
                 break;
             }
@@ -466,15 +482,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                  * origin up to it (nothing happens before it) before its predictions are
                  * made. */
                 sim->time = t;
-                rebase(sim, &stall_t0);
-                if (stop->use_until)
-                    until = stop->until - sim->origin;
-                /* the same earliest key, shifted: still <= until, as the shift is exact */
+                rebase(sim, &stall_t0, &g);
+                /* the same earliest key, shifted: still <= the end, as the shift is exact */
                 i = edmd__queue_top(&sim->queue);
                 t = edmd__queue_key(&sim->queue, i);
                 rebase_at = rebase_time(sim, crossing);
                 rebase_at = rebase_at > t ? rebase_at : t; /* (the origin moved as far as it can) */
-                horizon = rebase_at < until ? rebase_at : until;
+                horizon = horizon_at(rebase_at, &g);
             }
         }
         if (t == INFINITY) {
@@ -499,14 +513,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                 tiny = collapse_threshold(sim);
                 next_refresh = sim->ledger.n_collisions + sim->n;
             }
-            if (check_stop(sim, stop, coll0, &reason))
-                goto done;
             break;
         case EDMD__EV_WALL:
             status = wall_event(sim, i, ev.sub, tiny);
             if (status != EDMD_OK)
-                goto done;
-            if (stop->use_dissipated && check_stop(sim, stop, coll0, &reason))
                 goto done;
             break;
         case EDMD__EV_CROSS:

@@ -3,7 +3,8 @@
  *    k = 0 returns at once;
  *  - mean_collisions m (counted since creation): the run stops at the first collision with
  *    2 n / N >= m, and a later run with a target already reached returns at once;
- *  - dissipated f: the run stops at the first event (disc or wall) after which the energy
+ *  - dissipated f: the run stops at the first event (disc or wall; with elastic discs, where
+ *    the walls alone dissipate, at a wall event) after which the energy
  *    lost reaches f E0 — compared with a clone advanced one event at a time;
  *  - until T: the time is T bitwise, every event at or before T was executed and none after
  *    (compared with a clone advanced one event at a time), and the positions are the
@@ -98,9 +99,11 @@ static void mean_collisions(void)
     edmd_free(sim);
 }
 
-static void dissipated(unsigned periodic)
+/* The stop by dissipated energy at the first event that reaches it, whichever kind of event
+ * dissipates (xi = 1: the walls alone). */
+static void dissipated(unsigned periodic, double xi)
 {
-    edmd_sim *sim = gas(300, periodic, 0.8, 0.6, 3 + periodic);
+    edmd_sim *sim = gas(300, periodic, xi, 0.6, 3 + periodic);
     if (!sim)
         return;
     const double targets[] = {0.0, 0.01, 0.1, 0.3, 0.5};
@@ -129,9 +132,9 @@ static void dissipated(unsigned periodic)
         }
         edmd_stats cs = stats(c);
         CHECK_MSG(cs.n_events == b.n_events,
-                  "dissipated %g (periodic %u): the run stopped after %llu events, the first event "
-                  "reaching the target is number %llu",
-                  targets[k], periodic, (unsigned long long)b.n_events,
+                  "dissipated %g (periodic %u, restitution %g): the run stopped after %llu "
+                  "events, the first event reaching the target is number %llu",
+                  targets[k], periodic, xi, (unsigned long long)b.n_events,
                   (unsigned long long)cs.n_events);
         CHECK_U64_EQ(edmd_state_hash(c), edmd_state_hash(sim));
         edmd_free(c);
@@ -376,8 +379,10 @@ int main(void)
     double t0 = check_seconds();
     counts();
     mean_collisions();
-    dissipated(0);
-    dissipated(EDMD_PERIODIC_X | EDMD_PERIODIC_Y);
+    dissipated(0, 0.8);
+    dissipated(EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.8);
+    dissipated(0, 1.0);
+    dissipated(EDMD_PERIODIC_X, 1.0);
     until();
     first_wins();
     no_events();

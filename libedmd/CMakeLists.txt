@@ -1,6 +1,6 @@
 set(EDMD_SOURCES
   src/queue.c src/grid.c src/predict.c src/collide.c src/ledger.c src/run.c src/sim.c
-  src/init.c src/reorder.c src/snapshot.c src/hot.c)
+  src/init.c src/reorder.c src/snapshot.c src/hot.c src/message.c src/prefetch.c src/state.c)
 
 # One function to give the shared and the static library the same settings.
 function(edmd_configure target)
@@ -8,6 +8,8 @@ function(edmd_configure target)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PRIVATE GSL::gsl $<BUILD_INTERFACE:edmd_build_flags>)
+  # the version edmd_version() reports: project(VERSION) is its one source
+  target_compile_definitions(${target} PRIVATE EDMD_VERSION_STRING="${PROJECT_VERSION}")
   # The engine reads neither errno nor the floating-point exception flags: without these the
   # compiler must branch around sqrt (for errno) and may not turn the selects of the pair test
   # into conditional moves (a division it could skip might raise a flag). Values are unchanged.

@@ -148,15 +148,6 @@ edmd_sim *edmd__alloc_sim(size_t n);
 /* Advance every disc to time t; no event may lie before t. */
 void edmd__sync_all(edmd_sim *sim, double t);
 
-/* Switch the prefetch pipeline on when the hot data outgrows the caches, and empty it. */
-void edmd__set_prefetch(edmd_sim *sim);
-/* The same by choice, whatever N (for tests). */
-void edmd__switch_prefetch(edmd_sim *sim, int on);
-#if EDMD__HAVE_PREFETCH
-/* One step of the prefetch pipeline; the event loop takes one per event. */
-void edmd__prefetch_step(edmd_sim *sim);
-#endif
-
 /* The caller's current time. */
 static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->time; }
 

@@ -1,4 +1,4 @@
-/* Error messages into a caller's buffer, for every module (defined in sim.c). */
+/* Error messages into a caller's buffer, for every module (defined in message.c). */
 #ifndef EDMD_MESSAGE_H
 #define EDMD_MESSAGE_H
 

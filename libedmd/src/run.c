@@ -10,6 +10,7 @@
 #include "internal.h"
 #include "collide.h"
 #include "predict.h"
+#include "prefetch.h"
 #include "reorder.h"
 
 #include <math.h>

@@ -10,7 +10,9 @@
  *   u64 FNV-1a checksum of the payload | payload. */
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
+#include "fnv.h"
 #include "predict.h"
+#include "prefetch.h"
 
 #include <float.h>
 #include <math.h>
@@ -28,16 +30,6 @@
 #define SNAP_VERSION 3u /* 3: periodic image counts (2: cells as slots; 1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
-
-static uint64_t fnv1a(const unsigned char *p, size_t size)
-{
-    uint64_t h = 14695981039346656037ull;
-    for (size_t k = 0; k < size; ++k) {
-        h ^= p[k];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
 
 /* A cursor that writes (or, with no buffer, only counts) and reads with bounds checks. */
 typedef struct cursor {
@@ -158,7 +150,7 @@ int edmd_save(const edmd_sim *sim, void *buffer, size_t *size)
     cursor c = {out + SNAP_HEADER, NULL, 0, 0, 0};
     write_payload(sim, &c);
     uint32_t version = SNAP_VERSION, bom = SNAP_BOM;
-    uint64_t payload = c.pos, sum = fnv1a(out + SNAP_HEADER, c.pos);
+    uint64_t payload = c.pos, sum = edmd__fnv1a(EDMD__FNV_OFFSET, out + SNAP_HEADER, c.pos);
     memcpy(out, SNAP_MAGIC, 8);
     memcpy(out + 8, &version, 4);
     memcpy(out + 12, &bom, 4);
@@ -528,7 +520,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                     "snapshot truncated or padded: header says %llu payload bytes, %zu present",
                     (unsigned long long)payload, size - SNAP_HEADER);
-    if (fnv1a(in + SNAP_HEADER, (size_t)payload) != sum)
+    if (edmd__fnv1a(EDMD__FNV_OFFSET, in + SNAP_HEADER, (size_t)payload) != sum)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot checksum mismatch: the data is corrupted");
 
     cursor c = {NULL, in + SNAP_HEADER, 0, (size_t)payload, 0};

@@ -10,6 +10,7 @@
  */
 #include "check.h"
 #include "internal.h"
+#include "prefetch.h"
 #include "reorder.h"
 
 #include <stdlib.h>

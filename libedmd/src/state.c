@@ -1,0 +1,213 @@
+/* What the caller reads of a handle: its size and time, the per-disc getters (in the caller's
+ * numbering), the accounts and statistics, the parameters and the state hash. */
+#include "internal.h"
+#include "fnv.h"
+
+#include <math.h>
+#include <string.h>
+
+size_t edmd_count(const edmd_sim *sim) { return sim ? sim->n : 0; }
+
+double edmd_time(const edmd_sim *sim) { return sim ? edmd__now(sim) : NAN; }
+
+void edmd_get_box(const edmd_sim *sim, double box[2], unsigned *periodic)
+{
+    if (!sim)
+        return;
+    if (box) {
+        box[0] = sim->box[0];
+        box[1] = sim->box[1];
+    }
+    if (periodic)
+        *periodic = sim->periodic;
+}
+
+/* x (at most one side outside [0, L), as a disc is between its crossing and the event that
+ * moves it) wrapped into [0, L); *shift is the image count that the wrap adds. */
+static inline double wrap(double x, double L, int *shift)
+{
+    *shift = 0;
+    if (x < 0.0) {
+        x += L;
+        if (x >= L)
+            x = 0.0; /* -x below round-off of L: the disc is at 0 in its own image */
+        else
+            *shift = -1;
+    } else if (x >= L) {
+        x -= L;
+        *shift = 1;
+    }
+    return x;
+}
+
+void edmd_get_positions(const edmd_sim *sim, double *out)
+{
+    if (!sim || !out)
+        return;
+    const double t = sim->time;
+    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double dt = t - d->t;
+        double x = d->x + d->vx * dt, y = d->y + d->vy * dt;
+        size_t k = (size_t)sim->id[i];
+        int shift;
+        out[2 * k] = px ? wrap(x, sim->box[0], &shift) : x;
+        out[2 * k + 1] = py ? wrap(y, sim->box[1], &shift) : y;
+    }
+}
+
+void edmd_get_images(const edmd_sim *sim, int64_t *out)
+{
+    const double t = sim->time;
+    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double dt = t - d->t;
+        size_t k = (size_t)sim->id[i];
+        int sx = 0, sy = 0;
+        /* the same wrap as edmd_get_positions, so that the two agree */
+        if (px)
+            (void)wrap(d->x + d->vx * dt, sim->box[0], &sx);
+        if (py)
+            (void)wrap(d->y + d->vy * dt, sim->box[1], &sy);
+        out[2 * k] = sim->image[2 * i] + sx;
+        out[2 * k + 1] = sim->image[2 * i + 1] + sy;
+    }
+}
+
+void edmd_get_velocities(const edmd_sim *sim, double *out)
+{
+    if (!sim || !out)
+        return;
+    for (size_t i = 0; i < sim->n; ++i) {
+        size_t k = (size_t)sim->id[i];
+        out[2 * k] = sim->disc[i].vx;
+        out[2 * k + 1] = sim->disc[i].vy;
+    }
+}
+
+void edmd_get_radii(const edmd_sim *sim, double *out)
+{
+    if (!sim || !out)
+        return;
+    for (size_t i = 0; i < sim->n; ++i)
+        out[sim->id[i]] = sim->disc[i].r;
+}
+
+void edmd_get_masses(const edmd_sim *sim, double *out)
+{
+    if (!sim || !out)
+        return;
+    for (size_t i = 0; i < sim->n; ++i)
+        out[sim->id[i]] = sim->tally[i].mass;
+}
+
+void edmd_get_species(const edmd_sim *sim, int32_t *out)
+{
+    if (!sim || !out)
+        return;
+    for (size_t i = 0; i < sim->n; ++i)
+        out[sim->id[i]] = sim->species[i];
+}
+
+void edmd_get_collision_counts(const edmd_sim *sim, uint64_t *out)
+{
+    if (!sim || !out)
+        return;
+    for (size_t i = 0; i < sim->n; ++i)
+        out[sim->id[i]] = sim->tally[i].n_coll;
+}
+
+void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
+{
+    if (!sim || !out)
+        return;
+    for (size_t i = 0; i < sim->n; ++i)
+        out[sim->id[i]] = sim->n_wall[i];
+}
+
+void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
+{
+    if (!sim || !out)
+        return;
+    const edmd__ledger *l = &sim->ledger;
+    memset(out, 0, sizeof *out);
+    out->time = edmd__now(sim);
+    out->kinetic_energy = NAN;
+    out->momentum[0] = out->momentum[1] = NAN;
+    out->initial_kinetic_energy = l->initial_kinetic_energy;
+    out->dissipated_energy = edmd__sum_value(&l->dissipated);
+    for (int w = 0; w < 4; ++w)
+        for (int a = 0; a < 2; ++a)
+            out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
+    out->virial = edmd__sum_value(&l->virial);
+    out->max_overlap = l->max_overlap;
+    out->n_collisions = l->n_collisions;
+    out->n_wall_collisions = l->n_wall_collisions;
+    out->n_tc_elastic = l->n_tc_elastic;
+    out->n_cell_crossings = l->n_cell_crossings;
+    out->n_invalid = l->n_invalid;
+    out->n_events = l->n_events;
+}
+
+void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
+{
+    if (!sim || !out)
+        return;
+    edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double m = sim->tally[i].mass;
+        edmd__sum_add(&k, 0.5 * m * (d->vx * d->vx + d->vy * d->vy));
+        edmd__sum_add(&px, m * d->vx);
+        edmd__sum_add(&py, m * d->vy);
+    }
+    edmd_get_counters(sim, out);
+    out->kinetic_energy = edmd__sum_value(&k);
+    out->momentum[0] = edmd__sum_value(&px);
+    out->momentum[1] = edmd__sum_value(&py);
+}
+
+void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
+                     double *wall_tangential, double *tc)
+{
+    if (!sim)
+        return;
+    if (restitution)
+        *restitution = sim->restitution;
+    if (wall_restitution)
+        *wall_restitution = sim->wall_restitution;
+    if (wall_tangential)
+        *wall_tangential = sim->wall_tangential;
+    if (tc)
+        *tc = sim->tc;
+}
+
+uint64_t edmd_state_hash(const edmd_sim *sim)
+{
+    if (!sim)
+        return 0;
+    /* Each disc hashed with its caller index, combined by addition, so the result does not
+     * depend on the internal (spatial) order of the discs. */
+    uint64_t discs = 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        double dt = sim->time - d->t;
+        double s[4] = {d->x + d->vx * dt, d->y + d->vy * dt, d->vx, d->vy};
+        uint64_t h = EDMD__FNV_OFFSET;
+        h = edmd__fnv1a(h, &sim->id[i], sizeof sim->id[i]);
+        h = edmd__fnv1a(h, s, sizeof s);
+        h = edmd__fnv1a(h, &sim->tally[i].n_coll, sizeof sim->tally[i].n_coll);
+        h = edmd__fnv1a(h, &sim->n_wall[i], sizeof sim->n_wall[i]);
+        discs += h;
+    }
+    uint64_t h = EDMD__FNV_OFFSET;
+    double now = edmd__now(sim);
+    h = edmd__fnv1a(h, &now, sizeof now);
+    h = edmd__fnv1a(h, &discs, sizeof discs);
+    h = edmd__fnv1a(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
+    h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
+    return h;
+}
+

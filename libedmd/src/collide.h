@@ -25,4 +25,14 @@ void edmd__collide_pair(const double dx[2], const double dv[2], double mi, doubl
 double edmd__collide_wall(int axis, const double v[2], double m, double xi_n, double tangential,
                           double v_new[2], double impulse_on_wall[2]);
 
+/* The TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): an inelastic collision
+ * (`inelastic`: a restitution or tangential factor below 1) comes within t_c of the previous
+ * collision of a disc involved, its last ones `since_i` and `since_j` ago (+inf for a wall), and
+ * is then made elastic. Collapse into an endless sequence of collisions needs dissipation at
+ * ever shorter intervals: this bounds the rate at which a disc dissipates. */
+static inline int edmd__tc_elastic(int inelastic, double since_i, double since_j, double tc)
+{
+    return inelastic && (since_i < tc || since_j < tc);
+}
+
 #endif

@@ -322,6 +322,38 @@ void edmd__grid_move(edmd__grid *g, int32_t i, int32_t cx, int32_t cy)
         link_disc(g, i);
 }
 
+void edmd__grid_renumber(edmd__grid *g, const int32_t *perm, unsigned char *scratch)
+{
+    for (size_t k = 0; k < g->n; ++k)
+        scratch[perm[k]] = g->is_big[k];
+    memcpy(g->is_big, scratch, g->n);
+    for (int32_t b = 0; b < g->nbig; ++b)
+        g->big[b] = perm[g->big[b]];
+    edmd__grid_clear(g);
+    for (size_t k = 0; k < g->n; ++k) {
+        const edmd__cell_member *m = edmd__grid_member(g, (int32_t)k);
+        edmd__grid_insert(g, (int32_t)k, m->cx, m->cy);
+    }
+}
+
+int edmd__grid_cross(edmd__grid *g, int32_t i, int side)
+{
+    const edmd__cell_member *m = edmd__grid_member(g, i);
+    int32_t dx, dy, cx, cy;
+    edmd__grid_side(side, &dx, &dy);
+    cx = m->cx + dx;
+    cy = m->cy + dy;
+    int wrap = 0;
+    if (cx < 0 || cy < 0)
+        wrap = -1;
+    else if (cx >= g->nx || cy >= g->ny)
+        wrap = 1;
+    cx = cx < 0 ? g->nx - 1 : (cx >= g->nx ? 0 : cx);
+    cy = cy < 0 ? g->ny - 1 : (cy >= g->ny ? 0 : cy);
+    edmd__grid_move(g, i, cx, cy);
+    return wrap;
+}
+
 int edmd__grid_same_plan(const edmd__grid *want, const edmd__grid *saved, char *msg,
                          size_t msg_size)
 {

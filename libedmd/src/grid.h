@@ -130,6 +130,31 @@ static inline void edmd__cap_cells(double count[2], double cap)
             count[a] = 1.0;
 }
 
+/* The cell offset (*dx, *dy) across side `side` of a cell: 0 -x, 1 +x, 2 -y, 3 +y. */
+static inline void edmd__grid_side(int side, int32_t *dx, int32_t *dy)
+{
+    *dx = side == 0 ? -1 : side == 1;
+    *dy = side == 2 ? -1 : side == 3;
+}
+
+/* Move disc i into the neighbouring cell across side `side` of its own (edmd__grid_side),
+ * which across the edge of the grid (an axis the caller knows is periodic) is the cell on the
+ * far side. Returns the step of the disc's periodic image that this takes: -1 across the
+ * lower edge, +1 across the upper one, 0 inside the grid. */
+int edmd__grid_cross(edmd__grid *g, int32_t i, int side);
+
+/* The index (row-major) of the cell of disc i. */
+static inline size_t edmd__grid_cell_of(const edmd__grid *g, int32_t i)
+{
+    const edmd__cell_member *m = edmd__grid_member(g, i);
+    return (size_t)m->cy * (size_t)g->nx + (size_t)m->cx;
+}
+
+/* After the discs were renumbered, disc k becoming disc perm[k], with their membership
+ * records moved along (by the caller, who owns them): the big-disc flags and list renumbered
+ * and the cells refilled in the new order. `scratch` is n bytes the caller lends. */
+void edmd__grid_renumber(edmd__grid *g, const int32_t *perm, unsigned char *scratch);
+
 /* Put disc i into cell (cx, cy). */
 void edmd__grid_insert(edmd__grid *g, int32_t i, int32_t cx, int32_t cy);
 /* Move disc i into cell (cx, cy). */
@@ -211,6 +236,16 @@ static inline int32_t edmd__grid_offset(int32_t a, int32_t b, int32_t n, int per
         }
     }
     return d;
+}
+
+/* The image shift (in cells: 0 or +-n, edmd__grid_offset) from the cell of disc i to the
+ * nearest periodic image of the cell of disc j, on axis 0 (x) or 1 (y). */
+static inline int32_t edmd__grid_wrap_between(const edmd__grid *g, int32_t i, int32_t j, int axis)
+{
+    const edmd__cell_member *a = edmd__grid_member(g, i), *b = edmd__grid_member(g, j);
+    int32_t wrap;
+    edmd__grid_offset(axis ? a->cy : a->cx, axis ? b->cy : b->cx, axis ? g->ny : g->nx, 1, &wrap);
+    return wrap;
 }
 
 #endif

@@ -158,6 +158,8 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, bes
     const edmd__disc *disc = sim->disc;
     const edmd__disc *di = &disc[i];
     const double xi = di->x, yi = di->y, vxi = di->vx, vyi = di->vy, ti = di->t, ri = di->r;
+    /* (the cell straight from the record in hand: it is the grid's membership of disc i,
+     * edmd__grid_member, which would load the grid's base and stride for every prediction) */
     const int32_t cx = di->cell.cx, cy = di->cell.cy, nx = g->nx;
     double best = b->pair_dt;
     int32_t partner = b->pair_partner;
@@ -392,7 +394,8 @@ static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
     int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     int big = g->is_big[i];
     int32_t reach = big ? g->reach_small : 1;
-    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy;
+    const edmd__cell_member *own = edmd__grid_member(g, i);
+    int32_t cx = own->cx, cy = own->cy;
     for (int32_t oy = -reach; oy <= reach; ++oy) {
         int32_t y;
         double sy;
@@ -414,8 +417,9 @@ static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
         if (j == i || (big && j < i))
             continue;
         int32_t reach_j = big ? g->reach_big : g->reach_small;
-        int32_t ox = edmd__grid_offset(cx, sim->disc[j].cell.cx, g->nx, px, &wx);
-        int32_t oy = edmd__grid_offset(cy, sim->disc[j].cell.cy, g->ny, py, &wy);
+        const edmd__cell_member *other = edmd__grid_member(g, j);
+        int32_t ox = edmd__grid_offset(cx, other->cx, g->nx, px, &wx);
+        int32_t oy = edmd__grid_offset(cy, other->cy, g->ny, py, &wy);
         if (ox > reach_j || ox < -reach_j || oy > reach_j || oy < -reach_j)
             continue;
         double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);

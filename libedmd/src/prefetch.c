@@ -56,13 +56,17 @@ event_block(const edmd_sim *sim, int32_t i, int32_t *x0, int32_t *x1, int32_t *y
 {
     const edmd__grid *g = &sim->grid;
     const edmd__event *ev = &sim->event[i];
-    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy, ox = cx, oy = cy;
+    const edmd__cell_member *own = edmd__grid_member(g, i);
+    int32_t cx = own->cx, cy = own->cy, ox = cx, oy = cy;
     if (ev->kind == EDMD__EV_PAIR) {
-        ox = sim->disc[ev->pair_partner].cell.cx;
-        oy = sim->disc[ev->pair_partner].cell.cy;
+        const edmd__cell_member *other = edmd__grid_member(g, ev->pair_partner);
+        ox = other->cx;
+        oy = other->cy;
     } else if (ev->kind == EDMD__EV_CROSS) {
-        ox += ev->sub == 0 ? -1 : ev->sub == 1;
-        oy += ev->sub == 2 ? -1 : ev->sub == 3;
+        int32_t dx, dy;
+        edmd__grid_side(ev->sub, &dx, &dy);
+        ox += dx;
+        oy += dy;
     }
     *x0 = (cx < ox ? cx : ox) - 1;
     *x1 = (cx > ox ? cx : ox) + 1;

@@ -56,16 +56,12 @@ int edmd__reorder(edmd_sim *sim)
         return -1;
     }
     /* counting sort by cell */
-    for (size_t k = 0; k < n; ++k) {
-        const edmd__cell_member *c = &sim->disc[k].cell;
-        start[(size_t)c->cy * (size_t)g->nx + (size_t)c->cx + 1]++;
-    }
+    for (size_t k = 0; k < n; ++k)
+        start[edmd__grid_cell_of(g, (int32_t)k) + 1]++;
     for (size_t c = 0; c < ncell; ++c)
         start[c + 1] += start[c];
-    for (size_t k = 0; k < n; ++k) {
-        const edmd__cell_member *c = &sim->disc[k].cell;
-        perm[k] = (int32_t)start[(size_t)c->cy * (size_t)g->nx + (size_t)c->cx]++;
-    }
+    for (size_t k = 0; k < n; ++k)
+        perm[k] = (int32_t)start[edmd__grid_cell_of(g, (int32_t)k)]++;
     for (size_t k = 0; k < n; ++k)
         keys[k] = edmd__queue_key(&sim->queue, (int32_t)k);
     permute(keys, sizeof *keys, n, perm, done);
@@ -79,16 +75,8 @@ int edmd__reorder(edmd_sim *sim)
     permute(sim->name, (k) * sizeof *sim->name, n, perm, done);
     EDMD__PER_DISC(PERMUTE_ARRAY, EDMD__SKIP_FIELD)
 #undef PERMUTE_ARRAY
-    permute(g->is_big, sizeof *g->is_big, n, perm, done);
-    for (int32_t b = 0; b < g->nbig; ++b)
-        g->big[b] = perm[g->big[b]];
-
-    /* refill the cells in the new order */
-    edmd__grid_clear(g);
-    for (size_t k = 0; k < n; ++k) {
-        edmd__cell_member *c = &sim->disc[k].cell;
-        edmd__grid_insert(g, (int32_t)k, c->cx, c->cy);
-    }
+    /* the memberships moved with the disc records; the grid follows them */
+    edmd__grid_renumber(g, perm, done);
     edmd__queue_reset(&sim->queue, keys);
 
     free(perm);

@@ -211,20 +211,18 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     edmd__advance(di, sim->time);
     edmd__advance(dj, sim->time);
     double dx[2] = {dj->x - di->x, dj->y - di->y};
-    const edmd__grid *g = &sim->grid;
     /* The image of j that i hits: the one its cell offset says (see predict.c). */
     for (int axis = 0; axis < 2; ++axis) {
         if (!(sim->periodic & (1u << axis)))
             continue;
-        int32_t wrap;
-        edmd__grid_offset(axis ? sim->disc[i].cell.cy : sim->disc[i].cell.cx, axis ? sim->disc[j].cell.cy : sim->disc[j].cell.cx,
-                          axis ? g->ny : g->nx, 1, &wrap);
+        int32_t wrap = edmd__grid_wrap_between(&sim->grid, i, j, axis);
         if (wrap)
             dx[axis] += wrap < 0 ? -sim->box[axis] : sim->box[axis];
     }
     double dv[2] = {dj->vx - di->vx, dj->vy - di->vy};
     double xi = sim->restitution;
-    if (xi != 1.0 && (sim->time - sim->tally[i].t_last < sim->tc || sim->time - sim->tally[j].t_last < sim->tc)) {
+    if (edmd__tc_elastic(xi != 1.0, sim->time - sim->tally[i].t_last,
+                         sim->time - sim->tally[j].t_last, sim->tc)) {
         xi = 1.0;
         sim->ledger.n_tc_elastic++;
     }
@@ -261,7 +259,8 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
     edmd__advance(d, sim->time);
     int axis = wall / 2;
     double xi = sim->wall_restitution, tangential = sim->wall_tangential;
-    if ((xi != 1.0 || tangential != 1.0) && sim->time - sim->tally[i].t_last < sim->tc) {
+    if (edmd__tc_elastic(xi != 1.0 || tangential != 1.0, sim->time - sim->tally[i].t_last,
+                         INFINITY, sim->tc)) {
         xi = tangential = 1.0;
         sim->ledger.n_tc_elastic++;
     }
@@ -283,40 +282,16 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
 static void cross_event(edmd_sim *sim, int32_t i, int side)
 {
     edmd__disc *d = &sim->disc[i];
-    edmd__grid *g = &sim->grid;
     edmd__advance(d, sim->time);
-    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy;
-    switch (side) {
-    case 0:
-        if (--cx < 0) {
-            cx = g->nx - 1;
-            d->x += sim->box[0];
-            sim->image[2 * i]--;
-        }
-        break;
-    case 1:
-        if (++cx >= g->nx) {
-            cx = 0;
-            d->x -= sim->box[0];
-            sim->image[2 * i]++;
-        }
-        break;
-    case 2:
-        if (--cy < 0) {
-            cy = g->ny - 1;
-            d->y += sim->box[1];
-            sim->image[2 * i + 1]--;
-        }
-        break;
-    default:
-        if (++cy >= g->ny) {
-            cy = 0;
-            d->y -= sim->box[1];
-            sim->image[2 * i + 1]++;
-        }
-        break;
-    }
-    edmd__grid_move(g, i, cx, cy);
+    int axis = side / 2;
+    int wrap = edmd__grid_cross(&sim->grid, i, side);
+    /* across a periodic edge the centre moves to the image on the far side */
+    double *x = axis ? &d->y : &d->x;
+    if (wrap < 0)
+        *x += sim->box[axis];
+    else if (wrap > 0)
+        *x -= sim->box[axis];
+    sim->image[2 * i + axis] += wrap;
     sim->ledger.n_cell_crossings++;
     edmd__predict(sim, i);
 }

@@ -252,13 +252,14 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
     for (size_t i = 0; i < n; ++i) {
         const edmd__disc *d = &sim->disc[i];
         const edmd__event *e = &sim->event[i];
+        const edmd__cell_member *cell = edmd__grid_member(&sim->grid, (int32_t)i);
         size_t who = (size_t)sim->id[i];
         edmd__disc now = *d;
         edmd__advance(&now, sim->time);
         if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(d, sim->time)))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: centre (%.17g, %.17g) lies outside its cell (%d, %d)",
-                                 who, now.x, now.y, (int)d->cell.cx, (int)d->cell.cy);
+                                 who, now.x, now.y, (int)cell->cx, (int)cell->cy);
         double key = edmd__queue_key(&sim->queue, (int32_t)i);
         if (!(key >= sim->time))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
@@ -279,7 +280,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
                 return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                      "disc %zu: at its next event (t = %.17g) it has left its "
                                      "cell (%d, %d) or the box: centre (%.17g, %.17g)", who, then,
-                                     (int)d->cell.cx, (int)d->cell.cy, at.x, at.y);
+                                     (int)cell->cx, (int)cell->cy, at.x, at.y);
         }
         int fine;
         switch (e->kind) {
@@ -299,7 +300,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
             break;
         case EDMD__EV_CROSS: { /* into a cell of the grid, or across a periodic side */
             int axis = e->sub / 2, outward = e->sub % 2;
-            int32_t c = axis ? d->cell.cy : d->cell.cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
+            int32_t c = axis ? cell->cy : cell->cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
             int leaves = outward ? c == last : c == 0;
             fine = e->sub < 4 && e->pair_partner == -1 &&
                    (!leaves || (sim->periodic & (1u << axis)));

@@ -43,8 +43,8 @@ static inline int32_t edmd__cell_chain(int32_t head) { return -2 - head; }
 typedef struct edmd__grid {
     int32_t nx, ny;       /* cells per axis */
     double wx, wy;        /* cell widths */
-    double box[2];
-    unsigned periodic;    /* EDMD_PERIODIC_* */
+    double box[2];        /* the box the grid covers, and */
+    unsigned periodic;    /* its periodic axes (EDMD_PERIODIC_*): edmd__grid_wrap */
     int32_t reach_small;  /* block half-width (cells) a big disc scans for small discs */
     int32_t reach_big;    /* largest cell offset at which two big discs can touch */
     double r_cut;         /* largest radius of a small disc */
@@ -202,19 +202,20 @@ static inline int32_t edmd__grid_step(const edmd__grid *g, edmd__cell_walk *w)
     return j;
 }
 
-/* Cell coordinate c on an axis of n cells and side L: 0 if it lies outside a walled axis;
- * else 1, with the coordinate wrapped into the grid in *out and the image shift (0 or +-L)
- * that brings that cell's discs next to coordinate c in *shift. */
-static inline int edmd__grid_wrap(int32_t c, int32_t n, int periodic, double L, int32_t *out,
+/* Cell coordinate c on axis `axis` (0: x, 1: y) of the grid: 0 if it lies outside a walled
+ * axis; else 1, with the coordinate wrapped into the grid in *out and the image shift (0 or
+ * +-L) that brings that cell's discs next to coordinate c in *shift. */
+static inline int edmd__grid_wrap(const edmd__grid *g, int axis, int32_t c, int32_t *out,
                                   double *shift)
 {
+    int32_t n = axis ? g->ny : g->nx;
     *shift = 0.0;
     *out = c;
     if (c >= 0 && c < n)
         return 1;
-    if (!periodic)
+    if (!(g->periodic & (1u << axis)))
         return 0;
-    *shift = c < 0 ? -L : L;
+    *shift = c < 0 ? -g->box[axis] : g->box[axis];
     *out = c < 0 ? c + n : c - n;
     return 1;
 }
@@ -239,12 +240,13 @@ static inline int32_t edmd__grid_offset(int32_t a, int32_t b, int32_t n, int per
 }
 
 /* The image shift (in cells: 0 or +-n, edmd__grid_offset) from the cell of disc i to the
- * nearest periodic image of the cell of disc j, on axis 0 (x) or 1 (y). */
+ * nearest periodic image of the cell of disc j, on axis 0 (x) or 1 (y); 0 on a walled axis. */
 static inline int32_t edmd__grid_wrap_between(const edmd__grid *g, int32_t i, int32_t j, int axis)
 {
     const edmd__cell_member *a = edmd__grid_member(g, i), *b = edmd__grid_member(g, j);
     int32_t wrap;
-    edmd__grid_offset(axis ? a->cy : a->cx, axis ? b->cy : b->cx, axis ? g->ny : g->nx, 1, &wrap);
+    edmd__grid_offset(axis ? a->cy : a->cx, axis ? b->cy : b->cx, axis ? g->ny : g->nx,
+                      (g->periodic & (1u << axis)) != 0, &wrap);
     return wrap;
 }
 

@@ -180,17 +180,15 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, bes
         n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
         test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, &best, &partner);
     } else {
-        int px = (sim->periodic & EDMD_PERIODIC_X) != 0;
-        int py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
         for (int32_t oy = -reach; oy <= reach; ++oy) {
             int32_t y;
             double sy;
-            if (!edmd__grid_wrap(cy + oy, g->ny, py, sim->box[1], &y, &sy))
+            if (!edmd__grid_wrap(g, 1, cy + oy, &y, &sy))
                 continue;
             for (int32_t ox = -reach; ox <= reach; ++ox) {
                 int32_t x;
                 double sx;
-                if (!edmd__grid_wrap(cx + ox, nx, px, sim->box[0], &x, &sx))
+                if (!edmd__grid_wrap(g, 0, cx + ox, &x, &sx))
                     continue;
                 size_t c = (size_t)y * (size_t)nx + (size_t)x;
                 if (g->nchained == 0) {
@@ -399,12 +397,12 @@ static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
     for (int32_t oy = -reach; oy <= reach; ++oy) {
         int32_t y;
         double sy;
-        if (!edmd__grid_wrap(cy + oy, g->ny, py, sim->box[1], &y, &sy))
+        if (!edmd__grid_wrap(g, 1, cy + oy, &y, &sy))
             continue;
         for (int32_t ox = -reach; ox <= reach; ++ox) {
             int32_t x;
             double sx;
-            if (!edmd__grid_wrap(cx + ox, g->nx, px, sim->box[0], &x, &sx))
+            if (!edmd__grid_wrap(g, 0, cx + ox, &x, &sx))
                 continue;
             edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)g->nx + (size_t)x);
             for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)

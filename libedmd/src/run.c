@@ -213,8 +213,6 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     double dx[2] = {dj->x - di->x, dj->y - di->y};
     /* The image of j that i hits: the one its cell offset says (see predict.c). */
     for (int axis = 0; axis < 2; ++axis) {
-        if (!(sim->periodic & (1u << axis)))
-            continue;
         int32_t wrap = edmd__grid_wrap_between(&sim->grid, i, j, axis);
         if (wrap)
             dx[axis] += wrap < 0 ? -sim->box[axis] : sim->box[axis];

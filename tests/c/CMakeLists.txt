@@ -19,8 +19,8 @@ foreach(name ${EDMD_C_TESTS})
   edmd_c_test(test_${name} test_${name}.c edmd::edmd_static)
 endforeach()
 
-# test_ledger takes the number of disc-disc collisions of its long elastic run: the issue's
-# 10^7 normally, 2 x 10^5 under the sanitizers (which slow the engine down some 10-20x).
+# test_ledger takes the number of disc-disc collisions of its long elastic run: 10^7 (enough
+# to see a drift of round-off in the energy) normally, 2 x 10^5 under the sanitizers (which slow the engine down some 10-20x).
 if(EDMD_SANITIZE)
   set(EDMD_TEST_LEDGER_COLLISIONS 200000)
 else()

@@ -373,7 +373,7 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
 
 /* A length, mass, speed or kinetic energy of a disc outside 1e-100..1e100 (or squares that
  * overflow), or a restitution factor that makes such speeds: outside what the pair arithmetic
- * of doubles carries (issue 13 section 3; edmd_create accepts them today). */
+ * of doubles carries (edmd_create accepts them today, and the pair test loses their squares). */
 static inline int forge_beyond_double_range(const edmd_sim *sim)
 {
     /* lengths: the box sides and the radii (a radius of 5e-324 passes edmd_create and makes

@@ -1,4 +1,4 @@
-/* test_errors: the status code of every bad input of the public header and the issue, with a
+/* test_errors: the status code of every bad input the public header names, with a
  * non-empty message that names the offending disc where there is one, and no handle left
  * behind; and the valid inputs next to them that must be accepted.
  *

@@ -3,7 +3,8 @@
  * Discs stopped at a wall keep 1e-300 of their normal speed (after the run their velocities
  * are ~1e-321); two such discs approach at ~1e-300, and the pair test (predict.h,
  * edmd__pair_dt) squares b = dx.dv and |dv|^2 c, which underflow to 0, so (most likely) their
- * contact is never predicted: the range of doubles in the pair test, issue 13 section 3. Three discs in a closed box reach an overlap of 0.89 contact distances;
+ * contact is never predicted: the pair test runs out of the range of doubles. Three discs in
+ * a closed box reach an overlap of 0.89 contact distances;
  * wall restitutions 0, 1e-100 and above are fine.
  * Build: cc -g -Ilibedmd/include -Ilibedmd/src -Itests/c \
  *           tests/fuzz/regressions/repro_tiny_restitution.c libedmd/src/*.c -lgsl -lgslcblas \

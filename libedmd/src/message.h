@@ -11,4 +11,16 @@ int edmd__message(char *msg, size_t msg_size, int code, const char *fmt, ...)
 #endif
     ;
 
+/* A caller's message buffer for a function that reads back its own messages: emptied, or,
+ * when the caller gave none (NULL or size 0), `local` (of local_size bytes) in its place. */
+static inline void edmd__message_buffer(char **msg, size_t *msg_size, char *local,
+                                        size_t local_size)
+{
+    if (!*msg || !*msg_size) {
+        *msg = local;
+        *msg_size = local_size;
+    }
+    (*msg)[0] = '\0';
+}
+
 #endif

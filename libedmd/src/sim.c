@@ -292,12 +292,7 @@ static void fill_grid(edmd_sim *sim)
 int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
 {
     char local[EDMD__MSG];
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (!msg || !msg_size) {
-        msg = local;
-        msg_size = sizeof local;
-    }
+    edmd__message_buffer(&msg, &msg_size, local, sizeof local);
     if (!out)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_create: output pointer is NULL");
     *out = NULL;

@@ -501,19 +501,14 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
 int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t msg_size)
 {
     char local[EDMD__MSG];
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (!msg || !msg_size) {
-        msg = local;
-        msg_size = sizeof local;
-    }
+    edmd__message_buffer(&msg, &msg_size, local, sizeof local);
     if (!out)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load: output pointer is NULL");
     *out = NULL;
     if (!buffer)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load: buffer is NULL");
     const unsigned char *in = buffer;
-    uint64_t payload, sum;
+    uint64_t payload = 0, sum = 0;
     int status = read_header(in, size, &payload, &sum, "buffer", msg, msg_size);
     if (status != EDMD_OK)
         return status;

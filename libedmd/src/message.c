@@ -31,7 +31,11 @@ static const char *const status_text[] = {
     "a length, speed, mass or energy is outside the safe range of double precision",
 };
 
-/* EDMD_VERSION_STRING comes from the build (CMakeLists.txt: project(VERSION)). */
+/* EDMD_VERSION_STRING comes from the build (CMakeLists.txt: project(VERSION)); a build by hand
+ * of the sources (a fuzz harness, a reproducer) that does not pass it says so. */
+#ifndef EDMD_VERSION_STRING
+#define EDMD_VERSION_STRING "unknown (built without CMake)"
+#endif
 const char *edmd_version(void) { return EDMD_VERSION_STRING; }
 
 const char *edmd_strerror(int code)

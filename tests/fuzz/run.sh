@@ -58,7 +58,9 @@ if ! "$cc" -fsanitize=fuzzer,address,undefined "$probe" -o "$build/probe" >"$bui
   exit 1
 fi
 
-defines=()
+# the library's version, from its one source (CMakeLists.txt), as the CMake build passes it
+version=$(sed -n 's/^project(edmd VERSION \([0-9.]*\).*/\1/p' "$root/CMakeLists.txt")
+defines=(-DEDMD_VERSION_STRING="\"$version\"")
 [ "${EDMD_FUZZ_FORGED:-0}" = 1 ] && defines+=(-DFUZZ_FORGE_CHECKSUM)
 bin="$build/fuzz_create_run"
 snap_bin="$build/fuzz_snapshot"
@@ -67,7 +69,7 @@ flags=(-g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-s
 echo "fuzz: building $bin and $snap_bin"
 if ! "$cc" "${flags[@]}" "${defines[@]}" "$here/fuzz_create_run.c" "$root"/libedmd/src/*.c \
      -lgsl -lgslcblas -lm -o "$bin" ||
-   ! "$cc" "${flags[@]}" -I"$root/libedmd/src" -I"$root/tests/c" "$here/fuzz_snapshot.c" \
+   ! "$cc" "${flags[@]}" "${defines[0]}" -I"$root/libedmd/src" -I"$root/tests/c" "$here/fuzz_snapshot.c" \
      "$root"/libedmd/src/*.c -lgsl -lgslcblas -lm -o "$snap_bin"; then
   echo "fuzz: FAILED to build the harnesses" >&2
   exit 1

@@ -59,6 +59,12 @@ typedef struct edmd__grid {
     size_t n;
 } edmd__grid;
 
+/* The scalars of grid g that a snapshot stores, in its order (the cell slots and big flags
+ * follow the per-disc arrays; the rest is derived): X(field) for each. */
+#define EDMD__GRID_SAVED(X, g)                                                              \
+    X((g).nx) X((g).ny) X((g).wx) X((g).wy) X((g).box) X((g).periodic) X((g).reach_small)    \
+    X((g).reach_big) X((g).r_cut) X((g).big) X((g).nbig)
+
 /* Choose the big discs and the cell size for these radii and this box; allocate. Disc i's
  * membership record is at (char *)members + i * stride (owned by the caller). Discs are not
  * inserted. Returns 0, -1 on allocation failure, or -2 when a periodic axis has room for

@@ -54,6 +54,13 @@ typedef struct edmd__queue {
     int32_t ahead_node;
 } edmd__queue;
 
+/* The scalars of queue q that a snapshot stores, in its order (the nodes and the ring follow
+ * the grid's slots; the ring's size is derived from n, the rest starts afresh on load):
+ * X(field) for each. */
+#define EDMD__QUEUE_SAVED(X, q)                                                             \
+    X((q).root) X((q).overflow) X((q).to_spill) X((q).never) X((q).delta) X((q).inv_delta)   \
+    X((q).current) X((q).in_ring) X((q).countdown)
+
 /* Allocate room for n nodes, all outside the queue. Returns 0 or -1 on allocation failure
  * (then the queue is zeroed and edmd__queue_free is still safe). */
 int edmd__queue_init(edmd__queue *q, size_t n);

@@ -57,16 +57,12 @@ static void get(cursor *c, void *p, size_t size)
     c->pos += size;
 }
 
-/* Every field, in one order for writing and reading. */
-#define FIELDS(X, ARR)                                                                      \
+/* Every scalar, in one order for writing and reading: the handle's, then the grid's and the
+ * queue's (each module lists its own, grid.h and queue.h). */
+#define SCALARS(X)                                                                          \
     X(sim->box) X(sim->periodic) X(sim->restitution) X(sim->wall_restitution)                \
-    X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder) X(sim->ledger)      \
-    X(sim->grid.nx) X(sim->grid.ny) X(sim->grid.wx) X(sim->grid.wy) X(sim->grid.box)         \
-    X(sim->grid.periodic) X(sim->grid.reach_small) X(sim->grid.reach_big) X(sim->grid.r_cut) \
-    X(sim->grid.big) X(sim->grid.nbig) X(sim->queue.root) X(sim->queue.overflow)             \
-    X(sim->queue.to_spill) X(sim->queue.never) X(sim->queue.delta)                       \
-    X(sim->queue.inv_delta) X(sim->queue.current) X(sim->queue.in_ring)                      \
-    X(sim->queue.countdown)
+    X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder)      \
+    X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)
 
 static void put_event(cursor *c, const edmd__event *e)
 {
@@ -122,7 +118,7 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, &n, sizeof n);
     put(c, &nslot, sizeof nslot);
 #define PUT(f) put(c, &(f), sizeof(f));
-    FIELDS(PUT, 0)
+    SCALARS(PUT)
 #undef PUT
     EDMD__PER_DISC(PUT_ARRAY, PUT_FIELD)
     put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
@@ -534,7 +530,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
                              (unsigned long long)n);
 #define GET(f) get(&c, &(f), sizeof(f));
-    FIELDS(GET, 0)
+    SCALARS(GET)
 #undef GET
     status = c.bad ? edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                    "snapshot payload does not match its header")

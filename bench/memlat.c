@@ -1,7 +1,7 @@
 /* memlat: the memory this engine waits on, measured. Random cyclic walks over a buffer of
  * MB megabytes in 64-byte lines (allocated like the engine's big arrays, libedmd/src/hot.c),
  * `chains` walks interleaved: one chain gives the latency of a miss, many the number of
- * misses the core can have in flight (what the prefetch pipeline of sim.c lives on).
+ * misses the core can have in flight (what the prefetch pipeline of prefetch.c lives on).
  *
  *   edmd_memlat [MB] [chains...]      default: 256 MB, chains 1 2 4 8 16 32
  */

@@ -492,7 +492,7 @@ int main(int argc, char **argv)
     if (events == 0)
         events = n < 2000000 ? 4000000 : 2 * (uint64_t)n;
     if (defer < 0)
-        defer = n >= 50000; /* as the engine (sim.c, PREFETCH_MIN_N) */
+        defer = n >= 50000; /* as the engine (prefetch.c, PREFETCH_MIN_N) */
     double a[64], b[64], base[64];
     uint64_t ha = 0, hb = 0;
     size_t most = 0;

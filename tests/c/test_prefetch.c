@@ -1,4 +1,4 @@
-/* test_prefetch: the prefetch pipeline and the deferred queue inserts (sim.c, queue.c) are
+/* test_prefetch: the prefetch pipeline and the deferred queue inserts (prefetch.c, queue.c) are
  * invisible in the results.
  *  - They are on from N = 50000 (and off below), and after every run the queue holds no
  *    deferred insert (a snapshot then sees whole bucket lists).

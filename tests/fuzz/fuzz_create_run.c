@@ -173,7 +173,9 @@ static int finite_array(const double *a, size_t n)
 
 static void check_message(int status, const char *msg, size_t msg_size, const char *what)
 {
-    ORACLE(status > 0 && status <= EDMD_EIO, "%s returned unknown status %d", what, status);
+    /* a code the library knows (its status table, not the highest code when this was written) */
+    ORACLE(status > 0 && strcmp(edmd_strerror(status), edmd_strerror(-1)) != 0,
+           "%s returned unknown status %d", what, status);
     ORACLE(edmd_strerror(status) != NULL && edmd_strerror(status)[0], "%s: no strerror", what);
     if (msg && msg_size >= 2) {
         ORACLE(memchr(msg, '\0', msg_size) != NULL, "%s: message not terminated", what);

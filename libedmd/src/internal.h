@@ -79,13 +79,12 @@ typedef struct edmd__event {
     FIELD(tally, tiny_streak)                                                               \
     ARRAY(event, edmd__event, 1, HOT, EVENTS)   /* the scheduled event */
 
-/* Expansions of the table used by more than one module: the handle's members, and a row
- * that is not of the kind a loop handles. */
+/* Expansions of the table used by more than one module: the handle's members, and the FIELD
+ * rows skipped by the loops over whole arrays. */
 #define EDMD__MEMBER(name, type, k, alloc, snap) type *name; EDMD__BLOCK_##alloc(name)
 #define EDMD__BLOCK_LINE(name) void *name##_block;
 #define EDMD__BLOCK_HOT(name)
 #define EDMD__BLOCK_PLAIN(name)
-#define EDMD__SKIP_ARRAY(name, type, k, alloc, snap)
 #define EDMD__SKIP_FIELD(array, member)
 
 struct edmd_sim {

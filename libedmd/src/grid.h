@@ -43,8 +43,8 @@ static inline int32_t edmd__cell_chain(int32_t head) { return -2 - head; }
 typedef struct edmd__grid {
     int32_t nx, ny;       /* cells per axis */
     double wx, wy;        /* cell widths */
-    double box[2];
-    unsigned periodic;    /* EDMD_PERIODIC_* */
+    double box[2];        /* the box the grid covers, and */
+    unsigned periodic;    /* its periodic axes (EDMD_PERIODIC_*): edmd__grid_wrap */
     int32_t reach_small;  /* block half-width (cells) a big disc scans for small discs */
     int32_t reach_big;    /* largest cell offset at which two big discs can touch */
     double r_cut;         /* largest radius of a small disc */
@@ -58,6 +58,12 @@ typedef struct edmd__grid {
     uint8_t *is_big;      /* [n] */
     size_t n;
 } edmd__grid;
+
+/* The scalars of grid g that a snapshot stores, in its order (the cell slots and big flags
+ * follow the per-disc arrays; the rest is derived): X(field) for each. */
+#define EDMD__GRID_SAVED(X, g)                                                              \
+    X((g).nx) X((g).ny) X((g).wx) X((g).wy) X((g).box) X((g).periodic) X((g).reach_small)    \
+    X((g).reach_big) X((g).r_cut) X((g).big) X((g).nbig)
 
 /* Choose the big discs and the cell size for these radii and this box; allocate. Disc i's
  * membership record is at (char *)members + i * stride (owned by the caller). Discs are not
@@ -130,6 +136,31 @@ static inline void edmd__cap_cells(double count[2], double cap)
             count[a] = 1.0;
 }
 
+/* The cell offset (*dx, *dy) across side `side` of a cell: 0 -x, 1 +x, 2 -y, 3 +y. */
+static inline void edmd__grid_side(int side, int32_t *dx, int32_t *dy)
+{
+    *dx = side == 0 ? -1 : side == 1;
+    *dy = side == 2 ? -1 : side == 3;
+}
+
+/* Move disc i into the neighbouring cell across side `side` of its own (edmd__grid_side),
+ * which across the edge of the grid (an axis the caller knows is periodic) is the cell on the
+ * far side. Returns the step of the disc's periodic image that this takes: -1 across the
+ * lower edge, +1 across the upper one, 0 inside the grid. */
+int edmd__grid_cross(edmd__grid *g, int32_t i, int side);
+
+/* The index (row-major) of the cell of disc i. */
+static inline size_t edmd__grid_cell_of(const edmd__grid *g, int32_t i)
+{
+    const edmd__cell_member *m = edmd__grid_member(g, i);
+    return (size_t)m->cy * (size_t)g->nx + (size_t)m->cx;
+}
+
+/* After the discs were renumbered, disc k becoming disc perm[k], with their membership
+ * records moved along (by the caller, who owns them): the big-disc flags and list renumbered
+ * and the cells refilled in the new order. `scratch` is n bytes the caller lends. */
+void edmd__grid_renumber(edmd__grid *g, const int32_t *perm, unsigned char *scratch);
+
 /* Put disc i into cell (cx, cy). */
 void edmd__grid_insert(edmd__grid *g, int32_t i, int32_t cx, int32_t cy);
 /* Move disc i into cell (cx, cy). */
@@ -177,19 +208,20 @@ static inline int32_t edmd__grid_step(const edmd__grid *g, edmd__cell_walk *w)
     return j;
 }
 
-/* Cell coordinate c on an axis of n cells and side L: 0 if it lies outside a walled axis;
- * else 1, with the coordinate wrapped into the grid in *out and the image shift (0 or +-L)
- * that brings that cell's discs next to coordinate c in *shift. */
-static inline int edmd__grid_wrap(int32_t c, int32_t n, int periodic, double L, int32_t *out,
+/* Cell coordinate c on axis `axis` (0: x, 1: y) of the grid: 0 if it lies outside a walled
+ * axis; else 1, with the coordinate wrapped into the grid in *out and the image shift (0 or
+ * +-L) that brings that cell's discs next to coordinate c in *shift. */
+static inline int edmd__grid_wrap(const edmd__grid *g, int axis, int32_t c, int32_t *out,
                                   double *shift)
 {
+    int32_t n = axis ? g->ny : g->nx;
     *shift = 0.0;
     *out = c;
     if (c >= 0 && c < n)
         return 1;
-    if (!periodic)
+    if (!(g->periodic & (1u << axis)))
         return 0;
-    *shift = c < 0 ? -L : L;
+    *shift = c < 0 ? -g->box[axis] : g->box[axis];
     *out = c < 0 ? c + n : c - n;
     return 1;
 }
@@ -211,6 +243,17 @@ static inline int32_t edmd__grid_offset(int32_t a, int32_t b, int32_t n, int per
         }
     }
     return d;
+}
+
+/* The image shift (in cells: 0 or +-n, edmd__grid_offset) from the cell of disc i to the
+ * nearest periodic image of the cell of disc j, on axis 0 (x) or 1 (y); 0 on a walled axis. */
+static inline int32_t edmd__grid_wrap_between(const edmd__grid *g, int32_t i, int32_t j, int axis)
+{
+    const edmd__cell_member *a = edmd__grid_member(g, i), *b = edmd__grid_member(g, j);
+    int32_t wrap;
+    edmd__grid_offset(axis ? a->cy : a->cx, axis ? b->cy : b->cx, axis ? g->ny : g->nx,
+                      (g->periodic & (1u << axis)) != 0, &wrap);
+    return wrap;
 }
 
 #endif

@@ -10,6 +10,7 @@
 #include "internal.h"
 #include "collide.h"
 #include "predict.h"
+#include "prefetch.h"
 #include "reorder.h"
 
 #include <math.h>
@@ -169,12 +170,35 @@ static double rebase_time(const edmd_sim *sim, double crossing)
     return at > floor ? at : floor;
 }
 
-/* edmd__rebase, keeping the internal time *t0 of the stall window where it was. */
-static void rebase(edmd_sim *sim, double *t0)
+/* A run's stop criteria with what they count from: the counters at its start and the end time
+ * in internal time (+inf when off; it moves with every rebase). */
+typedef struct goal {
+    const edmd_stop *stop;
+    uint64_t coll0, events0;
+    double until;
+} goal;
+
+/* The end time in internal time: exact, as the origin has few significant bits (edmd__rebase). */
+static double end_time(const edmd_sim *sim, const edmd_stop *stop)
+{
+    return stop->use_until ? stop->until - sim->origin : INFINITY;
+}
+
+/* The internal time beyond which the event loop takes no event before it looks again: the
+ * end, or the rebase point `rebase_at` when that comes first. */
+static double horizon_at(double rebase_at, const goal *g)
+{
+    return rebase_at < g->until ? rebase_at : g->until;
+}
+
+/* edmd__rebase, keeping the internal time *t0 of the stall window where it was and the end
+ * time with it. */
+static void rebase(edmd_sim *sim, double *t0, goal *g)
 {
     double origin = sim->origin;
     edmd__rebase(sim);
     *t0 -= sim->origin - origin;
+    g->until = end_time(sim, g->stop);
 }
 
 /* A window of `events` events that began at internal time t0 advanced the time by less than
@@ -225,20 +249,16 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     edmd__advance(di, sim->time);
     edmd__advance(dj, sim->time);
     double dx[2] = {dj->x - di->x, dj->y - di->y};
-    const edmd__grid *g = &sim->grid;
     /* The image of j that i hits: the one its cell offset says (see predict.c). */
     for (int axis = 0; axis < 2; ++axis) {
-        if (!(sim->periodic & (1u << axis)))
-            continue;
-        int32_t wrap;
-        edmd__grid_offset(axis ? sim->disc[i].cell.cy : sim->disc[i].cell.cx, axis ? sim->disc[j].cell.cy : sim->disc[j].cell.cx,
-                          axis ? g->ny : g->nx, 1, &wrap);
+        int32_t wrap = edmd__grid_wrap_between(&sim->grid, i, j, axis);
         if (wrap)
             dx[axis] += wrap < 0 ? -sim->box[axis] : sim->box[axis];
     }
     double dv[2] = {dj->vx - di->vx, dj->vy - di->vy};
     double xi = sim->restitution;
-    if (xi != 1.0 && (sim->time - sim->tally[i].t_last < sim->tc || sim->time - sim->tally[j].t_last < sim->tc)) {
+    if (edmd__tc_elastic(xi != 1.0, sim->time - sim->tally[i].t_last,
+                         sim->time - sim->tally[j].t_last, sim->tc)) {
         xi = 1.0;
         sim->ledger.n_tc_elastic++;
     }
@@ -275,7 +295,8 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
     edmd__advance(d, sim->time);
     int axis = wall / 2;
     double xi = sim->wall_restitution, tangential = sim->wall_tangential;
-    if ((xi != 1.0 || tangential != 1.0) && sim->time - sim->tally[i].t_last < sim->tc) {
+    if (edmd__tc_elastic(xi != 1.0 || tangential != 1.0, sim->time - sim->tally[i].t_last,
+                         INFINITY, sim->tc)) {
         xi = tangential = 1.0;
         sim->ledger.n_tc_elastic++;
     }
@@ -297,63 +318,43 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
 static void cross_event(edmd_sim *sim, int32_t i, int side)
 {
     edmd__disc *d = &sim->disc[i];
-    edmd__grid *g = &sim->grid;
     edmd__advance(d, sim->time);
-    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy;
-    switch (side) {
-    case 0:
-        if (--cx < 0) {
-            cx = g->nx - 1;
-            d->x += sim->box[0];
-            sim->image[2 * i]--;
-        }
-        break;
-    case 1:
-        if (++cx >= g->nx) {
-            cx = 0;
-            d->x -= sim->box[0];
-            sim->image[2 * i]++;
-        }
-        break;
-    case 2:
-        if (--cy < 0) {
-            cy = g->ny - 1;
-            d->y += sim->box[1];
-            sim->image[2 * i + 1]--;
-        }
-        break;
-    default:
-        if (++cy >= g->ny) {
-            cy = 0;
-            d->y -= sim->box[1];
-            sim->image[2 * i + 1]++;
-        }
-        break;
-    }
-    edmd__grid_move(g, i, cx, cy);
+    int axis = side / 2;
+    int wrap = edmd__grid_cross(&sim->grid, i, side);
+    /* across a periodic edge the centre moves to the image on the far side */
+    double *x = axis ? &d->y : &d->x;
+    if (wrap < 0)
+        *x += sim->box[axis];
+    else if (wrap > 0)
+        *x -= sim->box[axis];
+    sim->image[2 * i + axis] += wrap;
     sim->ledger.n_cell_crossings++;
     edmd__predict(sim, i);
 }
 
-static int check_stop(const edmd_sim *sim, const edmd_stop *stop, uint64_t coll0,
-                      edmd_stop_reason *why)
+/* The one decision whether a run stops by its counts, taken before every event (so after
+ * every event of any kind that can change a count: a pair event any of them, a wall event the
+ * dissipated energy), or by an interrupt, looked at every INTERRUPT_EVERY events. Criteria
+ * met at once are reported in this order. The end time is no decision of this kind: no event
+ * beyond it is ever taken (edmd_run's horizon), and the run ends there when it is the next. */
+static inline edmd_stop_reason stop_reason(const edmd_sim *sim, const goal *g)
 {
     const edmd__ledger *l = &sim->ledger;
-    if (stop->use_collisions && l->n_collisions - coll0 >= stop->collisions) {
-        *why = EDMD_STOP_COLLISIONS;
-        return 1;
-    }
+    const edmd_stop *stop = g->stop;
+    if (stop->use_collisions && l->n_collisions - g->coll0 >= stop->collisions)
+        return EDMD_STOP_COLLISIONS;
     if (stop->use_mean_collisions &&
-        2.0 * (double)l->n_collisions >= stop->mean_collisions * (double)sim->n) {
-        *why = EDMD_STOP_MEAN_COLLISIONS;
-        return 1;
-    }
+        2.0 * (double)l->n_collisions >= stop->mean_collisions * (double)sim->n)
+        return EDMD_STOP_MEAN_COLLISIONS;
     if (stop->use_dissipated &&
-        edmd__sum_value(&l->dissipated) >= stop->dissipated * l->initial_kinetic_energy) {
-        *why = EDMD_STOP_DISSIPATED;
-        return 1;
-    }
-    return 0;
+        edmd__sum_value(&l->dissipated) >= stop->dissipated * l->initial_kinetic_energy)
+        return EDMD_STOP_DISSIPATED;
+    if (stop->use_events && l->n_events - g->events0 >= stop->events)
+        return EDMD_STOP_EVENTS;
+    if (((l->n_events - g->events0) & (INTERRUPT_EVERY - 1)) == INTERRUPT_EVERY - 1 &&
+        sim->interrupt)
+        return EDMD_STOP_INTERRUPTED;
+    return EDMD_STOP_NONE;
 }
 
 static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
@@ -429,10 +430,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     sim->interrupt = 0;
     edmd__set_recheck(sim);
 
-    /* exact: the origin has few significant bits (see edmd__rebase) */
-    double until = stop->use_until ? stop->until - sim->origin : INFINITY;
-    const uint64_t coll0 = sim->ledger.n_collisions;
-    const uint64_t events0 = sim->ledger.n_events;
+    goal g;
+    g.stop = stop;
+    g.coll0 = sim->ledger.n_collisions;
+    g.events0 = sim->ledger.n_events;
+    g.until = end_time(sim, stop);
     double tiny = collapse_threshold(sim);
     uint64_t next_refresh = sim->ledger.n_collisions + sim->n;
     /* the no-progress window: it opens at the first housekeeping point of the run */
@@ -447,22 +449,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     const double now0 = edmd__now(sim);
     double crossing = start.crossing;
     double rebase_at = rebase_time(sim, crossing);
-    double horizon = rebase_at < until ? rebase_at : until;
+    double horizon = horizon_at(rebase_at, &g);
 
     if ((status = slowed_error(sim, &start, -INFINITY)) != EDMD_OK)
         goto done;
-    if (check_stop(sim, stop, coll0, &reason))
-        goto done;
     for (;;) {
-        if (stop->use_events && sim->ledger.n_events - events0 >= stop->events) {
-            reason = EDMD_STOP_EVENTS;
+        if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE)
             break;
-        }
-        if (((sim->ledger.n_events - events0) & (INTERRUPT_EVERY - 1)) == INTERRUPT_EVERY - 1 &&
-            sim->interrupt) {
-            reason = EDMD_STOP_INTERRUPTED;
-            break;
-        }
         if (sim->ledger.n_events >= sim->next_reorder) {
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);
@@ -483,14 +476,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                 stall_scale = scales.kinetic;
                 stall_dissipated = dissipated;
             }
-            if (sim->time > REBASE_AFTER * mean_free_time(sim)) {
-                rebase(sim, &stall_t0);
-                if (stop->use_until)
-                    until = stop->until - sim->origin;
-            }
+            if (sim->time > REBASE_AFTER * mean_free_time(sim))
+                rebase(sim, &stall_t0, &g);
             crossing = scales.crossing;
             rebase_at = rebase_time(sim, crossing);
-            horizon = rebase_at < until ? rebase_at : until;
+            horizon = horizon_at(rebase_at, &g);
             sim->next_reorder = sim->ledger.n_events + (uint64_t)sim->n * EDMD__REORDER_EVERY;
         }
         int32_t i = edmd__queue_top(&sim->queue);
@@ -500,8 +490,8 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
 #endif
         double t = edmd__queue_key(&sim->queue, i);
         if (t > horizon) {
-            if (stop->use_until && t > until) {
-                edmd__sync_all(sim, until);
+            if (t > g.until) {
+                edmd__sync_all(sim, g.until);
                 reason = EDMD_STOP_UNTIL;
                 break;
             }
@@ -510,15 +500,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                  * origin up to it (nothing happens before it) before its predictions are
                  * made. */
                 sim->time = t;
-                rebase(sim, &stall_t0);
-                if (stop->use_until)
-                    until = stop->until - sim->origin;
-                /* the same earliest key, shifted: still <= until, as the shift is exact */
+                rebase(sim, &stall_t0, &g);
+                /* the same earliest key, shifted: still <= the end, as the shift is exact */
                 i = edmd__queue_top(&sim->queue);
                 t = edmd__queue_key(&sim->queue, i);
                 rebase_at = rebase_time(sim, crossing);
                 rebase_at = rebase_at > t ? rebase_at : t; /* (the origin moved as far as it can) */
-                horizon = rebase_at < until ? rebase_at : until;
+                horizon = horizon_at(rebase_at, &g);
             }
         }
         if (t == INFINITY) {
@@ -543,14 +531,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
                 tiny = collapse_threshold(sim);
                 next_refresh = sim->ledger.n_collisions + sim->n;
             }
-            if (check_stop(sim, stop, coll0, &reason))
-                goto done;
             break;
         case EDMD__EV_WALL:
             status = wall_event(sim, i, ev.sub, tiny);
             if (status != EDMD_OK)
-                goto done;
-            if (stop->use_dissipated && check_stop(sim, stop, coll0, &reason))
                 goto done;
             break;
         case EDMD__EV_CROSS:

@@ -1,7 +1,9 @@
-/* Handle lifecycle, validation of input, state access, error messages. */
+/* Handle lifecycle (create, clone, free, memory usage), validation of input, parameter
+ * changes, time keeping (sync, rebase). */
 #include "internal.h"
 #include "hot.h"
 #include "predict.h"
+#include "prefetch.h"
 #include "reorder.h"
 
 #include <math.h>
@@ -16,64 +18,6 @@
 
 /* Largest N: indices are int32_t, and every per-disc array must be addressable. */
 #define MAX_DISCS ((size_t)INT32_MAX - 1)
-
-static const char *const status_text[] = {
-    "success",
-    "invalid argument",
-    "out of memory",
-    "no discs (N = 0)",
-    "a value is NaN or infinite",
-    "a radius is not positive",
-    "a mass is not positive",
-    "a restitution or tangential factor is outside [0, 1]",
-    "the TC-model time t_c is negative",
-    "the box is not larger than a disc, or a side is not positive",
-    "a periodic box is too small for the cell grid",
-    "a disc lies outside the box or crosses a wall",
-    "two discs overlap",
-    "the packing fraction cannot be reached",
-    "no stop criterion given",
-    "contradictory or impossible stop criterion",
-    "inelastic collapse; set a TC-model time t_c > 0",
-    "buffer too small",
-    "snapshot corrupted or truncated",
-    "snapshot of an incompatible version",
-    "interrupted",
-    "input/output error",
-    "no progress: the discs are jammed (many events, no time)",
-    "a length, speed, mass or energy is outside the safe range of double precision",
-};
-
-const char *edmd_version(void) { return "0.1.0"; }
-
-const char *edmd_strerror(int code)
-{
-    if (code < 0 || (size_t)code >= sizeof status_text / sizeof status_text[0])
-        return "unknown status code";
-    return status_text[code];
-}
-
-int edmd__fail(edmd_sim *sim, int code, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(sim->err, sizeof sim->err, fmt, ap);
-    va_end(ap);
-    return code;
-}
-
-int edmd__message(char *msg, size_t msg_size, int code, const char *fmt, ...)
-{
-    if (msg && msg_size) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(msg, msg_size, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
-
-const char *edmd_last_error(const edmd_sim *sim) { return sim ? sim->err : "NULL handle"; }
 
 edmd_def edmd_default_def(void)
 {
@@ -97,6 +41,18 @@ edmd_stop edmd_default_stop(void)
     return s;
 }
 
+/* The allocation of one row of the per-disc table (internal.h) of `bytes` bytes. */
+#define ALLOC_PLAIN(name, bytes) sim->name = malloc(bytes);
+#define ALLOC_HOT(name, bytes) sim->name = edmd__alloc_hot(bytes);
+/* 64-byte alignment by hand (C99 has no aligned_alloc): one record, one cache line. */
+#define ALLOC_LINE(name, bytes)                                                             \
+    sim->name##_block = edmd__alloc_hot((bytes) + 63);                                      \
+    if (sim->name##_block)                                                                  \
+        sim->name = (void *)((char *)sim->name##_block +                                    \
+                             ((64 - (uintptr_t)sim->name##_block % 64) % 64));
+#define ALLOC_ARRAY(name, type, k, alloc, snap)                                             \
+    ALLOC_##alloc(name, (k) * n * sizeof *sim->name) ok = ok && sim->name;
+
 edmd_sim *edmd__alloc_sim(size_t n)
 {
     edmd_sim *sim = calloc(1, sizeof *sim);
@@ -104,36 +60,25 @@ edmd_sim *edmd__alloc_sim(size_t n)
         return NULL;
     sim->n = n;
     sim->queue.root = -1;
-    /* 64-byte alignment by hand (C99 has no aligned_alloc): one record, one cache line. */
-    sim->disc_block = edmd__alloc_hot(n * sizeof *sim->disc + 63);
-    if (sim->disc_block)
-        sim->disc = (edmd__disc *)(void *)((char *)sim->disc_block +
-                                           ((64 - (uintptr_t)sim->disc_block % 64) % 64));
-    sim->tally = edmd__alloc_hot(n * sizeof *sim->tally);
-    sim->species = malloc(n * sizeof *sim->species);
-    sim->id = malloc(n * sizeof *sim->id);
-    sim->n_wall = malloc(n * sizeof *sim->n_wall);
-    sim->image = malloc(2 * n * sizeof *sim->image);
-    sim->event = edmd__alloc_hot(n * sizeof *sim->event);
-    if (!sim->disc || !sim->tally || !sim->species || !sim->id || !sim->n_wall ||
-        !sim->image || !sim->event) {
+    int ok = 1;
+    EDMD__PER_DISC(ALLOC_ARRAY, EDMD__SKIP_FIELD)
+    if (!ok) {
         edmd_free(sim);
         return NULL;
     }
     return sim;
 }
 
+#define FREE_PLAIN(name) free(sim->name);
+#define FREE_HOT(name) free(sim->name);
+#define FREE_LINE(name) free(sim->name##_block);
+#define FREE_ARRAY(name, type, k, alloc, snap) FREE_##alloc(name)
+
 void edmd_free(edmd_sim *sim)
 {
     if (!sim)
         return;
-    free(sim->disc_block);
-    free(sim->tally);
-    free(sim->species);
-    free(sim->id);
-    free(sim->n_wall);
-    free(sim->image);
-    free(sim->event);
+    EDMD__PER_DISC(FREE_ARRAY, EDMD__SKIP_FIELD)
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
     free(sim);
@@ -353,12 +298,7 @@ static void fill_grid(edmd_sim *sim)
 int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
 {
     char local[EDMD__MSG];
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (!msg || !msg_size) {
-        msg = local;
-        msg_size = sizeof local;
-    }
+    edmd__message_buffer(&msg, &msg_size, local, sizeof local);
     if (!out)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_create: output pointer is NULL");
     *out = NULL;
@@ -486,18 +426,13 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
         return EDMD_ENOMEM;
     edmd_sim keep = *sim;
     *sim = *src; /* scalars, parameters, ledger */
-#define COPY(field) (sim->field = keep.field, memcpy(sim->field, src->field, n * sizeof *src->field))
-    sim->disc_block = keep.disc_block;
-    sim->disc = keep.disc;
-    memcpy(sim->disc, src->disc, n * sizeof *src->disc);
-    COPY(tally);
-    COPY(species);
-    COPY(id);
-    COPY(n_wall);
-    sim->image = keep.image;
-    memcpy(sim->image, src->image, 2 * n * sizeof *src->image);
-    COPY(event);
-#undef COPY
+#define KEEP_PLAIN(name)
+#define KEEP_HOT(name)
+#define KEEP_LINE(name) sim->name##_block = keep.name##_block;
+#define COPY_ARRAY(name, type, k, alloc, snap)                                              \
+    KEEP_##alloc(name) sim->name = keep.name;                                               \
+    memcpy(sim->name, src->name, (k) * n * sizeof *src->name);
+    EDMD__PER_DISC(COPY_ARRAY, EDMD__SKIP_FIELD)
     memset(&sim->queue, 0, sizeof sim->queue);
     memset(&sim->grid, 0, sizeof sim->grid);
     if (edmd__queue_copy(&sim->queue, &src->queue) != 0 ||
@@ -518,146 +453,6 @@ void edmd__sync_all(edmd_sim *sim, double t)
     sim->time = t;
 }
 
-size_t edmd_count(const edmd_sim *sim) { return sim ? sim->n : 0; }
-
-double edmd_time(const edmd_sim *sim) { return sim ? edmd__now(sim) : NAN; }
-
-/* Below this many discs the pipeline and the deferred inserts cost more than they save: the
- * hot data (~175 bytes per disc) sits in the caches and the TLB reach (bench/README.md, the
- * on/off sweep of the pipeline). */
-#ifndef PREFETCH_MIN_N
-#define PREFETCH_MIN_N 50000u
-#endif
-
-void edmd__set_prefetch(edmd_sim *sim) { edmd__switch_prefetch(sim, sim->n >= PREFETCH_MIN_N); }
-
-void edmd__switch_prefetch(edmd_sim *sim, int on)
-{
-    sim->prefetch = EDMD__HAVE_PREFETCH && on;
-    edmd__queue_defer(&sim->queue, on);
-    sim->pipe_at = 0;
-    for (unsigned k = 0; k < EDMD__PIPE; ++k)
-        sim->pipe[k] = -1;
-}
-
-#if EDMD__HAVE_PREFETCH
-/* The prefetch pipeline (edmd__prefetch_step). Every event, the queue's lookahead names one
- * disc whose event lies one to three buckets ahead (16-64 events for most), and four stages
- * run on the discs named 0, PIPE_GAP, 2 PIPE_GAP and 3 PIPE_GAP steps earlier, each reading
- * only what the stage before brought in: the disc's record and event; the partner's record
- * and queue node and both discs' counters; the cell slots of the union of both 3 x 3 blocks;
- * the records of the discs in those slots. At N = 1e6 each of these is otherwise a miss of
- * ~190 ns here, and a bucket's worth issued at once (as first done) queued up behind the few
- * line-fill buffers of the core. */
-#ifndef PIPE_GAP
-#define PIPE_GAP 3u
-#endif
-/* A function that only prefetches looks pure to GCC, and a call whose result is unused is then
- * dropped: the stages are inlined into edmd__prefetch_step, which has side effects. */
-#define STAGE static inline __attribute__((always_inline)) void
-#ifndef EDMD__PF_LOC
-#define EDMD__PF_LOC 2
-#endif
-#define PREFETCH(p) __builtin_prefetch((p), 0, EDMD__PF_LOC)
-#define PREFETCH_W(p) __builtin_prefetch((p), 1, EDMD__PF_LOC)
-
-STAGE stage_record(const edmd_sim *sim, int32_t i)
-{
-    PREFETCH(&sim->disc[i]);
-    PREFETCH(&sim->event[i]);
-}
-
-/* The cells disc i's event will scan: rows y0..y1 by columns x0..x1, the union of the 3 x 3
- * blocks around its own cell and its partner's (or the cell it crosses into), clamped into
- * the grid. */
-static inline __attribute__((always_inline)) void
-event_block(const edmd_sim *sim, int32_t i, int32_t *x0, int32_t *x1, int32_t *y0, int32_t *y1)
-{
-    const edmd__grid *g = &sim->grid;
-    const edmd__event *ev = &sim->event[i];
-    int32_t cx = sim->disc[i].cell.cx, cy = sim->disc[i].cell.cy, ox = cx, oy = cy;
-    if (ev->kind == EDMD__EV_PAIR) {
-        ox = sim->disc[ev->pair_partner].cell.cx;
-        oy = sim->disc[ev->pair_partner].cell.cy;
-    } else if (ev->kind == EDMD__EV_CROSS) {
-        ox += ev->sub == 0 ? -1 : ev->sub == 1;
-        oy += ev->sub == 2 ? -1 : ev->sub == 3;
-    }
-    *x0 = (cx < ox ? cx : ox) - 1;
-    *x1 = (cx > ox ? cx : ox) + 1;
-    *y0 = (cy < oy ? cy : oy) - 1;
-    *y1 = (cy > oy ? cy : oy) + 1;
-    *x0 = *x0 < 0 ? 0 : *x0;
-    *y0 = *y0 < 0 ? 0 : *y0;
-    *x1 = *x1 >= g->nx ? g->nx - 1 : *x1;
-    *y1 = *y1 >= g->ny ? g->ny - 1 : *y1;
-}
-
-STAGE stage_partner(const edmd_sim *sim, int32_t i)
-{
-    int32_t partner = sim->event[i].pair_partner;
-    /* what a collision reads and writes of both discs besides their records: counters, and
-     * the partner's queue node, which its new prediction moves */
-    int32_t j = partner >= 0 ? partner : i;
-    PREFETCH_W(&sim->tally[i]);
-    PREFETCH_W(&sim->tally[j]);
-    PREFETCH(&sim->disc[j]);
-    PREFETCH_W(&sim->queue.node[j]);
-}
-
-STAGE stage_cells(const edmd_sim *sim, int32_t i)
-{
-    const edmd__grid *g = &sim->grid;
-    int32_t x0, x1, y0, y1;
-    event_block(sim, i, &x0, &x1, &y0, &y1);
-    for (int32_t y = y0; y <= y1; ++y) {
-        size_t c = (size_t)y * (size_t)g->nx;
-        PREFETCH(edmd__grid_slots(g, c + (size_t)x0));
-        PREFETCH(edmd__grid_slots(g, c + (size_t)x1) + EDMD__CELL_SLOTS - 1);
-        PREFETCH(&g->count[c + (size_t)x0]);
-    }
-}
-
-STAGE stage_neighbours(const edmd_sim *sim, int32_t i)
-{
-    const edmd__grid *g = &sim->grid;
-    int32_t x0, x1, y0, y1;
-    event_block(sim, i, &x0, &x1, &y0, &y1);
-    for (int32_t y = y0; y <= y1; ++y) {
-        size_t c0 = (size_t)y * (size_t)g->nx;
-        for (int32_t x = x0; x <= x1; ++x) {
-            const int32_t *slot = edmd__grid_slots(g, c0 + (size_t)x);
-            for (int k = 0; k < g->count[c0 + (size_t)x]; ++k)
-                PREFETCH(&sim->disc[slot[k]]);
-        }
-    }
-}
-
-void edmd__prefetch_step(edmd_sim *sim)
-{
-    /* a second step when the cursor is still in the bucket right after the heap's: it has
-     * fallen behind and would miss that bucket's tail */
-    for (int step = 0; step < 2; ++step) {
-        uint32_t at = sim->pipe_at++;
-        int32_t i = edmd__queue_lookahead(&sim->queue);
-        sim->pipe[at % EDMD__PIPE] = i;
-        if (i >= 0)
-            stage_record(sim, i);
-        i = sim->pipe[(at - PIPE_GAP) % EDMD__PIPE];
-        if (i >= 0)
-            stage_partner(sim, i);
-        i = sim->pipe[(at - 2 * PIPE_GAP) % EDMD__PIPE];
-        if (i >= 0)
-            stage_cells(sim, i);
-        i = sim->pipe[(at - 3 * PIPE_GAP) % EDMD__PIPE];
-        if (i >= 0)
-            stage_neighbours(sim, i);
-        if (!edmd__queue_lookahead_behind(&sim->queue))
-            break;
-    }
-}
-#endif
-
 void edmd__rebase(edmd_sim *sim)
 {
     double now = edmd__now(sim);
@@ -677,165 +472,6 @@ void edmd__rebase(edmd_sim *sim)
     sim->time -= shift;
     sim->origin = origin;
     edmd__queue_shift_keys(&sim->queue, shift);
-}
-
-void edmd_get_box(const edmd_sim *sim, double box[2], unsigned *periodic)
-{
-    if (!sim)
-        return;
-    if (box) {
-        box[0] = sim->box[0];
-        box[1] = sim->box[1];
-    }
-    if (periodic)
-        *periodic = sim->periodic;
-}
-
-/* x (at most one side outside [0, L), as a disc is between its crossing and the event that
- * moves it) wrapped into [0, L); *shift is the image count that the wrap adds. */
-static inline double wrap(double x, double L, int *shift)
-{
-    *shift = 0;
-    if (x < 0.0) {
-        x += L;
-        if (x >= L)
-            x = 0.0; /* -x below round-off of L: the disc is at 0 in its own image */
-        else
-            *shift = -1;
-    } else if (x >= L) {
-        x -= L;
-        *shift = 1;
-    }
-    return x;
-}
-
-void edmd_get_positions(const edmd_sim *sim, double *out)
-{
-    if (!sim || !out)
-        return;
-    const double t = sim->time;
-    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double dt = t - d->t;
-        double x = d->x + d->vx * dt, y = d->y + d->vy * dt;
-        size_t k = (size_t)sim->id[i];
-        int shift;
-        out[2 * k] = px ? wrap(x, sim->box[0], &shift) : x;
-        out[2 * k + 1] = py ? wrap(y, sim->box[1], &shift) : y;
-    }
-}
-
-void edmd_get_images(const edmd_sim *sim, int64_t *out)
-{
-    const double t = sim->time;
-    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double dt = t - d->t;
-        size_t k = (size_t)sim->id[i];
-        int sx = 0, sy = 0;
-        /* the same wrap as edmd_get_positions, so that the two agree */
-        if (px)
-            (void)wrap(d->x + d->vx * dt, sim->box[0], &sx);
-        if (py)
-            (void)wrap(d->y + d->vy * dt, sim->box[1], &sy);
-        out[2 * k] = sim->image[2 * i] + sx;
-        out[2 * k + 1] = sim->image[2 * i + 1] + sy;
-    }
-}
-
-void edmd_get_velocities(const edmd_sim *sim, double *out)
-{
-    if (!sim || !out)
-        return;
-    for (size_t i = 0; i < sim->n; ++i) {
-        size_t k = (size_t)sim->id[i];
-        out[2 * k] = sim->disc[i].vx;
-        out[2 * k + 1] = sim->disc[i].vy;
-    }
-}
-
-void edmd_get_radii(const edmd_sim *sim, double *out)
-{
-    if (!sim || !out)
-        return;
-    for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->disc[i].r;
-}
-
-void edmd_get_masses(const edmd_sim *sim, double *out)
-{
-    if (!sim || !out)
-        return;
-    for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->tally[i].mass;
-}
-
-void edmd_get_species(const edmd_sim *sim, int32_t *out)
-{
-    if (!sim || !out)
-        return;
-    for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->species[i];
-}
-
-void edmd_get_collision_counts(const edmd_sim *sim, uint64_t *out)
-{
-    if (!sim || !out)
-        return;
-    for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->tally[i].n_coll;
-}
-
-void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
-{
-    if (!sim || !out)
-        return;
-    for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->n_wall[i];
-}
-
-void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
-{
-    if (!sim || !out)
-        return;
-    const edmd__ledger *l = &sim->ledger;
-    memset(out, 0, sizeof *out);
-    out->time = edmd__now(sim);
-    out->kinetic_energy = NAN;
-    out->momentum[0] = out->momentum[1] = NAN;
-    out->initial_kinetic_energy = l->initial_kinetic_energy;
-    out->dissipated_energy = edmd__sum_value(&l->dissipated);
-    for (int w = 0; w < 4; ++w)
-        for (int a = 0; a < 2; ++a)
-            out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
-    out->virial = edmd__sum_value(&l->virial);
-    out->max_overlap = l->max_overlap;
-    out->n_collisions = l->n_collisions;
-    out->n_wall_collisions = l->n_wall_collisions;
-    out->n_tc_elastic = l->n_tc_elastic;
-    out->n_cell_crossings = l->n_cell_crossings;
-    out->n_invalid = l->n_invalid;
-    out->n_events = l->n_events;
-}
-
-void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
-{
-    if (!sim || !out)
-        return;
-    edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
-    for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double m = sim->tally[i].mass;
-        edmd__sum_add(&k, 0.5 * m * (d->vx * d->vx + d->vy * d->vy));
-        edmd__sum_add(&px, m * d->vx);
-        edmd__sum_add(&py, m * d->vy);
-    }
-    edmd_get_counters(sim, out);
-    out->kinetic_energy = edmd__sum_value(&k);
-    out->momentum[0] = edmd__sum_value(&px);
-    out->momentum[1] = edmd__sum_value(&py);
 }
 
 int edmd_set_restitution(edmd_sim *sim, double restitution)
@@ -870,68 +506,13 @@ int edmd_set_tc(edmd_sim *sim, double tc)
     return s;
 }
 
-void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
-                     double *wall_tangential, double *tc)
-{
-    if (!sim)
-        return;
-    if (restitution)
-        *restitution = sim->restitution;
-    if (wall_restitution)
-        *wall_restitution = sim->wall_restitution;
-    if (wall_tangential)
-        *wall_tangential = sim->wall_tangential;
-    if (tc)
-        *tc = sim->tc;
-}
-
-/* FNV-1a, 64 bit (Fowler, Noll & Vo). */
-static uint64_t fnv(uint64_t h, const void *data, size_t size)
-{
-    const unsigned char *p = data;
-    for (size_t k = 0; k < size; ++k) {
-        h ^= p[k];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-uint64_t edmd_state_hash(const edmd_sim *sim)
-{
-    if (!sim)
-        return 0;
-    /* Each disc hashed with its caller index, combined by addition, so the result does not
-     * depend on the internal (spatial) order of the discs. */
-    uint64_t discs = 0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double dt = sim->time - d->t;
-        double s[4] = {d->x + d->vx * dt, d->y + d->vy * dt, d->vx, d->vy};
-        uint64_t h = 14695981039346656037ull;
-        h = fnv(h, &sim->id[i], sizeof sim->id[i]);
-        h = fnv(h, s, sizeof s);
-        h = fnv(h, &sim->tally[i].n_coll, sizeof sim->tally[i].n_coll);
-        h = fnv(h, &sim->n_wall[i], sizeof sim->n_wall[i]);
-        discs += h;
-    }
-    uint64_t h = 14695981039346656037ull;
-    double now = edmd__now(sim);
-    h = fnv(h, &now, sizeof now);
-    h = fnv(h, &discs, sizeof discs);
-    h = fnv(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
-    h = fnv(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
-    return h;
-}
-
 size_t edmd_memory_usage(const edmd_sim *sim)
 {
     if (!sim)
         return 0;
     size_t n = sim->n;
-    size_t per_disc = sizeof *sim->disc + sizeof *sim->tally + sizeof *sim->species +
-                      sizeof *sim->id +
-                      sizeof *sim->n_wall + 2 * sizeof *sim->image +
-                      sizeof *sim->event;
+#define ARRAY_BYTES(name, type, k, alloc, snap) + (k) * sizeof *sim->name
+    size_t per_disc = 0 EDMD__PER_DISC(ARRAY_BYTES, EDMD__SKIP_FIELD);
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */

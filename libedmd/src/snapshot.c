@@ -10,7 +10,9 @@
  *   u64 FNV-1a checksum of the payload | payload. */
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
+#include "fnv.h"
 #include "predict.h"
+#include "prefetch.h"
 
 #include <float.h>
 #include <math.h>
@@ -28,16 +30,6 @@
 #define SNAP_VERSION 3u /* 3: periodic image counts (2: cells as slots; 1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
-
-static uint64_t fnv1a(const unsigned char *p, size_t size)
-{
-    uint64_t h = 14695981039346656037ull;
-    for (size_t k = 0; k < size; ++k) {
-        h ^= p[k];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
 
 /* A cursor that writes (or, with no buffer, only counts) and reads with bounds checks. */
 typedef struct cursor {
@@ -65,16 +57,12 @@ static void get(cursor *c, void *p, size_t size)
     c->pos += size;
 }
 
-/* Every field, in one order for writing and reading. */
-#define FIELDS(X, ARR)                                                                      \
+/* Every scalar, in one order for writing and reading: the handle's, then the grid's and the
+ * queue's (each module lists its own, grid.h and queue.h). */
+#define SCALARS(X)                                                                          \
     X(sim->box) X(sim->periodic) X(sim->restitution) X(sim->wall_restitution)                \
-    X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder) X(sim->ledger)      \
-    X(sim->grid.nx) X(sim->grid.ny) X(sim->grid.wx) X(sim->grid.wy) X(sim->grid.box)         \
-    X(sim->grid.periodic) X(sim->grid.reach_small) X(sim->grid.reach_big) X(sim->grid.r_cut) \
-    X(sim->grid.big) X(sim->grid.nbig) X(sim->queue.root) X(sim->queue.overflow)             \
-    X(sim->queue.to_spill) X(sim->queue.never) X(sim->queue.delta)                       \
-    X(sim->queue.inv_delta) X(sim->queue.current) X(sim->queue.in_ring)                      \
-    X(sim->queue.countdown)
+    X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder)      \
+    X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)
 
 static void put_event(cursor *c, const edmd__event *e)
 {
@@ -93,20 +81,35 @@ static void get_event(cursor *c, edmd__event *e)
     get(c, &e->pair_version, sizeof e->pair_version);
 }
 
-/* A field of every tally record, as the array the format has always stored. */
-#define PUT_TALLY(field)                                                                   \
-    for (size_t i = 0; i < sim->n; ++i)                                                    \
-        put(c, &sim->tally[i].field, sizeof sim->tally[i].field);
-#define GET_TALLY(field)                                                                   \
-    for (size_t i = 0; i < sim->n; ++i)                                                    \
-        get(c, &sim->tally[i].field, sizeof sim->tally[i].field);
+/* The per-disc arrays after the scalars, in the order of the per-disc table (internal.h):
+ * each row's PUT_ or GET_ form by its snapshot form, and the bytes per disc they take. */
+#define PUT_BYTES(name, k) put(c, sim->name, (k) * sim->n * sizeof *sim->name);
+#define GET_BYTES(name, k) get(c, sim->name, (k) * sim->n * sizeof *sim->name);
+#define PUT_EVENTS(name, k)                                                                 \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        put_event(c, &sim->name[i]);
+#define GET_EVENTS(name, k)                                                                 \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        get_event(c, &sim->name[i]);
+#define PUT_FIELDS(name, k)
+#define GET_FIELDS(name, k)
+#define PUT_ARRAY(name, type, k, alloc, snap) PUT_##snap(name, k)
+#define GET_ARRAY(name, type, k, alloc, snap) GET_##snap(name, k)
+#define PUT_FIELD(array, member)                                                            \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        put(c, &sim->array[i].member, sizeof sim->array[i].member);
+#define GET_FIELD(array, member)                                                            \
+    for (size_t i = 0; i < sim->n; ++i)                                                     \
+        get(c, &sim->array[i].member, sizeof sim->array[i].member);
 
-/* The per-disc arrays after the scalars, in one order for writing and reading: ARRAY(p, k) a
- * plain array of k entries per disc, TALLY(field) a field of the tally records, EVENTS the
- * events. */
-#define DISC_ARRAYS(ARRAY, TALLY, EVENTS)                                                   \
-    ARRAY(sim->disc, 1) TALLY(mass) ARRAY(sim->species, 1) ARRAY(sim->id, 1) TALLY(n_coll)  \
-    ARRAY(sim->n_wall, 1) ARRAY(sim->image, 2) TALLY(t_last) TALLY(tiny_streak) EVENTS
+#define SIZE_BYTES(type, k) + (k) * sizeof(type)
+#define SIZE_EVENTS(type, k) + EVENT_BYTES
+#define SIZE_FIELDS(type, k)
+#define SIZE_ARRAY(name, type, k, alloc, snap) SIZE_##snap(type, k)
+#define SIZE_FIELD(array, member) + sizeof(((edmd_sim *)0)->array->member)
+/* kind u8 | sub u8 | partner i32 | partner version u32 (put_event) */
+#define EVENT_BYTES (2 + sizeof(int32_t) + sizeof(uint32_t))
+static const size_t disc_bytes = 0 EDMD__PER_DISC(SIZE_ARRAY, SIZE_FIELD);
 
 static void write_payload(const edmd_sim *sim, cursor *c)
 {
@@ -115,15 +118,9 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, &n, sizeof n);
     put(c, &nslot, sizeof nslot);
 #define PUT(f) put(c, &(f), sizeof(f));
-    FIELDS(PUT, 0)
+    SCALARS(PUT)
 #undef PUT
-#define PUT_ARRAY(p, k) put(c, p, (k) * sim->n * sizeof *(p));
-#define PUT_EVENTS                                                                          \
-    for (size_t i = 0; i < sim->n; ++i)                                                     \
-        put_event(c, &sim->event[i]);
-    DISC_ARRAYS(PUT_ARRAY, PUT_TALLY, PUT_EVENTS)
-#undef PUT_ARRAY
-#undef PUT_EVENTS
+    EDMD__PER_DISC(PUT_ARRAY, PUT_FIELD)
     put(c, sim->grid.slot, ncell * EDMD__CELL_SLOTS * sizeof *sim->grid.slot);
     put(c, sim->grid.is_big, sim->n);
     put(c, sim->queue.node, sim->n * sizeof *sim->queue.node);
@@ -149,7 +146,7 @@ int edmd_save(const edmd_sim *sim, void *buffer, size_t *size)
     cursor c = {out + SNAP_HEADER, NULL, 0, 0, 0};
     write_payload(sim, &c);
     uint32_t version = SNAP_VERSION, bom = SNAP_BOM;
-    uint64_t payload = c.pos, sum = fnv1a(out + SNAP_HEADER, c.pos);
+    uint64_t payload = c.pos, sum = edmd__fnv1a(EDMD__FNV_OFFSET, out + SNAP_HEADER, c.pos);
     memcpy(out, SNAP_MAGIC, 8);
     memcpy(out + 8, &version, 4);
     memcpy(out + 12, &bom, 4);
@@ -251,13 +248,14 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
     for (size_t i = 0; i < n; ++i) {
         const edmd__disc *d = &sim->disc[i];
         const edmd__event *e = &sim->event[i];
+        const edmd__cell_member *cell = edmd__grid_member(&sim->grid, (int32_t)i);
         size_t who = (size_t)sim->id[i];
         edmd__disc now = *d;
         edmd__advance(&now, sim->time);
         if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(d, sim->time)))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: centre (%.17g, %.17g) lies outside its cell (%d, %d)",
-                                 who, now.x, now.y, (int)d->cell.cx, (int)d->cell.cy);
+                                 who, now.x, now.y, (int)cell->cx, (int)cell->cy);
         double key = edmd__queue_key(&sim->queue, (int32_t)i);
         if (!(key >= sim->time))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
@@ -278,7 +276,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
                 return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                      "disc %zu: at its next event (t = %.17g) it has left its "
                                      "cell (%d, %d) or the box: centre (%.17g, %.17g)", who, then,
-                                     (int)d->cell.cx, (int)d->cell.cy, at.x, at.y);
+                                     (int)cell->cx, (int)cell->cy, at.x, at.y);
         }
         int fine;
         switch (e->kind) {
@@ -298,7 +296,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
             break;
         case EDMD__EV_CROSS: { /* into a cell of the grid, or across a periodic side */
             int axis = e->sub / 2, outward = e->sub % 2;
-            int32_t c = axis ? d->cell.cy : d->cell.cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
+            int32_t c = axis ? cell->cy : cell->cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
             int leaves = outward ? c == last : c == 0;
             fine = e->sub < 4 && e->pair_partner == -1 &&
                    (!leaves || (sim->periodic & (1u << axis)));
@@ -420,13 +418,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     memset(&sim->queue, 0, sizeof sim->queue);
 
     /* the per-disc arrays (all allocated already: the cursor refuses what is not there) */
-#define GET_ARRAY(p, k) get(c, p, (k) * sim->n * sizeof *(p));
-#define GET_EVENTS                                                                          \
-    for (size_t i = 0; i < sim->n; ++i)                                                     \
-        get_event(c, &sim->event[i]);
-    DISC_ARRAYS(GET_ARRAY, GET_TALLY, GET_EVENTS)
-#undef GET_ARRAY
-#undef GET_EVENTS
+    EDMD__PER_DISC(GET_ARRAY, GET_FIELD)
     if (c->bad)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "snapshot payload does not match its header");
@@ -505,19 +497,14 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
 int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t msg_size)
 {
     char local[EDMD__MSG];
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (!msg || !msg_size) {
-        msg = local;
-        msg_size = sizeof local;
-    }
+    edmd__message_buffer(&msg, &msg_size, local, sizeof local);
     if (!out)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load: output pointer is NULL");
     *out = NULL;
     if (!buffer)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "edmd_load: buffer is NULL");
     const unsigned char *in = buffer;
-    uint64_t payload, sum;
+    uint64_t payload = 0, sum = 0;
     int status = read_header(in, size, &payload, &sum, "buffer", msg, msg_size);
     if (status != EDMD_OK)
         return status;
@@ -525,7 +512,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                     "snapshot truncated or padded: header says %llu payload bytes, %zu present",
                     (unsigned long long)payload, size - SNAP_HEADER);
-    if (fnv1a(in + SNAP_HEADER, (size_t)payload) != sum)
+    if (edmd__fnv1a(EDMD__FNV_OFFSET, in + SNAP_HEADER, (size_t)payload) != sum)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot checksum mismatch: the data is corrupted");
 
     cursor c = {NULL, in + SNAP_HEADER, 0, (size_t)payload, 0};
@@ -533,7 +520,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
     get(&c, &n, sizeof n);
     get(&c, &nslot, sizeof nslot);
     if (c.bad || n == 0 || n > (uint64_t)INT32_MAX - 1 || nslot == 0 || (nslot & (nslot - 1)) ||
-        nslot > (uint64_t)1 << 31 || n * 64 > payload)
+        nslot > (uint64_t)1 << 31 || n > payload / disc_bytes)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT, "snapshot has an impossible size (N = %llu)",
                     (unsigned long long)n);
 
@@ -543,7 +530,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
                              (unsigned long long)n);
 #define GET(f) get(&c, &(f), sizeof(f));
-    FIELDS(GET, 0)
+    SCALARS(GET)
 #undef GET
     status = c.bad ? edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                    "snapshot payload does not match its header")

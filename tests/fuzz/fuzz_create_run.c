@@ -1038,37 +1038,5 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 }
 
 #ifdef FUZZ_STANDALONE
-/* Run each file named on the command line once (replay without libFuzzer). */
-int main(int argc, char **argv)
-{
-    for (int k = 1; k < argc; ++k) {
-        FILE *f = fopen(argv[k], "rb");
-        if (!f) {
-            fprintf(stderr, "cannot open %s\n", argv[k]);
-            return 2;
-        }
-        size_t cap = 1 << 16, size = 0;
-        uint8_t *buf = malloc(cap);
-        while (buf) {
-            size += fread(buf + size, 1, cap - size, f);
-            if (size < cap)
-                break;
-            uint8_t *bigger = realloc(buf, 2 * cap);
-            if (!bigger) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = bigger;
-            cap *= 2;
-        }
-        fclose(f);
-        if (!buf)
-            return 2;
-        LLVMFuzzerTestOneInput(buf, size);
-        free(buf);
-    }
-    printf("fuzz_create_run: %d input(s) ran\n", argc - 1);
-    return 0;
-}
+int main(int argc, char **argv) { return fuzz_replay(argc, argv, "fuzz_create_run"); }
 #endif

@@ -127,20 +127,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 #ifdef FUZZ_STANDALONE
 int main(int argc, char **argv)
 {
-    for (int k = 1; k < argc; ++k) {
-        FILE *f = fopen(argv[k], "rb");
-        if (!f) {
-            fprintf(stderr, "cannot open %s\n", argv[k]);
-            return 2;
-        }
-        uint8_t data[4096];
-        size_t size = fread(data, 1, sizeof data, f);
-        fclose(f);
-        LLVMFuzzerTestOneInput(data, size);
-    }
+    int status = fuzz_replay(argc, argv, "fuzz_snapshot");
     for (int k = 0; k < 4; ++k)
         free(g_base[k].buf);
-    printf("fuzz_snapshot: %d input(s) ran\n", argc - 1);
-    return 0;
+    return status;
 }
 #endif

@@ -18,4 +18,45 @@
         }                                                                                   \
     } while (0)
 
+#ifdef FUZZ_STANDALONE
+#include <stdint.h>
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+/* Replay without libFuzzer: run each file named on the command line once, whole. 0, or 2 when
+ * a file cannot be read. */
+static int fuzz_replay(int argc, char **argv, const char *name)
+{
+    for (int k = 1; k < argc; ++k) {
+        FILE *f = fopen(argv[k], "rb");
+        if (!f) {
+            fprintf(stderr, "cannot open %s\n", argv[k]);
+            return 2;
+        }
+        size_t cap = 1 << 16, size = 0;
+        uint8_t *buf = malloc(cap);
+        while (buf) {
+            size += fread(buf + size, 1, cap - size, f);
+            if (size < cap)
+                break;
+            uint8_t *bigger = realloc(buf, 2 * cap);
+            if (!bigger) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = bigger;
+            cap *= 2;
+        }
+        fclose(f);
+        if (!buf)
+            return 2;
+        LLVMFuzzerTestOneInput(buf, size);
+        free(buf);
+    }
+    printf("%s: %d input(s) ran\n", name, argc - 1);
+    return 0;
+}
+#endif
+
 #endif

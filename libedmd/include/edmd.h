@@ -138,12 +138,15 @@ typedef struct edmd_stop {
     uint64_t events;
 } edmd_stop;
 
-/* Bookkeeping, accumulated since creation. */
+/* Bookkeeping, accumulated since creation. The energy identity: kinetic_energy +
+ * dissipated_energy - injected_energy = initial_kinetic_energy (the kinetic energy at
+ * creation), to the round-off of the sums. */
 typedef struct edmd_stats {
     double time;                   /* current time */
     double kinetic_energy;         /* sum of m v^2 / 2, recomputed from the velocities */
     double initial_kinetic_energy; /* at creation */
     double dissipated_energy;      /* lost in inelastic collisions (disc-disc and wall) */
+    double injected_energy;   /* put in (or, negative, taken out) by growth, rescaling and the thermostat */
     double momentum[2];            /* sum of m v, recomputed from the velocities */
     double wall_impulse[4][2];     /* impulse given to each wall (left, right, bottom, top) */
     double virial;                 /* sum of r_ij . dp_i over disc-disc collisions, length*momentum */
@@ -268,6 +271,29 @@ EDMD_API int edmd_set_tc(edmd_sim *sim, double tc);
  * pointer may be NULL. */
 EDMD_API void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
                               double *wall_tangential, double *tc);
+
+/* ---- Thermostat (Andersen, J. Chem. Phys. 72, 2384 (1980)). Each disc, at the times of a
+ * Poisson process of `rate` of its own (kicks per disc per unit time), gets a fresh velocity
+ * from the Maxwell-Boltzmann distribution at temperature kT (energy): each component normal
+ * with variance kT / m. The kicks are events of the run (counted in n_events); the energy
+ * each puts in or takes out is booked in injected_energy. The random numbers come from a
+ * generator owned by the handle (GSL's MT19937, seeded as the initial conditions below are),
+ * part of its clone and its snapshot, so a thermostatted run stays bitwise reproducible and
+ * restartable. Off at creation. */
+
+/* Switch the thermostat on at kT (> 0) with `rate` kicks per disc per unit time, its
+ * generator seeded with `seed`, or off with rate 0 (kT and seed then unused); between runs.
+ * Every disc's next kick is drawn afresh from now (the process is memoryless). Refused:
+ * a rate or kT that is negative (EDMD_EINVAL), not finite (EDMD_ENONFINITE), kT 0 with a
+ * rate > 0 (EDMD_EINVAL), and, with u = sqrt(kT / m) the thermal speeds, r the smallest
+ * radius and L the larger box side, thermal speeds whose 1e3-fold margins leave the safe
+ * range (u L <= 1e97, u r >= 1e-97), or a rate outside [1e-100, 1e6] per time r / u_max a
+ * light disc at kT takes to move r (EDMD_ERANGE). */
+EDMD_API int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed);
+
+/* The thermostat's kT (energy) and rate (kicks per disc per unit time); both 0 when it is
+ * off. Either pointer may be NULL. */
+EDMD_API void edmd_get_andersen(const edmd_sim *sim, double *kT, double *rate);
 
 /* Bytes of memory the handle owns (all its arrays and the handle itself). */
 EDMD_API size_t edmd_memory_usage(const edmd_sim *sim);

@@ -76,7 +76,7 @@ static void mt_init_by_array(mt_state *st, const uint32_t *key, int key_length)
  * from earlier versions); seed 0 and the seeds from 2^32 up seed the generator through
  * init_by_array with the seed's two 32-bit halves as the key, a state that no 32-bit
  * gsl_rng_set reaches. NULL when memory runs out or GSL's state is not laid out as mt.c's. */
-static gsl_rng *make_rng(uint64_t seed)
+gsl_rng *edmd__rng_make(uint64_t seed)
 {
     quiet_gsl();
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
@@ -93,6 +93,24 @@ static gsl_rng *make_rng(uint64_t seed)
     uint32_t key[2] = {(uint32_t)(seed & 0xffffffffu), (uint32_t)(seed >> 32)};
     mt_init_by_array((mt_state *)gsl_rng_state(rng), key, 2);
     return rng;
+}
+
+int edmd__rng_state_valid(const gsl_rng *rng)
+{
+    if (gsl_rng_size(rng) != sizeof(mt_state))
+        return 0;
+    const mt_state *st = gsl_rng_state(rng);
+    /* mt_get reads word mti (regenerating the block at MT_N); the recurrence keeps 32 bits,
+     * and only an all-zero state (the top bit of word 0 aside, which it never reads) is stuck */
+    if (st->mti < 0 || st->mti > MT_N)
+        return 0;
+    unsigned long any = st->mt[0] & 0x80000000ul;
+    for (int k = 0; k < MT_N; ++k) {
+        if (st->mt[k] > 0xfffffffful)
+            return 0;
+        any |= k ? st->mt[k] : 0;
+    }
+    return any != 0;
 }
 
 static int check_region(const double region[4], char *msg, size_t msg_size)
@@ -280,7 +298,7 @@ int edmd_place_random(size_t n, const double *radii, double radius, const double
     int32_t *head = malloc(ncell * sizeof *head);
     int32_t *next = malloc(n * sizeof *next);
     ranked *order = malloc(n * sizeof *order);
-    gsl_rng *rng = make_rng(seed);
+    gsl_rng *rng = edmd__rng_make(seed);
     coverage cover = {NULL, {0, 0}, {0.0, 0.0}, {0.0, 0.0}, 0u};
     if (!head || !next || !order || !rng ||
         coverage_init(&cover, region, periodic, r_min, n) != 0) {
@@ -509,7 +527,7 @@ int edmd_velocities_isotropic(size_t n, double speed, uint64_t seed, double *vel
         return edmd__message(msg, msg_size, EDMD_ENONFINITE, "speed = %g is not finite", speed);
     if (speed < 0.0)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "speed = %.17g is negative", speed);
-    gsl_rng *rng = make_rng(seed);
+    gsl_rng *rng = edmd__rng_make(seed);
     if (!rng)
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory for the random number generator");
     for (size_t i = 0; i < n; ++i) {
@@ -542,7 +560,7 @@ int edmd_velocities_maxwell(size_t n, double kT, const double *masses, double ma
         if (!(m > 0.0))
             return edmd__message(msg, msg_size, EDMD_EMASS, "disc %zu: mass = %.17g is not positive", i, m);
     }
-    gsl_rng *rng = make_rng(seed);
+    gsl_rng *rng = edmd__rng_make(seed);
     if (!rng)
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory for the random number generator");
     double total = 0.0, p[2] = {0.0, 0.0};

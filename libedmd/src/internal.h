@@ -7,6 +7,7 @@
 #include "ledger.h"
 #include "message.h"
 #include "queue.h"
+#include "thermostat.h"
 
 #include <signal.h>
 #include <stdint.h>
@@ -45,7 +46,8 @@ enum {
     EDMD__EV_PAIR,     /* collision with `partner` */
     EDMD__EV_WALL,     /* collision with wall `sub` (0 left, 1 right, 2 bottom, 3 top) */
     EDMD__EV_CROSS,    /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
-    EDMD__EV_RECHECK   /* predict again, nearer a collision that was found from far away */
+    EDMD__EV_RECHECK,  /* predict again, nearer a collision that was found from far away */
+    EDMD__EV_KICK      /* the thermostat gives the disc a fresh velocity (thermostat.h) */
 };
 
 /* A disc's scheduled event (its time is its key in the queue). 12 bytes. */
@@ -77,6 +79,7 @@ typedef struct edmd__event {
     ARRAY(image, int64_t, 2, PLAIN, BYTES)      /* periodic image counts of the centre */   \
     FIELD(tally, t_last)                                                                    \
     FIELD(tally, tiny_streak)                                                               \
+    ARRAY(kick, double, 1, PLAIN, BYTES)        /* next thermostat kick, internal time */   \
     ARRAY(event, edmd__event, 1, HOT, EVENTS)   /* the scheduled event */
 
 /* Expansions of the table used by more than one module: the handle's members, and the FIELD
@@ -105,6 +108,7 @@ struct edmd_sim {
     double time;          /* current time, from origin */
     uint64_t next_reorder;/* event count at which the discs are next renumbered */
     edmd__ledger ledger;
+    edmd__andersen andersen; /* the thermostat (thermostat.h) */
 
     int recheck;          /* cells may outreach a prediction (edmd__set_recheck) */
     int prefetch;         /* the pipeline is on (edmd__set_prefetch) */
@@ -142,6 +146,12 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
 /* The smallest length x speed (and the smallest dimensionless factor) the safe range admits:
  * the pair test squares lengths times speeds, and products below this stay normal doubles. */
 #define EDMD__RANGE_MIN 1e-100
+
+/* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
+ * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
+gsl_rng *edmd__rng_make(uint64_t seed);
+/* Whether such a generator's state (restored from a snapshot) is one MT19937 can be in. */
+int edmd__rng_state_valid(const gsl_rng *rng);
 
 /* Allocate a handle and every per-disc array for n discs (not the queue or the grid);
  * NULL when memory runs out. */

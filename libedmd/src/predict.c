@@ -356,8 +356,16 @@ double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 
 void edmd__predict(edmd_sim *sim, int32_t i)
 {
-    double dt = find(sim, i, &sim->event[i]);
-    edmd__queue_update(&sim->queue, i, sim->time + dt);
+    double t = sim->time + find(sim, i, &sim->event[i]);
+    /* the thermostat's kick when it comes first (off, the flag is a branch that never goes) */
+    if (sim->andersen.on && sim->kick[i] < t) {
+        t = sim->kick[i];
+        sim->event[i].kind = EDMD__EV_KICK;
+        sim->event[i].sub = 0;
+        sim->event[i].pair_partner = -1;
+        sim->event[i].pair_version = 0;
+    }
+    edmd__queue_update(&sim->queue, i, t);
 }
 
 /* Overlap of i with j's image shifted by (sx, sy), beyond the tolerance; with `horizon`

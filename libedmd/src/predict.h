@@ -37,8 +37,8 @@ static inline double edmd__pair_dt(double dx, double dy, double dvx, double dvy,
  * first prediction and whenever the handle may come from elsewhere (a snapshot). */
 void edmd__set_recheck(edmd_sim *sim);
 
-/* Find disc i's earliest event from the current time (disc i must be at sim->time), store it
- * in sim->event[i] and reschedule i in the queue. */
+/* Find disc i's earliest event from the current time (disc i must be at sim->time), its
+ * thermostat kick included, store it in sim->event[i] and reschedule i in the queue. */
 void edmd__predict(edmd_sim *sim, int32_t i);
 
 /* The same search without scheduling: the time until disc i's earliest event, and the event.

@@ -38,8 +38,16 @@
 #ifndef STALL_FRACTION
 #define STALL_FRACTION 1e-8
 #endif
+/* (Thermostat kicks do not count: they come at times of their own, which always advance, and
+ * a fast thermostat would otherwise make a window of a legitimate gas short in time.) */
 #define STALL_MIN_EVENTS 131072u
 #define STALL_EVENTS_PER_DISC 64u
+/* The events that count for the no-progress guard: all but the thermostat's kicks. */
+static inline uint64_t stall_count(const edmd_sim *sim)
+{
+    return sim->ledger.n_events - sim->andersen.n_kicks;
+}
+
 /* How many of the discs of a stuck window a message names. */
 #define STALL_NAMED 8
 /* How often (in events) a run looks at edmd_interrupt(). */
@@ -394,7 +402,9 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = %.17g must be a fraction in [0, 1]",
                               stop->dissipated);
-        if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0)
+        /* (a thermostat puts energy back: then the dissipated energy grows without bound) */
+        if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0 &&
+            !sim->andersen.on)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = 1 is never reached with restitution > 0");
         /* Discs dissipate only with a partner, walls only where the box has some. */
@@ -463,15 +473,15 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if ((status = slowed_error(sim, &scales, now0)) != EDMD_OK)
                 goto done;
             double dissipated = edmd__sum_value(&sim->ledger.dissipated);
-            if (!stall_open || sim->ledger.n_events - stall_events >= stall_window) {
+            if (!stall_open || stall_count(sim) - stall_events >= stall_window) {
                 if (stall_open && sim->time - stall_t0 < STALL_FRACTION * stall_scale) {
-                    status = stall_error(sim, stall_t0, sim->ledger.n_events - stall_events,
+                    status = stall_error(sim, stall_t0, stall_count(sim) - stall_events,
                                          stall_scale, dissipated > stall_dissipated);
                     goto done;
                 }
                 /* the scale at the window's start: dissipation only lengthens it later */
                 stall_open = isfinite(scales.kinetic);
-                stall_events = sim->ledger.n_events;
+                stall_events = stall_count(sim);
                 stall_t0 = sim->time;
                 stall_scale = scales.kinetic;
                 stall_dissipated = dissipated;
@@ -543,6 +553,9 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         case EDMD__EV_RECHECK:
             edmd__advance(&sim->disc[i], t);
             edmd__predict(sim, i);
+            break;
+        case EDMD__EV_KICK:
+            edmd__andersen_kick(sim, i);
             break;
         default: /* EDMD__EV_NONE has time +inf and is handled above */
             break;

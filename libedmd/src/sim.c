@@ -79,6 +79,7 @@ void edmd_free(edmd_sim *sim)
     if (!sim)
         return;
     EDMD__PER_DISC(FREE_ARRAY, EDMD__SKIP_FIELD)
+    edmd__andersen_free(&sim->andersen);
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
     free(sim);
@@ -363,6 +364,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         sim->tally[i].n_coll = sim->n_wall[i] = 0;
         sim->tally[i].t_last = -INFINITY;
         sim->tally[i].tiny_streak = 0;
+        sim->kick[i] = INFINITY; /* the thermostat is off */
         edmd__sum_add(&energy, 0.5 * sim->tally[i].mass * (d->vx * d->vx + d->vy * d->vy));
     }
     sim->ledger.initial_kinetic_energy = edmd__sum_value(&energy);
@@ -426,6 +428,12 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
         return EDMD_ENOMEM;
     edmd_sim keep = *sim;
     *sim = *src; /* scalars, parameters, ledger */
+    if (edmd__andersen_copy(&sim->andersen, &src->andersen) != EDMD_OK) {
+        sim->andersen.rng = NULL;
+        *sim = keep;
+        edmd_free(sim);
+        return EDMD_ENOMEM;
+    }
 #define KEEP_PLAIN(name)
 #define KEEP_HOT(name)
 #define KEEP_LINE(name) sim->name##_block = keep.name##_block;
@@ -468,6 +476,7 @@ void edmd__rebase(edmd_sim *sim)
     for (size_t i = 0; i < sim->n; ++i) {
         sim->disc[i].t -= shift;
         sim->tally[i].t_last -= shift;
+        sim->kick[i] -= shift; /* (as the queue's keys: a kick's key stays its kick time) */
     }
     sim->time -= shift;
     sim->origin = origin;
@@ -517,5 +526,6 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */
     size_t cells = (size_t)sim->grid.nx * (size_t)sim->grid.ny * (EDMD__CELL_SLOTS * sizeof(int32_t) + 1);
-    return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + 63;
+    size_t rng = sim->andersen.rng ? gsl_rng_size(sim->andersen.rng) + sizeof(gsl_rng) : 0;
+    return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + rng + 63;
 }

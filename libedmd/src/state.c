@@ -138,6 +138,7 @@ void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
     out->momentum[0] = out->momentum[1] = NAN;
     out->initial_kinetic_energy = l->initial_kinetic_energy;
     out->dissipated_energy = edmd__sum_value(&l->dissipated);
+    out->injected_energy = edmd__sum_value(&l->injected);
     for (int w = 0; w < 4; ++w)
         for (int a = 0; a < 2; ++a)
             out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
@@ -208,6 +209,13 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &discs, sizeof discs);
     h = edmd__fnv1a(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
+    if (sim->andersen.on) { /* (off, the hash is what it was before the thermostat existed) */
+        const edmd__andersen *a = &sim->andersen;
+        h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
+        h = edmd__fnv1a(h, &a->rate, sizeof a->rate);
+        h = edmd__fnv1a(h, &a->n_kicks, sizeof a->n_kicks);
+        h = edmd__fnv1a(h, gsl_rng_state(a->rng), gsl_rng_size(a->rng));
+    }
     return h;
 }
 

@@ -1,5 +1,5 @@
 /* Forging snapshots for tests: where each field of an edmd snapshot lies (the layout of
- * libedmd/src/snapshot.c, format version 3), typed reads and writes of a field, and the
+ * libedmd/src/snapshot.c, format version 4), typed reads and writes of a field, and the
  * checksum recomputed after an edit, so that a test reaches the loader's checks behind it
  * (as someone editing a file on purpose would). Shared by tests/c/test_snapshot.c and the
  * structure-aware fuzz target tests/fuzz/fuzz_snapshot.c. Needs the internal headers. */
@@ -21,12 +21,15 @@
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, origin, time,
+    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc,
+        andersen_kT, andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown;
     /* arrays: element k of one at base + k * stride */
-    size_t disc, mass, species, id, n_coll, n_wall, image, t_last, tiny_streak, event, slot, is_big,
+    size_t andersen_size; /* bytes of the generator's state (0 when off) */
+    size_t disc, mass, species, id, n_coll, n_wall, image, t_last, tiny_streak, kick, event, slot,
+        is_big,
         node, ring, end;
 } forge_map;
 
@@ -49,7 +52,22 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
     FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
-    FORGE_STEP(tc, tc) FORGE_STEP(origin, origin) FORGE_STEP(time, time)
+    FORGE_STEP(tc, tc)
+    /* the thermostat: kT, rate, kicks, generator bytes g, g bytes of state */
+    m->andersen_kT = at;
+    m->andersen_rate = at + 8;
+    m->andersen_kicks = at + 16;
+    m->andersen_bytes = at + 24;
+    m->andersen_state = at + 32;
+    if (at + 32 > size)
+        return -1;
+    uint64_t g;
+    memcpy(&g, buf + m->andersen_bytes, 8);
+    if (g > size)
+        return -1;
+    m->andersen_size = (size_t)g;
+    at += 32 + (size_t)g;
+    FORGE_STEP(origin, origin) FORGE_STEP(time, time)
     FORGE_STEP(next_reorder, next_reorder) FORGE_STEP(ledger, ledger)
     FORGE_STEP(grid_nx, grid.nx) FORGE_STEP(grid_ny, grid.ny) FORGE_STEP(grid_wx, grid.wx)
     FORGE_STEP(grid_wy, grid.wy) FORGE_STEP(grid_box, grid.box)
@@ -85,6 +103,8 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += m->n * 8;
     m->tiny_streak = at;
     at += m->n * 4;
+    m->kick = at;
+    at += m->n * 8;
     m->event = at; /* kind u8 | sub u8 | partner i32 | partner version u32 */
     at += m->n * 10;
     m->slot = at;
@@ -252,7 +272,8 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     switch (pick) {
     case 0: { /* a scalar double */
         const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
-                            m->wall_tangential, m->tc, m->origin, m->time, m->grid_wx,
+                            m->wall_tangential, m->tc, m->andersen_kT, m->andersen_rate,
+                            m->origin, m->time, m->grid_wx,
                             m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
                             m->q_inv_delta};
         at = f[below(state, sizeof f / sizeof f[0])];
@@ -269,8 +290,11 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     }
     case 2: {
         const size_t f[] = {m->q_to_spill, m->q_current, m->q_in_ring, m->q_countdown,
-                            m->next_reorder};
+                            m->next_reorder, m->andersen_kicks, m->andersen_bytes};
         at = f[below(state, sizeof f / sizeof f[0])];
+        /* (with the thermostat on, as often a word of its generator's state) */
+        if (m->andersen_size >= 8 && below(state, 2))
+            at = m->andersen_state + 8 * below(state, m->andersen_size / 8);
         kind = 2;
         break;
     }
@@ -294,8 +318,9 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
         kind = 1;
         break;
     }
-    case 7: { /* mass, t_last */
-        at = below(state, 2) ? m->mass : m->t_last;
+    case 7: { /* mass, t_last, thermostat kick time */
+        uint64_t which = below(state, 3);
+        at = which == 0 ? m->mass : which == 1 ? m->t_last : m->kick;
         at += 8 * below(state, n);
         kind = 0;
         break;

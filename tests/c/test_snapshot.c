@@ -45,15 +45,24 @@ typedef struct base {
     forge_map map;
 } base;
 
-static int make_base(base *b, size_t n, unsigned periodic, double phi, int big, uint64_t seed)
+/* (with a thermostat at kT 1 when `rate` > 0) */
+static int make_base_at(base *b, size_t n, unsigned periodic, double phi, int big,
+                        uint64_t seed, double rate)
 {
     memset(b, 0, sizeof *b);
     b->sim = make_system(n, periodic, phi, big, 1.0, seed);
     if (!b->sim)
         return 0;
+    if (rate > 0.0 && !CHECK(edmd_set_andersen(b->sim, 1.0, rate, seed) == EDMD_OK))
+        return 0;
     forge_run(b->sim, 20 * n + 7);
     b->buf = forge_save(b->sim, &b->size);
     return CHECK(b->buf != NULL) && CHECK(forge_map_of(b->buf, b->size, &b->map) == 0);
+}
+
+static int make_base(base *b, size_t n, unsigned periodic, double phi, int big, uint64_t seed)
+{
+    return make_base_at(b, n, periodic, phi, big, seed, 0.0);
 }
 
 static void free_base(base *b)
@@ -531,15 +540,17 @@ static void mutated_snapshots(void)
         unsigned periodic;
         double phi;
         int big;
-    } bases[] = {{60, 0, 0.4, 0}, {200, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.3, 1},
-                 {150, EDMD_PERIODIC_X, 0.5, 0}, {3, 0, 0.05, 0}, {130, 0, 0.1, 1}};
+        double rate; /* of a thermostat, 0: off */
+    } bases[] = {{60, 0, 0.4, 0, 0.0}, {200, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.3, 1, 0.0},
+                 {150, EDMD_PERIODIC_X, 0.5, 0, 0.0}, {3, 0, 0.05, 0, 0.0}, {130, 0, 0.1, 1, 0.0},
+                 {100, EDMD_PERIODIC_Y, 0.4, 0, 0.5}};
     test_rng rng;
     test_rng_seed(&rng, 77);
     long refused = 0, loaded = 0, beyond = 0;
     for (size_t k = 0; k < sizeof bases / sizeof bases[0]; ++k) {
         base b;
-        if (!make_base(&b, bases[k].n, bases[k].periodic, bases[k].phi, bases[k].big,
-                       30 + (uint64_t)k))
+        if (!make_base_at(&b, bases[k].n, bases[k].periodic, bases[k].phi, bases[k].big,
+                          30 + (uint64_t)k, bases[k].rate))
             continue;
         unsigned char *buf = malloc(b.size);
         for (int t = 0; t < per_base; ++t) {

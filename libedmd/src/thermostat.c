@@ -1,0 +1,138 @@
+/* The Andersen thermostat; see thermostat.h. */
+#include "internal.h"
+#include "predict.h"
+
+#include <gsl/gsl_randist.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The thermal speeds sqrt(kT / m) (a normal component's standard deviation) keep this
+ * margin inside the safe range of speeds (edmd.h): a Maxwell draw beyond 1000 of them, or
+ * the largest of many below 1/1000 of them, does not happen. */
+#define SPEED_MARGIN 1e3
+
+/* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off;
+ * a disc whose scheduled event was a kick, or that now has a kick before its event, is
+ * predicted again. The discs are at their own times: each is moved to now first. */
+static void schedule(edmd_sim *sim)
+{
+    edmd__andersen *a = &sim->andersen;
+    for (size_t k = 0; k < sim->n; ++k) {
+        int32_t i = (int32_t)k;
+        sim->kick[i] = a->on ? sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate) : INFINITY;
+        if (sim->event[i].kind == EDMD__EV_KICK ||
+            sim->kick[i] < edmd__queue_key(&sim->queue, i)) {
+            edmd__advance(&sim->disc[i], sim->time);
+            edmd__predict(sim, i);
+        }
+    }
+    edmd__queue_flush(&sim->queue);
+}
+
+int edmd__andersen_check(const edmd_sim *sim, double kT, double rate, char *msg,
+                         size_t msg_size)
+{
+    if (!isfinite(rate))
+        return edmd__message(msg, msg_size, EDMD_ENONFINITE,
+                             "thermostat rate = %g is not finite", rate);
+    if (rate < 0.0)
+        return edmd__message(msg, msg_size, EDMD_EINVAL,
+                             "thermostat rate = %.17g is negative (0 switches it off)", rate);
+    if (rate == 0.0)
+        return EDMD_OK;
+    if (!isfinite(kT))
+        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "thermostat kT = %g is not finite",
+                             kT);
+    if (!(kT > 0.0))
+        return edmd__message(msg, msg_size, EDMD_EINVAL,
+                             "thermostat kT = %.17g is not positive", kT);
+    double r_min = INFINITY, m_min = INFINITY, m_max = 0.0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        r_min = fmin(r_min, sim->disc[i].r);
+        m_min = fmin(m_min, sim->tally[i].mass);
+        m_max = fmax(m_max, sim->tally[i].mass);
+    }
+    double length = fmax(sim->box[0], sim->box[1]);
+    double fast = sqrt(kT / m_min), slow = sqrt(kT / m_max);
+    /* (the same bounds as edmd__check_range's, sim.c, with the margin) */
+    if (!(SPEED_MARGIN * fast * length <= 1.0 / EDMD__RANGE_MIN) ||
+        !(slow * r_min >= SPEED_MARGIN * EDMD__RANGE_MIN))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "thermostat kT = %.17g gives thermal speeds %.3g to %.3g, outside "
+                             "the safe range of speeds (with a margin of %g) for the box side "
+                             "%.17g and the smallest radius %.17g; choose units nearer the "
+                             "system's",
+                             kT, slow, fast, SPEED_MARGIN, length, r_min);
+    double tau = r_min / fast;
+    if (!(rate * tau <= EDMD__ANDERSEN_MAX_RATE && rate * tau >= EDMD__RANGE_MIN))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "thermostat rate = %.17g per disc is %.3g kicks per time %.3g a "
+                             "disc at kT takes to move the smallest radius, outside the safe "
+                             "range [%g, %g]",
+                             rate, rate * tau, tau, EDMD__RANGE_MIN, EDMD__ANDERSEN_MAX_RATE);
+    return EDMD_OK;
+}
+
+int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed)
+{
+    if (!sim)
+        return EDMD_EINVAL;
+    sim->err[0] = '\0';
+    int status = edmd__andersen_check(sim, kT, rate, sim->err, sizeof sim->err);
+    if (status != EDMD_OK)
+        return status;
+    gsl_rng *rng = NULL;
+    if (rate > 0.0 && !(rng = edmd__rng_make(seed)))
+        return edmd__fail(sim, EDMD_ENOMEM, "out of memory for the thermostat's generator");
+    edmd__andersen *a = &sim->andersen;
+    edmd__andersen_free(a);
+    a->on = rate > 0.0;
+    a->kT = a->on ? kT : 0.0;
+    a->rate = rate;
+    a->rng = rng;
+    schedule(sim);
+    return EDMD_OK;
+}
+
+void edmd_get_andersen(const edmd_sim *sim, double *kT, double *rate)
+{
+    if (!sim)
+        return;
+    if (kT)
+        *kT = sim->andersen.kT;
+    if (rate)
+        *rate = sim->andersen.rate;
+}
+
+void edmd__andersen_kick(edmd_sim *sim, int32_t i)
+{
+    edmd__andersen *a = &sim->andersen;
+    edmd__disc *d = &sim->disc[i];
+    edmd__advance(d, sim->time);
+    double m = sim->tally[i].mass, sigma = sqrt(a->kT / m);
+    double before = 0.5 * m * (d->vx * d->vx + d->vy * d->vy);
+    d->vx = gsl_ran_gaussian_ziggurat(a->rng, sigma);
+    d->vy = gsl_ran_gaussian_ziggurat(a->rng, sigma);
+    edmd__ledger_inject(&sim->ledger, 0.5 * m * (d->vx * d->vx + d->vy * d->vy) - before);
+    d->version++; /* the partners' pair events with the old path are void */
+    a->n_kicks++;
+    sim->kick[i] = sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate);
+    edmd__predict(sim, i);
+}
+
+int edmd__andersen_copy(edmd__andersen *dst, const edmd__andersen *src)
+{
+    *dst = *src;
+    dst->rng = NULL;
+    if (src->rng && !(dst->rng = gsl_rng_clone(src->rng)))
+        return EDMD_ENOMEM;
+    return EDMD_OK;
+}
+
+void edmd__andersen_free(edmd__andersen *a)
+{
+    if (a->rng)
+        gsl_rng_free(a->rng);
+    a->rng = NULL;
+}

@@ -1,0 +1,44 @@
+/* The Andersen thermostat (Andersen, J. Chem. Phys. 72, 2384 (1980)): each disc, at the
+ * times of a Poisson process of rate nu of its own, draws a fresh velocity from the
+ * Maxwell-Boltzmann distribution at kT (each component normal with variance kT / m). A kick
+ * is an event of the disc (EDMD__EV_KICK): the disc's next kick time is a row of the
+ * per-disc table (internal.h, `kick`; +inf while the thermostat is off), and its scheduled
+ * event is the earlier of that and its other events (edmd__predict). */
+#ifndef EDMD_THERMOSTAT_H
+#define EDMD_THERMOSTAT_H
+
+#include <gsl/gsl_rng.h>
+#include <stddef.h>
+#include <stdint.h>
+
+/* A thermostat faster than this many kicks per disc per time a disc at kT takes to move the
+ * smallest radius is refused: the kick intervals would drown in the round-off of the times,
+ * which a rebase keeps to about 2^-32 of that time (run.c, REBASE_AFTER_CROSSING). */
+#define EDMD__ANDERSEN_MAX_RATE 1e6
+
+typedef struct edmd__andersen {
+    int on;           /* rate > 0: kicks are scheduled */
+    double kT;        /* energy (0 when off) */
+    double rate;      /* kicks per disc per unit time (0 when off) */
+    uint64_t n_kicks; /* kicks so far (events of kind EDMD__EV_KICK) */
+    gsl_rng *rng;     /* owned; NULL when off */
+} edmd__andersen;
+
+struct edmd_sim;
+
+/* Check kT and rate as edmd_set_andersen does (rate 0 is off and takes any kT >= 0), for
+ * the discs of sim; EDMD_OK, or the code with a message naming the value. */
+int edmd__andersen_check(const struct edmd_sim *sim, double kT, double rate, char *msg,
+                         size_t msg_size);
+
+/* The kick of disc i at the current time: a fresh velocity, the energy booked as injected,
+ * the version bumped, the next kick drawn and the disc predicted again. */
+void edmd__andersen_kick(struct edmd_sim *sim, int32_t i);
+
+/* Copy src's thermostat into dst (a generator of its own); EDMD_ENOMEM if memory runs out. */
+int edmd__andersen_copy(edmd__andersen *dst, const edmd__andersen *src);
+
+/* Release the generator. */
+void edmd__andersen_free(edmd__andersen *a);
+
+#endif

@@ -4,6 +4,7 @@ A thin layer over the C library libedmd (loaded with cffi, see ``pyedmd._ffi``);
 physics is in C. The main pieces:
 
 * :class:`Gas` -- a system of discs: create, :meth:`Gas.run` with stop criteria and sampling,
+  an optional :class:`Andersen` thermostat (:attr:`Gas.thermostat`),
   read the state and the bookkeeping as numpy arrays, :meth:`Gas.copy`, snapshots
   (:meth:`Gas.save` / :meth:`Gas.load`, pickling), :meth:`Gas.to_atoms`;
 * initial conditions: :func:`random_positions`, :func:`lattice_positions`,
@@ -29,7 +30,7 @@ from .errors import (
     OverlapError,
     PackingError,
 )
-from .gas import Gas, RunResult, Stats
+from .gas import Andersen, Gas, RunResult, Stats
 from .initial import (
     isotropic_velocities,
     lattice_positions,
@@ -44,6 +45,7 @@ libedmd_version = _ffi_obj.string(_lib.edmd_version()).decode("ascii", "replace"
 __version__ = libedmd_version
 
 __all__ = [
+    "Andersen",
     "Gas",
     "RunResult",
     "Stats",

@@ -88,6 +88,14 @@ wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
 wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
 tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
 
+# The Andersen thermostat (omit the section: off): each disc, at Poisson times of `rate`,
+# gets a fresh Maxwell-Boltzmann velocity at `kT`; the energy it puts in is booked as
+# injected (run.json: injected_energy).
+# [thermostat]
+# kT = 1.0                        # energy, > 0 (default 1)
+# rate = 10.0                     # kicks per disc per unit time (1/time), > 0; required
+# seed = 7                        # of its generator (default: derived from the base seed)
+
 # Every criterion here counts since the start of the simulation (time 0), also after
 # --resume; the first reached wins. (pyedmd.Gas.run takes the same names with the same
 # meanings; only there do `collisions`, `events` and `duration` count from the call.)
@@ -116,7 +124,7 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 
 _SCHEMA = {
     "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "stop",
-         "sampling", "output"},
+         "sampling", "output", "thermostat"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -124,6 +132,7 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
+    "thermostat": {"kT", "rate", "seed"},
     "stop": set(driver.names("creation")),
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
@@ -286,8 +295,8 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "stop",
-                    "sampling", "output"):
+    for section in ("box", "discs", "placement", "velocities", "collisions", "thermostat",
+                    "stop", "sampling", "output"):
         table = raw.get(section, {})
         if not isinstance(table, dict):
             raise ConfigError(f"{source}: [{section}] must be a table")
@@ -407,6 +416,14 @@ def normalise(raw, source="<config>") -> dict:
         co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
     co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
 
+    th = cfg["thermostat"]
+    where = f"{source} [thermostat]"
+    if th:  # (the library checks the safe range when the gas is built)
+        th["kT"] = _num(th, "kT", where, 1.0, positive=True)
+        th["rate"] = _num(th, "rate", where, positive=True, required=True)
+        if "seed" in th:
+            th["seed"] = _seed_value(th["seed"], where)
+
     st = cfg["stop"]
     where = f"{source} [stop]"
     if not st:
@@ -513,7 +530,8 @@ def build_gas(cfg):
                   wall_tangential=co["wall_tangential"], tc=co["tc"])
     pl = cfg["placement"]
     if pl["method"] == "file":
-        return pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]), **params)
+        return _thermostat(pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]),
+                                                 **params), cfg)
     radii, species, masses = _radii(cfg)
     n = len(radii)
     box = cfg["box"]
@@ -554,8 +572,19 @@ def build_gas(cfg):
                                         seed=_seed(cfg, "velocities", 2))
     else:
         vel = pyedmd.isotropic_velocities(n, ve["speed"], seed=_seed(cfg, "velocities", 2))
-    return pyedmd.Gas(pos, vel, radii, masses=masses, box=tuple(box["size"]), periodic=periodic,
-                      species=species, **params)
+    return _thermostat(pyedmd.Gas(pos, vel, radii, masses=masses, box=tuple(box["size"]),
+                                  periodic=periodic, species=species, **params), cfg)
+
+
+def _thermostat(gas, cfg):
+    """``gas`` with the configuration's [thermostat] switched on (when it has one)."""
+    import pyedmd
+
+    th = cfg.get("thermostat") or {}
+    if th:
+        gas.thermostat = pyedmd.Andersen(kT=th["kT"], rate=th["rate"],
+                                         seed=_seed(cfg, "thermostat", 5))
+    return gas
 
 
 # ---------------------------------------------------------------------------------------------
@@ -709,7 +738,8 @@ def _flat(cfg):
     """{'[section] key': value} of the settings that make the run what it is (everything but
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "sampling"):
+    for section in ("box", "discs", "placement", "velocities", "collisions", "thermostat",
+                    "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
     from_discs = cfg.get("species_table") == "discs"
@@ -751,6 +781,9 @@ def gas_differences(gas, cfg):
             ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
     for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
         rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    th, have = cfg.get("thermostat") or {}, gas.thermostat
+    for key in ("kT", "rate"):
+        rows.append((f"[thermostat] {key}", getattr(have, key, None), th.get(key)))
     if len(gas) == n:
         radii, species, masses = _radii(cfg)
         for name, have, want in (("radii", gas.radii, radii), ("masses", gas.masses, masses),
@@ -946,7 +979,8 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "n_events": s.n_events, "mean_collisions": 2.0 * s.n_collisions / len(gas),
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
         s.initial_kinetic_energy, "dissipated_energy": s.dissipated_energy,
-        "energy_balance": (s.kinetic_energy + s.dissipated_energy) /
+        "injected_energy": s.injected_energy,
+        "energy_balance": (s.kinetic_energy + s.dissipated_energy - s.injected_energy) /
         s.initial_kinetic_energy - 1.0 if s.initial_kinetic_energy > 0 else 0.0,
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
         "max_overlap": s.max_overlap,

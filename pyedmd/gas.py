@@ -25,7 +25,23 @@ from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
 from .errors import check, check_sim
 
-__all__ = ["Gas", "RunResult", "Stats"]
+__all__ = ["Andersen", "Gas", "RunResult", "Stats"]
+
+
+@dataclass(frozen=True)
+class Andersen:
+    """The Andersen thermostat (Andersen, J. Chem. Phys. 72, 2384 (1980)), for
+    :attr:`Gas.thermostat`: each disc, at the times of a Poisson process of ``rate`` of its
+    own (kicks per disc per unit time, 1/time), gets a fresh velocity from the
+    Maxwell-Boltzmann distribution at ``kT`` (energy): each component normal with variance
+    kT / m. The kicks draw from a generator seeded with ``seed`` (an integer in [0, 2**64);
+    None: a fresh seed from the operating system), which the gas owns and carries through
+    copies and snapshots, so that thermostatted runs stay bitwise reproducible. The values
+    are checked when the thermostat is set (``edmd_set_andersen``)."""
+
+    kT: float = 1.0
+    rate: float = 10.0
+    seed: int | None = 1
 
 
 @dataclass(frozen=True)
@@ -40,6 +56,7 @@ class Stats:
     kinetic_energy: float
     initial_kinetic_energy: float
     dissipated_energy: float
+    injected_energy: float
     momentum: np.ndarray
     wall_impulse: np.ndarray
     virial: float
@@ -278,6 +295,7 @@ class Gas:
         self._sim = ffi.gc(ptr, lib.edmd_free, size=int(lib.edmd_memory_usage(ptr)))
         self._n = n
         self._guard = _Guard()
+        self._andersen = None  # the Andersen last set, for its seed (see `thermostat`)
 
     # -----------------------------------------------------------------------------------------
     # identity
@@ -304,7 +322,9 @@ class Gas:
         out = ffi.new("edmd_sim **")
         code = lib.edmd_clone(self._sim, out)
         check_sim(code, self._sim)
-        return type(self)._from_handle(out[0])
+        new = type(self)._from_handle(out[0])
+        new._andersen = self._andersen
+        return new
 
     def __copy__(self):
         return self.copy()
@@ -505,6 +525,42 @@ class Gas:
     def tc(self, value):
         check_sim(lib.edmd_set_tc(self._sim, cv.number("tc", value)), self._sim)
 
+    @property
+    def thermostat(self) -> "Andersen | None":
+        """The thermostat: an :class:`Andersen`, or None when off (as at creation). Settable
+        between runs; each setting draws every disc's next kick afresh from now (the
+        process is memoryless) and seeds the generator again. Reading it gives the kT and
+        rate in force, with the seed they were set with on this gas (or the gas it was
+        copied from); a gas restored from a snapshot continues its generator's stream,
+        whose seed it does not know: None. Bad values raise
+        :class:`~pyedmd.errors.InvalidArgumentError` (negative, or kT 0),
+        :class:`~pyedmd.errors.NonFiniteError` or :class:`~pyedmd.errors.OutOfRangeError`
+        (outside the safe range), all ValueErrors naming the value."""
+        p = ffi.new("double[2]")
+        lib.edmd_get_andersen(self._sim, p + 0, p + 1)
+        kT, rate = float(p[0]), float(p[1])
+        if rate == 0.0:
+            return None
+        known = self._andersen
+        if known is not None and known.kT == kT and known.rate == rate:
+            return known
+        return Andersen(kT=kT, rate=rate, seed=None)
+
+    @thermostat.setter
+    def thermostat(self, value):
+        if value is None:
+            check_sim(lib.edmd_set_andersen(self._sim, 0.0, 0.0, 0), self._sim)
+            self._andersen = None
+            return
+        if not isinstance(value, Andersen):
+            raise TypeError(f"thermostat must be a pyedmd.Andersen or None, got {value!r}")
+        from .initial import _seed
+
+        seed = _seed(value.seed)
+        kT, rate = cv.number("thermostat kT", value.kT), cv.number("thermostat rate", value.rate)
+        check_sim(lib.edmd_set_andersen(self._sim, kT, rate, seed), self._sim)
+        self._andersen = Andersen(kT=kT, rate=rate, seed=seed) if rate > 0.0 else None
+
     # -----------------------------------------------------------------------------------------
     # bookkeeping: kinetic_energy, momentum, wall_impulse and stats() sum over the discs
     # (edmd_get_stats, O(N) per call: use stats() to read everything at once); the counters,
@@ -530,6 +586,7 @@ class Gas:
             kinetic_energy=float(st.kinetic_energy),
             initial_kinetic_energy=float(st.initial_kinetic_energy),
             dissipated_energy=float(st.dissipated_energy),
+            injected_energy=float(st.injected_energy),
             momentum=np.array([st.momentum[0], st.momentum[1]], dtype=np.float64),
             wall_impulse=np.array(
                 [[st.wall_impulse[w][0], st.wall_impulse[w][1]] for w in range(4)],
@@ -563,8 +620,15 @@ class Gas:
     @property
     def dissipated_energy(self) -> float:
         """Energy lost in inelastic disc-disc and disc-wall collisions since creation
-        (energy); kinetic + dissipated = initial."""
+        (energy); kinetic + dissipated - injected = initial."""
         return float(self._counters().dissipated_energy)
+
+    @property
+    def injected_energy(self) -> float:
+        """Energy put into the discs (negative: taken out) other than by collisions since
+        creation (energy): by the thermostat's kicks. kinetic + dissipated - injected =
+        initial."""
+        return float(self._counters().injected_energy)
 
     @property
     def momentum(self) -> np.ndarray:

@@ -3,7 +3,8 @@
  *    Poisson(nu T) (mean, variance, P(0)); in a gas of 100 discs the kicks per disc over T
  *    have mean and variance nu T, and the total is N nu T within 4 standard deviations.
  *  - The velocity a kick gives is Maxwellian at kT: each component of mean 0 and variance
- *    kT / m_i (discs of masses 1 and 4), and normal by a Kolmogorov-Smirnov test.
+ *    kT / m_i (discs of masses 1 and 4), and normal by a Kolmogorov-Smirnov test; every
+ *    collision the engine takes happens at contact (a kick voids the partners' predictions).
  *  - Energy: kinetic + dissipated - injected = initial to 1e-12 at every sample of a
  *    thermostatted inelastic gas (also through a rebase of the internal times), and its
  *    kinetic energy per disc settles near kT.
@@ -157,13 +158,30 @@ static void gas_kicks(void)
     unsigned *count = calloc(n, sizeof *count);
     double mass[100];
     edmd_get_masses(sim, mass);
+    double box[2], worst_contact = 0.0;
+    edmd_get_box(sim, box, NULL);
+    long pairs = 0;
     while (edmd_time(sim) < T) {
         edmd__queue_flush(&sim->queue);
         int32_t i = edmd__queue_top(&sim->queue);
         int kick = sim->event[i].kind == EDMD__EV_KICK;
-        int32_t who = sim->id[i];
+        int32_t who = sim->id[i], j = sim->event[i].pair_partner, partner = -1;
+        if (sim->event[i].kind == EDMD__EV_PAIR &&
+            sim->disc[j].version == sim->event[i].pair_version)
+            partner = sim->id[j]; /* a collision the engine takes as valid */
         if (!CHECK_STATUS(run_events(sim, 1), EDMD_OK))
             break;
+        if (partner >= 0) {
+            /* it happens at contact: a kick of either since the prediction voided it */
+            edmd_get_positions(sim, vel);
+            double d[2];
+            for (int a = 0; a < 2; ++a) {
+                d[a] = vel[2 * partner + a] - vel[2 * who + a];
+                d[a] -= box[a] * floor(d[a] / box[a] + 0.5);
+            }
+            worst_contact = fmax(worst_contact, fabs(hypot(d[0], d[1]) / 2.0 - 1.0));
+            pairs++;
+        }
         if (!kick || edmd_time(sim) >= T)
             continue;
         count[who]++;
@@ -175,6 +193,9 @@ static void gas_kicks(void)
             got[heavy]++;
         }
     }
+    CHECK_MSG(pairs > 1000 && worst_contact < 1e-9,
+              "%ld collisions, the worst %.3g of the contact distance off contact", pairs,
+              worst_contact);
     double sum = 0.0, sum2 = 0.0, mu = nu * T;
     for (size_t k = 0; k < n; ++k) {
         sum += count[k];

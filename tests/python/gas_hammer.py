@@ -73,6 +73,8 @@ def calls(gas, tmp):
     prop("kinetic_energy", lambda k: abs(k / ke0 - 1) < 1e-9)
     prop("initial_kinetic_energy", lambda k: k == ke0)
     prop("dissipated_energy", lambda d: abs(d) < 1e-9 * ke0)
+    prop("injected_energy", lambda e: e == 0.0)
+    prop("thermostat", lambda t: t is None)  # (set back to None: off, the gas stays elastic)
     prop("momentum", finite)
     prop("virial", math.isfinite)
     prop("max_overlap", lambda m: m < 1e-9)

@@ -1,12 +1,15 @@
 /* Benchmark of libedmd: collisions per second after an equilibration.
  *
- * Usage: edmd_bench [--n N] [--phi F] [--walls] [--equil C] [--measure C] [--seed S] [--json]
+ * Usage: edmd_bench [--n N] [--phi F] [--walls] [--equil C] [--measure C] [--seed S]
+ *                   [--big R] [--andersen NU] [--json]
  *   --n N        number of discs (default 10000)
  *   --phi F      packing fraction (default 0.45); > 0.5 starts from a triangular lattice
  *   --walls      a closed box instead of a periodic one
  *   --equil C    equilibration, in collisions per disc (default 10)
  *   --measure C  measured stretch, in collisions per disc (default: enough for 2e6 collisions)
  *   --big R      make disc 0 R times larger than the others (the crater's projectile is 5x)
+ *   --andersen NU  measure with the Andersen thermostat at kT = 1, NU kicks per disc per mean
+ *                free time (that of the second half of the equilibration; default: off)
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
  * velocities at kT = 1, unit masses. Prints one line of results (or JSON with --json). */
 #define _POSIX_C_SOURCE 200112L
@@ -55,7 +58,7 @@ int main(int argc, char **argv)
     size_t n = 10000;
     double phi = 0.45, equil = 10.0, measure = -1.0;
     int walls = 0, json = 0;
-    double big = 1.0;
+    double big = 1.0, andersen = 0.0;
     uint64_t seed = 1;
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--n") && k + 1 < argc)
@@ -72,11 +75,13 @@ int main(int argc, char **argv)
             seed = strtoull(argv[++k], NULL, 10);
         else if (!strcmp(argv[k], "--big") && k + 1 < argc)
             big = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--andersen") && k + 1 < argc)
+            andersen = atof(argv[++k]);
         else if (!strcmp(argv[k], "--json"))
             json = 1;
         else {
             fprintf(stderr, "usage: %s [--n N] [--phi F] [--walls] [--equil C] [--measure C] "
-                            "[--seed S] [--big R] [--json]\n", argv[0]);
+                            "[--seed S] [--big R] [--andersen NU] [--json]\n", argv[0]);
             return 2;
         }
     }
@@ -122,11 +127,25 @@ int main(int argc, char **argv)
 
     edmd_stop stop = edmd_default_stop();
     stop.use_mean_collisions = 1;
-    stop.mean_collisions = equil;
+    edmd_stats a, b;
+    /* (with the thermostat, the mean free time is taken over the second half of the
+     * equilibration, past the start from a lattice; a run split by counts is the same run) */
+    stop.mean_collisions = andersen > 0.0 ? equil / 2.0 : equil;
     if ((status = edmd_run(sim, &stop, NULL)))
         die("equilibration", status, edmd_last_error(sim));
-    edmd_stats a, b;
     edmd_get_stats(sim, &a);
+    stop.mean_collisions = equil;
+    if (andersen > 0.0 && (status = edmd_run(sim, &stop, NULL)))
+        die("equilibration", status, edmd_last_error(sim));
+    edmd_get_stats(sim, &b);
+    double rate = 0.0; /* kicks per disc per unit time */
+    if (andersen > 0.0) {
+        rate = andersen * 2.0 * (double)(b.n_collisions - a.n_collisions) /
+               ((double)n * (b.time - a.time));
+        a = b;
+        if ((status = edmd_set_andersen(sim, 1.0, rate, seed + 2)))
+            die("thermostat", status, edmd_last_error(sim));
+    }
     stop.mean_collisions = equil + measure;
     t0 = now();
     if ((status = edmd_run(sim, &stop, NULL)))
@@ -140,7 +159,8 @@ int main(int argc, char **argv)
     double inval = (double)(b.n_invalid - a.n_invalid);
     double bytes = (double)edmd_memory_usage(sim) / (double)n;
     double peak = peak_rss();
-    double drift = (b.kinetic_energy - b.initial_kinetic_energy) / b.initial_kinetic_energy;
+    double drift = (b.kinetic_energy + b.dissipated_energy - b.injected_energy -
+                    b.initial_kinetic_energy) / b.initial_kinetic_energy;
     if (json)
         printf("{\"n\": %zu, \"phi\": %.4f, \"walls\": %d, \"seconds\": %.6f, "
                "\"collisions\": %.0f, \"collisions_per_s\": %.1f, \"events_per_s\": %.1f, "
@@ -148,10 +168,19 @@ int main(int argc, char **argv)
                "\"crossing_per_s\": %.1f, \"invalid_per_s\": %.1f, \"bytes_per_disc\": %.1f, "
                "\"placement_s\": %.6f, \"create_s\": %.6f, \"energy_drift\": %.3e, "
                "\"max_overlap\": %.3e, \"big\": %.3f, \"peak_rss_bytes\": %.0f, "
-               "\"state_hash\": \"%016llx\"}\n",
+               "\"andersen_rate\": %.6g, \"state_hash\": \"%016llx\"}\n",
                n, phi, walls, seconds, coll, coll / seconds, ev / seconds, 1e9 * seconds / coll,
                coll / seconds, wall / seconds, cross / seconds, inval / seconds, bytes, t_place,
-               t_create, drift, b.max_overlap, big, peak, (unsigned long long)edmd_state_hash(sim));
+               t_create, drift, b.max_overlap, big, peak, rate,
+               (unsigned long long)edmd_state_hash(sim));
+    else if (andersen > 0.0)
+        printf("N=%zu phi=%.3f %s, Andersen %g per mean free time (%.4g per time): %.3f M "
+               "collisions/s (%.1f ns each), %.3f M events/s [kicks %.3f M/s, crossings %.3f M/s, "
+               "discarded %.3f M/s], energy balance %.2e, max overlap %.2e, state %016llx\n",
+               n, phi, walls ? "walls" : "periodic", andersen, rate, coll / seconds / 1e6,
+               1e9 * seconds / coll, ev / seconds / 1e6,
+               (ev - coll - cross - inval - wall) / seconds / 1e6, cross / seconds / 1e6,
+               inval / seconds / 1e6, drift, b.max_overlap, (unsigned long long)edmd_state_hash(sim));
     else
         printf("N=%zu phi=%.3f %s: %.3f M collisions/s (%.1f ns each), %.3f M events/s "
                "[crossings %.3f M/s, discarded %.3f M/s, wall %.3f M/s], %.1f bytes/disc "

@@ -397,6 +397,42 @@ def cmd_crater(args) -> int:
     return _finish_experiment(script, s, args, lines)
 
 
+def cmd_thermostat(args) -> int:
+    import json
+
+    import numpy as np
+
+    from . import experiments
+
+    if args.json and os.path.exists(args.json) and not args.force:
+        raise _Failure(f"--json {args.json} exists; choose another name, or pass --force to "
+                       "replace it")
+    r = experiments.andersen_steady(n=args.n, fraction=args.fraction,
+                                    restitution=args.restitution, kT=args.kT, rate=args.rate,
+                                    length=args.length, seed=args.seed)
+    w = r["t"] >= r["steady_from"]
+    i0 = int(np.argmax(w))
+    span = r["t"][-1] - r["t"][i0]
+    k_mean = float(r["K"][w].mean())
+    s = {"n": r["n"], "nu": r["nu"], "kT": r["kT"], "restitution": r["restitution"],
+         "steady_kinetic_energy_per_disc": k_mean / r["n"],
+         "injected_power": float(r["injected"][-1] - r["injected"][i0]) / span,
+         "dissipated_power": float(r["dissipated"][-1] - r["dissipated"][i0]) / span,
+         "kick_power_theory": r["nu"] * (r["n"] * r["kT"] - k_mean),
+         "energy_identity": float(np.max(np.abs(r["identity"]))), "time": float(r["t"][-1])}
+    for label, key in (("discs", "n"), ("kicks per disc per time", "nu"),
+                       ("steady <K>/N", "steady_kinetic_energy_per_disc"),
+                       ("injected power", "injected_power"),
+                       ("dissipated power", "dissipated_power"),
+                       ("nu (N kT - <K>)", "kick_power_theory"),
+                       ("energy identity", "energy_identity")):
+        print(f"{label:<24}{s[key]:.6g}")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump(s, f, indent=1)
+    return 0
+
+
 # ---------------------------------------------------------------------------------------------
 # run, view, plot, movie
 
@@ -785,6 +821,31 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_pos_int, default=None,
                    help="processes for the scan (default: all cores; 1: serial)")
     p.set_defaults(func=cmd_crater)
+
+    p = sub.add_parser(
+        "thermostat", formatter_class=fmt,
+        help="a driven granular gas under the Andersen thermostat",
+        description="Inelastic discs in the periodic unit box (mass 1, Maxwellian at kT, TC "
+        "model) under the Andersen thermostat: each disc gets a fresh Maxwell-Boltzmann "
+        "velocity at kT at Poisson times of rate nu = --rate kicks per collision. After 5/nu "
+        "the gas is steady: prints its kinetic energy per disc, the injected and dissipated "
+        "power (equal in the steady state) and the kicks' power nu (N kT - <K>), and the "
+        "largest residual of kinetic + dissipated - injected = initial (validation "
+        "experiment 12, part B).", epilog=EPILOG_UNITS)
+    st = ex.andersen_steady
+    _arg(p, "--n", st, "n", _pos_int, "number of discs")
+    _arg(p, "--fraction", st, "fraction", _below_close_packing,
+         "coverage N pi r^2 of the unit box, dimensionless")
+    _arg(p, "--restitution", st, "restitution", _unit_float,
+         "disc-disc restitution, dimensionless in [0, 1]")
+    _arg(p, "--kT", st, "kT", _pos_float, "the thermostat's temperature (energy)")
+    _arg(p, "--rate", st, "rate", _pos_float, "kicks per disc per collision at the start")
+    _arg(p, "--length", st, "length", _pos_float, "steady stretch, in units of 1/nu")
+    _arg(p, "--seed", st, "seed", _seed_int, "seed of the gas and its thermostat")
+    p.add_argument("--json", metavar="PATH", help="also write the numbers as JSON (default: "
+                   "none)")
+    p.add_argument("--force", action="store_true", help="replace an existing --json file")
+    p.set_defaults(func=cmd_thermostat)
 
     p = sub.add_parser(
         "run", formatter_class=fmt, help="a custom simulation from a TOML configuration",

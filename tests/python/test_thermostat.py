@@ -170,3 +170,22 @@ def test_example_config_runs(tmp_path):
     s = config.run_config(cfg, out=tmp_path / "ex", progress=False, quiet=True,
                           echo=lambda *a: None)
     assert s["injected_energy"] != 0.0 and abs(s["energy_balance"]) < 1e-12
+
+
+def test_command_line(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "t.json"
+    cmd = [sys.executable, "-m", "pyedmd", "thermostat", "--n", "300", "--length", "10",
+           "--json", str(out)]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    s = json.loads(out.read_text())
+    assert s["energy_identity"] < 1e-12 and s["steady_kinetic_energy_per_disc"] < 0.9
+    assert abs(s["injected_power"] / s["dissipated_power"] - 1) < 0.05
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)  # exists: refused
+    assert p.returncode == 1 and "exists" in p.stderr and len(p.stderr.splitlines()) == 1
+    p = subprocess.run(cmd[:4] + ["--rate", "-1"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "--rate" in p.stderr

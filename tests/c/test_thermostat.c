@@ -74,14 +74,6 @@ static int run_until(edmd_sim *sim, double t, edmd_stop_reason *why)
     return edmd_run(sim, &s, why);
 }
 
-static int run_events(edmd_sim *sim, uint64_t events)
-{
-    edmd_stop s = edmd_default_stop();
-    s.use_events = 1;
-    s.events = events;
-    return edmd_run(sim, &s, NULL);
-}
-
 static double energy_error(const edmd_sim *sim)
 {
     edmd_stats st;
@@ -169,7 +161,7 @@ static void gas_kicks(void)
         if (sim->event[i].kind == EDMD__EV_PAIR &&
             sim->disc[j].version == sim->event[i].pair_version)
             partner = sim->id[j]; /* a collision the engine takes as valid */
-        if (!CHECK_STATUS(run_events(sim, 1), EDMD_OK))
+        if (!CHECK_STATUS(forge_run(sim, 1), EDMD_OK))
             break;
         if (partner >= 0) {
             /* it happens at contact: a kick of either since the prediction voided it */
@@ -297,7 +289,7 @@ static void determinism(void)
      * events, then to the end */
     CHECK_STATUS(run_until(b, 5.0, NULL), EDMD_OK);
     for (int k = 1; k <= 30; ++k)
-        CHECK_STATUS(run_events(b, 150), EDMD_OK);
+        CHECK_STATUS(forge_run(b, 150), EDMD_OK);
     CHECK(edmd_time(b) < 20.0);
     CHECK_STATUS(run_until(b, 20.0, NULL), EDMD_OK);
     if (c)

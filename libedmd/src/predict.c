@@ -180,31 +180,22 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, bes
         n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
         test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, &best, &partner);
     } else {
-        for (int32_t oy = -reach; oy <= reach; ++oy) {
-            int32_t y;
-            double sy;
-            if (!edmd__grid_wrap(g, 1, cy + oy, &y, &sy))
+        edmd__cell_block block = edmd__grid_block(cx, cy, reach);
+        size_t c;
+        double sx, sy;
+        while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+            if (g->nchained == 0) {
+                const int32_t *slot = edmd__grid_slots(g, c);
+                for (int k = 0; k < g->count[c]; ++k)
+                    if (slot[k] != i) /* a narrow periodic grid may show i its image */
+                        test_pair(&disc[slot[k]], slot[k], 1, sx, sy, xi, yi, vxi, vyi, ti, ri,
+                                  &best, &partner);
                 continue;
-            for (int32_t ox = -reach; ox <= reach; ++ox) {
-                int32_t x;
-                double sx;
-                if (!edmd__grid_wrap(g, 0, cx + ox, &x, &sx))
-                    continue;
-                size_t c = (size_t)y * (size_t)nx + (size_t)x;
-                if (g->nchained == 0) {
-                    const int32_t *slot = edmd__grid_slots(g, c);
-                    for (int k = 0; k < g->count[c]; ++k)
-                        if (slot[k] != i) /* a narrow periodic grid may show i its image */
-                            test_pair(&disc[slot[k]], slot[k], 1, sx, sy, xi, yi, vxi, vyi, ti,
-                                      ri, &best, &partner);
-                    continue;
-                }
-                edmd__cell_walk w = edmd__grid_walk(g, c);
-                for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
-                    if (j != i)
-                        test_pair(&disc[j], j, 1, sx, sy, xi, yi, vxi, vyi, ti, ri, &best,
-                                  &partner);
             }
+            edmd__cell_walk w = edmd__grid_walk(g, c);
+            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+                if (j != i)
+                    test_pair(&disc[j], j, 1, sx, sy, xi, yi, vxi, vyi, ti, ri, &best, &partner);
         }
     }
     b->pair_dt = best;
@@ -216,18 +207,11 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *
 {
     const edmd__grid *g = &sim->grid;
     const edmd__disc *di = &sim->disc[i];
-    int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     for (int32_t k = 0; k < g->nbig; ++k) {
         int32_t j = g->big[k];
-        if (j == i)
+        double sx, sy;
+        if (j == i || !edmd__grid_near(g, &di->cell, &sim->disc[j].cell, reach, &sx, &sy))
             continue;
-        int32_t wx, wy;
-        int32_t ox = edmd__grid_offset(sim->disc[i].cell.cx, sim->disc[j].cell.cx, g->nx, px, &wx);
-        int32_t oy = edmd__grid_offset(sim->disc[i].cell.cy, sim->disc[j].cell.cy, g->ny, py, &wy);
-        if (ox > reach || ox < -reach || oy > reach || oy < -reach)
-            continue;
-        double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
-        double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
         test_pair(&sim->disc[j], j, 1, sx, sy, di->x, di->y, di->vx, di->vy, di->t, di->r,
                   &b->pair_dt, &b->pair_partner);
     }
@@ -389,39 +373,25 @@ static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
                             const double *horizon, double *dist)
 {
     const edmd__grid *g = &sim->grid;
-    int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     int big = g->is_big[i];
     int32_t reach = big ? g->reach_small : 1;
     const edmd__cell_member *own = edmd__grid_member(g, i);
-    int32_t cx = own->cx, cy = own->cy;
-    for (int32_t oy = -reach; oy <= reach; ++oy) {
-        int32_t y;
-        double sy;
-        if (!edmd__grid_wrap(g, 1, cy + oy, &y, &sy))
-            continue;
-        for (int32_t ox = -reach; ox <= reach; ++ox) {
-            int32_t x;
-            double sx;
-            if (!edmd__grid_wrap(g, 0, cx + ox, &x, &sx))
-                continue;
-            edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)g->nx + (size_t)x);
-            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
-                if ((big || j > i) && overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
-                    return j;
-        }
+    edmd__cell_block block = edmd__grid_block(own->cx, own->cy, reach);
+    size_t c;
+    double sx, sy;
+    while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+        edmd__cell_walk w = edmd__grid_walk(g, c);
+        for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+            if ((big || j > i) && overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
+                return j;
     }
     for (int32_t k = 0; k < g->nbig; ++k) {
-        int32_t j = g->big[k], wx, wy;
+        int32_t j = g->big[k];
         if (j == i || (big && j < i))
             continue;
         int32_t reach_j = big ? g->reach_big : g->reach_small;
-        const edmd__cell_member *other = edmd__grid_member(g, j);
-        int32_t ox = edmd__grid_offset(cx, other->cx, g->nx, px, &wx);
-        int32_t oy = edmd__grid_offset(cy, other->cy, g->ny, py, &wy);
-        if (ox > reach_j || ox < -reach_j || oy > reach_j || oy < -reach_j)
+        if (!edmd__grid_near(g, own, edmd__grid_member(g, j), reach_j, &sx, &sy))
             continue;
-        double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
-        double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
         if (overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
             return j;
     }

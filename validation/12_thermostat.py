@@ -172,8 +172,9 @@ def main(argv=None):
               "nu (N kT - <K>)", "identity", "TC share"], rows)
     ex.note(f"Part A: nu = {nu.mean():.4g} per unit time ({RATE:g} per collision at kT); the "
             f"exponential fitted to the mean relaxation gives nu_fit / nu = {nu_fit:.3f}. "
-            f"Z = {Z:.4f} +- {eZ:.4f} (Luding {zl:.4f}, the lattice start melted over "
-            f"{C.default(experiments.andersen_relaxation, 'equilibrate'):g} collisions per disc).")
+            f"Z = {Z:.4f} +- {eZ:.4f} (Luding {zl:.4f}), measured after a lattice start and "
+            f"{C.default(experiments.andersen_relaxation, 'equilibrate'):g} collisions per disc "
+            "of equilibration.")
     ex.data = {"nu": nu.tolist(), "relax_x": x.mean(axis=0).tolist(), "relax_K": mean_k.tolist(),
                "relax_pred": pred.tolist(), "Z": Z, "eZ": eZ, "ks_D": D, "ks_p": p_ks,
                "nu_fit_ratio": nu_fit}

@@ -108,7 +108,6 @@ struct edmd_sim {
     double time;          /* current time, from origin */
     uint64_t next_reorder;/* event count at which the discs are next renumbered */
     edmd__ledger ledger;
-    edmd__andersen andersen; /* the thermostat (thermostat.h) */
 
     int recheck;          /* cells may outreach a prediction (edmd__set_recheck) */
     int prefetch;         /* the pipeline is on (edmd__set_prefetch) */
@@ -117,6 +116,9 @@ struct edmd_sim {
 
     volatile sig_atomic_t interrupt;
     char err[EDMD__MSG];
+    /* the thermostat (thermostat.h), last: the members above keep the places they had
+     * before it, which the engine's speed was measured with */
+    edmd__andersen andersen;
 };
 
 /* Write a formatted message into the handle's error buffer and return `code`. */

@@ -121,6 +121,8 @@ typedef struct edmd_def {
     double tc;                /* TC-model time, >= 0 (default 0: off) */
     const int64_t *images;    /* [2n] periodic image counts of the positions (see
                                * edmd_get_images), 0 on an axis with walls; NULL: all 0 */
+    double gravity[2];        /* uniform acceleration (gx, gy), length/time^2 (default 0, 0:
+                               * none); see edmd_set_gravity */
 } edmd_def;
 
 /* Stop criteria; fill with edmd_default_stop() (all off) and switch on any combination.
@@ -144,6 +146,8 @@ typedef struct edmd_stats {
     double kinetic_energy;         /* sum of m v^2 / 2, recomputed from the velocities */
     double initial_kinetic_energy; /* at creation */
     double dissipated_energy;      /* lost in inelastic collisions (disc-disc and wall) */
+    double injected_energy;   /* put in (or, negative, taken out) by growth, rescaling and the thermostat */
+    double potential_energy;  /* sum of -m g.x over unwrapped centres; 0 without gravity */
     double momentum[2];            /* sum of m v, recomputed from the velocities */
     double wall_impulse[4][2];     /* impulse given to each wall (left, right, bottom, top) */
     double virial;                 /* sum of r_ij . dp_i over disc-disc collisions, length*momentum */
@@ -269,11 +273,40 @@ EDMD_API int edmd_set_tc(edmd_sim *sim, double tc);
 EDMD_API void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
                               double *wall_tangential, double *tc);
 
+/* ---- Gravity: a uniform acceleration g = (gx, gy) (length/time^2) acting on every disc.
+ * Between events a disc flies on the parabola x(t) = x + v t + g t^2 / 2; the relative motion
+ * of two discs stays a straight line. It works with walls, periodic axes (a periodic axis
+ * along g is free fall: the speed grows without bound) and every restitution; a bed settles
+ * under its weight with the TC model, each disc on the floor then rattling at intervals of
+ * about t_c. A disc exactly at rest on a wall that g presses it against (gap 0, normal speed
+ * 0) would collide there at one instant without end: such a run stops with EDMD_EJAMMED.
+ * Safe range (EDMD_ERANGE, checked with the other units, edmd_create): g finite and either 0
+ * or, with G the largest component in magnitude, G * max(Lx, Ly)^3 <= 1e200 (the speed a fall
+ * across the box gives, sqrt(G L), times L stays within the speed x length rule) and
+ * G * (smallest radius)^3 >= 1e-200 (a fall through one radius is fast enough for it).
+ * Energy: the stats' potential_energy is the sum of -m g.x over the unwrapped centres
+ * (position + image * L on periodic axes), and
+ *   kinetic + potential + dissipated - injected = initial_kinetic_energy + P0,
+ * P0 the potential energy edmd_get_stats gives right after edmd_create. Changing g between
+ * runs changes the potential of the discs where they are: that change, P(g_new) - P(g_old),
+ * is booked as injected energy (the work of whoever switched the field), so the identity holds
+ * across the change with the same reference. Momentum: the total momentum changes by minus
+ * the wall impulses plus the impulse of gravity, M g t (M the total mass) summed over the
+ * spans of time run at each g. */
+
+/* Set the acceleration g[2] (finite, 0 or inside the safe range above) between runs;
+ * EDMD_ENONFINITE or EDMD_ERANGE (message naming the component) leaves it unchanged. */
+EDMD_API int edmd_set_gravity(edmd_sim *sim, const double g[2]);
+
+/* The current acceleration into g[2]. */
+EDMD_API void edmd_get_gravity(const edmd_sim *sim, double g[2]);
+
 /* Bytes of memory the handle owns (all its arrays and the handle itself). */
 EDMD_API size_t edmd_memory_usage(const edmd_sim *sim);
 
-/* A 64-bit FNV-1a hash of the full dynamical state (time, positions, velocities, counters),
- * to prove that two runs are bitwise identical. */
+/* A 64-bit FNV-1a hash of the full dynamical state (time, positions, velocities, counters,
+ * and the acceleration of gravity when it is not 0), to prove that two runs are bitwise
+ * identical. */
 EDMD_API uint64_t edmd_state_hash(const edmd_sim *sim);
 
 /* ---- Checkpoint and restart. A snapshot holds the complete state, so that a restored

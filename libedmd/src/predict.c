@@ -27,21 +27,33 @@ typedef struct best_event {
 
 /* One candidate j (its image shifted by sx, sy when `shifted`; a constant, so the unshifted
  * copy has no additions of zero) against disc i, whose record is unpacked into the arguments;
+ * under gravity g (NULL: none; a constant too, so the plain copy is the straight-line one) j
+ * is taken along its parabola to disc i's time, position and velocity, after which the
+ * relative motion is a straight line;
  * the best time so far and its partner stay in registers. edmd__pair_dt does the test
  * (measured at N = 1e4, 0.6, against early exits one by one: 1.7 -> 1.0 million mispredicted
  * branches per 30 000 collisions). Disc i itself (dx = dv = 0, b = 0) fails it like any
  * receding pair. */
 static inline void test_pair(const edmd__disc *dj, int32_t j, int shifted, double sx, double sy,
                              double xi, double yi, double vxi, double vyi, double ti, double ri,
-                             double *best, int32_t *partner)
+                             const double *g, double *best, int32_t *partner)
 {
     double tj = ti - dj->t;
-    double ax = dj->x + dj->vx * tj, ay = dj->y + dj->vy * tj;
+    double ax, ay, vx = dj->vx, vy = dj->vy;
+    if (g) {
+        ax = dj->x + (vx + (0.5 * g[0]) * tj) * tj;
+        ay = dj->y + (vy + (0.5 * g[1]) * tj) * tj;
+        vx += g[0] * tj;
+        vy += g[1] * tj;
+    } else {
+        ax = dj->x + dj->vx * tj;
+        ay = dj->y + dj->vy * tj;
+    }
     if (shifted) {
         ax += sx;
         ay += sy;
     }
-    double t = edmd__pair_dt(ax - xi, ay - yi, dj->vx - vxi, dj->vy - vyi, ri + dj->r, *best);
+    double t = edmd__pair_dt(ax - xi, ay - yi, vx - vxi, vy - vyi, ri + dj->r, *best);
     if (t < *best) {
         *best = t;
         *partner = j;
@@ -86,9 +98,10 @@ static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *
  * rejections are both roots computed (packed, no branch per lane); its gain is measured in
  * bench/README.md (SSE2, two candidates per step). The list is padded to even length with disc i
  * itself, which every test rejects (b = 0). */
-static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i, double xi,
-                          double yi, double vxi, double vyi, double ti, double ri,
-                          double *best_io, int32_t *partner_io)
+static inline void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i,
+                                 double xi, double yi, double vxi, double vyi, double ti,
+                                 double ri, const double *g, double *best_io,
+                                 int32_t *partner_io)
 {
     double best = *best_io;
     int32_t won = *partner_io;
@@ -97,6 +110,8 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
     const __m128d XI = _mm_set1_pd(xi), YI = _mm_set1_pd(yi), VXI = _mm_set1_pd(vxi);
     const __m128d VYI = _mm_set1_pd(vyi), TI = _mm_set1_pd(ti), RI = _mm_set1_pd(ri);
     const __m128d ZERO = _mm_setzero_pd(), MINUS2 = _mm_set1_pd(-2.0);
+    const __m128d GX = _mm_set1_pd(g ? g[0] : 0.0), GY = _mm_set1_pd(g ? g[1] : 0.0);
+    const __m128d HGX = _mm_set1_pd(g ? 0.5 * g[0] : 0.0), HGY = _mm_set1_pd(g ? 0.5 * g[1] : 0.0);
     for (int k = 0; k < n; k += 2) {
         const edmd__disc *a = &disc[cand[k]], *b = &disc[cand[k + 1]];
         __m128d pa = _mm_loadu_pd(&a->x), pb = _mm_loadu_pd(&b->x);
@@ -106,9 +121,17 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
         __m128d T = _mm_loadh_pd(_mm_load_sd(&a->t), &b->t);
         __m128d R = _mm_loadh_pd(_mm_load_sd(&a->r), &b->r);
         __m128d tj = _mm_sub_pd(TI, T);
+        __m128d DX, DY;
+        if (g) { /* test_pair's parabola, operation for operation */
+            DX = _mm_sub_pd(_mm_add_pd(X, _mm_mul_pd(_mm_add_pd(VX, _mm_mul_pd(HGX, tj)), tj)), XI);
+            DY = _mm_sub_pd(_mm_add_pd(Y, _mm_mul_pd(_mm_add_pd(VY, _mm_mul_pd(HGY, tj)), tj)), YI);
+            VX = _mm_add_pd(VX, _mm_mul_pd(GX, tj));
+            VY = _mm_add_pd(VY, _mm_mul_pd(GY, tj));
+        } else {
+            DX = _mm_sub_pd(_mm_add_pd(X, _mm_mul_pd(VX, tj)), XI);
+            DY = _mm_sub_pd(_mm_add_pd(Y, _mm_mul_pd(VY, tj)), YI);
+        }
         __m128d DVX = _mm_sub_pd(VX, VXI), DVY = _mm_sub_pd(VY, VYI);
-        __m128d DX = _mm_sub_pd(_mm_add_pd(X, _mm_mul_pd(VX, tj)), XI);
-        __m128d DY = _mm_sub_pd(_mm_add_pd(Y, _mm_mul_pd(VY, tj)), YI);
         __m128d B = _mm_add_pd(_mm_mul_pd(DX, DVX), _mm_mul_pd(DY, DVY));
         __m128d RR = _mm_add_pd(RI, R);
         __m128d C = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(DX, DX), _mm_mul_pd(DY, DY)),
@@ -144,7 +167,7 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
 #else
     (void)i;
     for (int k = 0; k < n; ++k)
-        test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, &best, &won);
+        test_pair(&disc[cand[k]], cand[k], 0, 0.0, 0.0, xi, yi, vxi, vyi, ti, ri, g, &best, &won);
 #endif
     *best_io = best;
     *partner_io = won;
@@ -152,7 +175,8 @@ static void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t 
 
 /* Scan the small discs of the cells within `reach` cells of disc i's (1: the 3 x 3 block of
  * a small disc; more for a big one). */
-static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, best_event *b)
+static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, const double *grav,
+                              best_event *b)
 {
     const edmd__grid *g = &sim->grid;
     const edmd__disc *disc = sim->disc;
@@ -178,7 +202,7 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, bes
             n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
         }
         n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
-        test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, &best, &partner);
+        test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, grav, &best, &partner);
     } else {
         for (int32_t oy = -reach; oy <= reach; ++oy) {
             int32_t y;
@@ -196,14 +220,14 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, bes
                     for (int k = 0; k < g->count[c]; ++k)
                         if (slot[k] != i) /* a narrow periodic grid may show i its image */
                             test_pair(&disc[slot[k]], slot[k], 1, sx, sy, xi, yi, vxi, vyi, ti,
-                                      ri, &best, &partner);
+                                      ri, grav, &best, &partner);
                     continue;
                 }
                 edmd__cell_walk w = edmd__grid_walk(g, c);
                 for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
                     if (j != i)
-                        test_pair(&disc[j], j, 1, sx, sy, xi, yi, vxi, vyi, ti, ri, &best,
-                                  &partner);
+                        test_pair(&disc[j], j, 1, sx, sy, xi, yi, vxi, vyi, ti, ri, grav,
+                                  &best, &partner);
             }
         }
     }
@@ -212,7 +236,8 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, bes
 }
 
 /* Check the big discs whose cells lie within `reach` of disc i's cell. */
-static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *b)
+static inline void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, const double *grav,
+                            best_event *b)
 {
     const edmd__grid *g = &sim->grid;
     const edmd__disc *di = &sim->disc[i];
@@ -228,7 +253,7 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, best_event *
             continue;
         double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
         double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
-        test_pair(&sim->disc[j], j, 1, sx, sy, di->x, di->y, di->vx, di->vy, di->t, di->r,
+        test_pair(&sim->disc[j], j, 1, sx, sy, di->x, di->y, di->vx, di->vy, di->t, di->r, grav,
                   &b->pair_dt, &b->pair_partner);
     }
 }
@@ -287,27 +312,83 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
     return best;
 }
 
+/* Under gravity: the first time t >= 0 at which s(t) = d + u t + a t^2 / 2 reaches 0, d >= 0
+ * the distance to a line (clamped: round-off), u and a the velocity and acceleration along
+ * the normal away from it; +inf if never. The roots in the cancellation-free form (Numerical
+ * Recipes 5.6): approaching (u < 0), t = 2d / (-u + sqrt(u^2 - 2ad)), none if a > 0 turns the
+ * disc first; receding and pulled back (a < 0), t = (u + sqrt(u^2 - 2ad)) / (-a). */
+static inline double first_reach(double d, double u, double a)
+{
+    d = d > 0.0 ? d : 0.0;
+    double disc = u * u - 2.0 * a * d;
+    if (u < 0.0)
+        return disc >= 0.0 ? 2.0 * d / (sqrt(disc) - u) : INFINITY;
+    return a < 0.0 ? (u + sqrt(disc)) / -a : INFINITY;
+}
+
+/* boundary_event under the acceleration g: the disc may turn, so both walls and both edges
+ * of its cell on each axis are candidates (a disc thrown upward comes back across the lower
+ * edge; on a periodic axis along g it falls through the cells for ever). */
+static double boundary_falling(const edmd_sim *sim, const edmd__disc *di, const double g[2],
+                               uint8_t *kind, uint8_t *sub)
+{
+    const edmd__grid *grid = &sim->grid;
+    const double pos[2] = {di->x, di->y}, vel[2] = {di->vx, di->vy};
+    const int32_t cell[2] = {di->cell.cx, di->cell.cy}, ncell[2] = {grid->nx, grid->ny};
+    const double width[2] = {grid->wx, grid->wy};
+    double best = INFINITY;
+    int code = EDMD__EV_NONE * 4;
+    for (int axis = 0; axis < 2; ++axis) {
+        double v = vel[axis], a = g[axis], x = pos[axis], L = sim->box[axis];
+        if (v == 0.0 && a == 0.0)
+            continue;
+        int periodic = (sim->periodic & (1u << axis)) != 0;
+        if (!periodic) {
+            earlier(first_reach(x - di->r, v, a), EDMD__EV_WALL * 4 + 2 * axis, &best, &code);
+            earlier(first_reach((L - di->r) - x, -v, -a), EDMD__EV_WALL * 4 + 2 * axis + 1,
+                    &best, &code);
+        }
+        if (periodic || cell[axis] > 0) /* (else the wall is the lower edge) */
+            earlier(first_reach(x - (double)cell[axis] * width[axis], v, a),
+                    EDMD__EV_CROSS * 4 + 2 * axis, &best, &code);
+        if (periodic || cell[axis] + 1 < ncell[axis]) {
+            double edge = cell[axis] + 1 == ncell[axis] ? L : (double)(cell[axis] + 1) * width[axis];
+            earlier(first_reach(edge - x, -v, -a), EDMD__EV_CROSS * 4 + 2 * axis + 1, &best,
+                    &code);
+        }
+    }
+    *kind = (uint8_t)(code / 4);
+    *sub = (uint8_t)(code % 4);
+    return best;
+}
+
 /* The search: the wall or cell edge first, then only the pairs that touch before it. A pair
  * that touches later is found by the scan after that crossing, so the scan can start with
  * the boundary time as the best: far more candidates fail the cheap rejections, and fewer
  * pay for a square root than when the earliest pair beyond the crossing is kept to rescan
- * only the new row of cells after it (bench/README.md, scans bounded by the boundary time). */
-static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
+ * only the new row of cells after it (bench/README.md, scans bounded by the boundary time).
+ * `grav` is the acceleration or NULL, a constant in each of find()'s two copies. */
+static inline
+#if defined(__GNUC__)
+    __attribute__((always_inline))
+#endif
+double find_on(const edmd_sim *sim, int32_t i, edmd__event *ev, const double *grav)
 {
     const edmd__grid *g = &sim->grid;
     uint8_t kind, sub;
-    double dt = boundary_event(sim, &sim->disc[i], &kind, &sub);
+    double dt = grav ? boundary_falling(sim, &sim->disc[i], grav, &kind, &sub)
+                     : boundary_event(sim, &sim->disc[i], &kind, &sub);
     best_event b;
     /* only pairs that touch before the disc's next wall or cell edge matter */
     b.pair_dt = dt;
     b.pair_partner = -1;
     if (g->is_big[i]) {
-        scan_cells(sim, i, g->reach_small, &b);
-        scan_big(sim, i, g->reach_big, &b);
+        scan_cells(sim, i, g->reach_small, grav, &b);
+        scan_big(sim, i, g->reach_big, grav, &b);
     } else {
-        scan_cells(sim, i, 1, &b);
+        scan_cells(sim, i, 1, grav, &b);
         if (g->nbig)
-            scan_big(sim, i, g->reach_small, &b);
+            scan_big(sim, i, g->reach_small, grav, &b);
     }
     if (b.pair_partner >= 0) {
         dt = b.pair_dt;
@@ -337,6 +418,12 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
     ev->kind = kind;
     ev->sub = sub;
     return dt;
+}
+
+/* The one dispatch on gravity: the plain copy has none of its arithmetic. */
+static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
+{
+    return sim->falling ? find_on(sim, i, ev, sim->gravity) : find_on(sim, i, ev, NULL);
 }
 
 void edmd__set_recheck(edmd_sim *sim)

@@ -108,7 +108,9 @@ static motion motion_scales(const edmd_sim *sim)
 {
     double r_min = INFINITY, r_sum = 0.0, v_max = 0.0, m_sum = 0.0, mv2 = 0.0;
     for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
+        edmd__disc now = sim->disc[i]; /* (under gravity its speed at the current time) */
+        const edmd__disc *d = &now;
+        edmd__move(sim, &now, sim->time);
         double m = sim->tally[i].mass, ax = fabs(d->vx), ay = fabs(d->vy);
         r_min = d->r < r_min ? d->r : r_min;
         r_sum += d->r;
@@ -121,6 +123,13 @@ static motion motion_scales(const edmd_sim *sim)
     out.crossing = v_max > 0.0 ? r_min / v_max : INFINITY;
     out.reach = r_min * v_max;
     out.kinetic = mv2 > 0.0 ? r_sum / (double)sim->n * sqrt(m_sum / mv2) : INFINITY;
+    if (sim->falling) {
+        /* speeds change under gravity: the time of a fall from rest through a radius bounds
+         * both times (a disc at rest now moves that far within it) */
+        double G = fmax(fabs(sim->gravity[0]), fabs(sim->gravity[1]));
+        out.crossing = fmin(out.crossing, sqrt(r_min / G));
+        out.kinetic = fmin(out.kinetic, sqrt(r_sum / (double)sim->n / G));
+    }
     return out;
 }
 
@@ -246,8 +255,8 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
 static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
 {
     edmd__disc *di = &sim->disc[i], *dj = &sim->disc[j];
-    edmd__advance(di, sim->time);
-    edmd__advance(dj, sim->time);
+    edmd__move(sim, di, sim->time);
+    edmd__move(sim, dj, sim->time);
     double dx[2] = {dj->x - di->x, dj->y - di->y};
     /* The image of j that i hits: the one its cell offset says (see predict.c). */
     for (int axis = 0; axis < 2; ++axis) {
@@ -292,7 +301,7 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
 static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
 {
     edmd__disc *d = &sim->disc[i];
-    edmd__advance(d, sim->time);
+    edmd__move(sim, d, sim->time);
     int axis = wall / 2;
     double xi = sim->wall_restitution, tangential = sim->wall_tangential;
     if (edmd__tc_elastic(xi != 1.0 || tangential != 1.0, sim->time - sim->tally[i].t_last,
@@ -318,7 +327,7 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
 static void cross_event(edmd_sim *sim, int32_t i, int side)
 {
     edmd__disc *d = &sim->disc[i];
-    edmd__advance(d, sim->time);
+    edmd__move(sim, d, sim->time);
     int axis = side / 2;
     int wrap = edmd__grid_cross(&sim->grid, i, side);
     /* across a periodic edge the centre moves to the image on the far side */
@@ -520,7 +529,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         case EDMD__EV_PAIR:
             if (sim->disc[ev.pair_partner].version != ev.pair_version) {
                 sim->ledger.n_invalid++;
-                edmd__advance(&sim->disc[i], t);
+                edmd__move(sim, &sim->disc[i], t);
                 edmd__predict(sim, i);
                 continue;
             }
@@ -541,7 +550,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             cross_event(sim, i, ev.sub);
             break;
         case EDMD__EV_RECHECK:
-            edmd__advance(&sim->disc[i], t);
+            edmd__move(sim, &sim->disc[i], t);
             edmd__predict(sim, i);
             break;
         default: /* EDMD__EV_NONE has time +inf and is handled above */

@@ -31,6 +31,7 @@ edmd_def edmd_default_def(void)
     d.wall_restitution = 1.0;
     d.wall_tangential = 1.0;
     d.tc = 0.0;
+    d.gravity[0] = d.gravity[1] = 0.0;
     return d;
 }
 
@@ -367,8 +368,11 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     }
     sim->ledger.initial_kinetic_energy = edmd__sum_value(&energy);
     status = edmd__check_range(sim, msg, msg_size);
+    if (status == EDMD_OK)
+        status = edmd__check_gravity(sim, def->gravity, msg, msg_size);
     if (status != EDMD_OK)
         goto fail;
+    edmd__put_gravity(sim, def->gravity);
 
     int g = edmd__grid_init(&sim->grid, n, radii, sim->box, sim->periodic, &sim->disc[0].cell,
                             sizeof *sim->disc, msg, msg_size);
@@ -449,7 +453,7 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
 void edmd__sync_all(edmd_sim *sim, double t)
 {
     for (size_t i = 0; i < sim->n; ++i)
-        edmd__advance(&sim->disc[i], t);
+        edmd__move(sim, &sim->disc[i], t);
     sim->time = t;
 }
 
@@ -504,6 +508,74 @@ int edmd_set_tc(edmd_sim *sim, double tc)
     if (s == EDMD_OK)
         sim->tc = tc;
     return s;
+}
+
+/* The range rule of edmd.h for g: with G its largest component, G L^3 <= 1e200 and
+ * G r_min^3 >= 1e-200, i.e. sqrt(G L) L and sqrt(G r) r (the speed of a fall through the
+ * length, times the length) inside the speed x length rule. */
+int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_t msg_size)
+{
+    static const char axis_name[2] = {'x', 'y'};
+    for (int a = 0; a < 2; ++a)
+        if (!isfinite(g[a]))
+            return edmd__message(msg, msg_size, EDMD_ENONFINITE,
+                                 "gravity g%c = %g is not finite", axis_name[a], g[a]);
+    double G = fabs(g[0]) > fabs(g[1]) ? fabs(g[0]) : fabs(g[1]);
+    if (G == 0.0)
+        return EDMD_OK;
+    double length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
+    double r_min = INFINITY;
+    for (size_t i = 0; i < sim->n; ++i)
+        r_min = sim->disc[i].r < r_min ? sim->disc[i].r : r_min;
+    if (!(G * length * length * length <= RANGE_MAX * RANGE_MAX))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "gravity (%.17g, %.17g) times the cube of the box side %.17g is above "
+                             "the safe %g (a fall across the box would be too fast for the "
+                             "collision test); choose a time unit nearer the time of that fall",
+                             g[0], g[1], length, RANGE_MAX * RANGE_MAX);
+    if (!(G * r_min * r_min * r_min >= RANGE_MIN * RANGE_MIN))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "gravity (%.17g, %.17g) times the cube of the smallest radius %.17g "
+                             "is below the safe %g (a fall through one radius would be too slow "
+                             "for the collision test); choose a time unit nearer the time of "
+                             "that fall, or gravity 0",
+                             g[0], g[1], r_min, RANGE_MIN * RANGE_MIN);
+    return EDMD_OK;
+}
+
+void edmd__put_gravity(edmd_sim *sim, const double g[2])
+{
+    sim->gravity[0] = g[0];
+    sim->gravity[1] = g[1];
+    sim->falling = g[0] != 0.0 || g[1] != 0.0;
+}
+
+int edmd_set_gravity(edmd_sim *sim, const double g[2])
+{
+    if (!sim)
+        return EDMD_EINVAL;
+    if (!g)
+        return edmd__fail(sim, EDMD_EINVAL, "edmd_set_gravity: g is NULL");
+    int s = edmd__check_gravity(sim, g, sim->err, sizeof sim->err);
+    if (s != EDMD_OK || (g[0] == sim->gravity[0] && g[1] == sim->gravity[1]))
+        return s;
+    /* every disc to now on its old path, whose predictions then no longer hold */
+    edmd__sync_all(sim, sim->time);
+    double before = edmd__potential(sim, sim->gravity);
+    edmd__put_gravity(sim, g);
+    /* the potential of the discs where they are changes with the field: its work */
+    edmd__ledger_inject(&sim->ledger, edmd__potential(sim, sim->gravity) - before);
+    for (size_t i = 0; i < sim->n; ++i)
+        edmd__predict(sim, (int32_t)i);
+    return EDMD_OK;
+}
+
+void edmd_get_gravity(const edmd_sim *sim, double g[2])
+{
+    if (!sim || !g)
+        return;
+    g[0] = sim->gravity[0];
+    g[1] = sim->gravity[1];
 }
 
 size_t edmd_memory_usage(const edmd_sim *sim)

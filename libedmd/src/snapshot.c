@@ -27,7 +27,8 @@
 #include <unistd.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 3u /* 3: periodic image counts (2: cells as slots; 1: linked lists) */
+#define SNAP_VERSION 4u /* 4: gravity, injected energy (3: periodic image counts; 2: cells as
+                          * slots; 1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
@@ -61,7 +62,9 @@ static void get(cursor *c, void *p, size_t size)
  * queue's (each module lists its own, grid.h and queue.h). */
 #define SCALARS(X)                                                                          \
     X(sim->box) X(sim->periodic) X(sim->restitution) X(sim->wall_restitution)                \
-    X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder)      \
+    X(sim->wall_tangential) X(sim->tc)                                                      \
+    /* gravity */ X(sim->gravity)                                                           \
+    X(sim->origin) X(sim->time) X(sim->next_reorder)                                        \
     X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)
 
 static void put_event(cursor *c, const edmd__event *e)
@@ -184,10 +187,13 @@ static int read_header(const unsigned char *in, size_t size, uint64_t *payload, 
 #define LOAD_OVERLAP_TOLERANCE 1e-6
 
 /* How far the centre of disc d moved to time t may be off: the round-off of the times
- * (t and the disc's clock, each to about an ulp) times its speed. */
-static double drift(const edmd__disc *d, double t)
+ * (t and the disc's clock, each to about an ulp) times its speed (under gravity its largest
+ * on the way). */
+static double drift(const edmd_sim *sim, const edmd__disc *d, double t)
 {
-    return 4.0 * DBL_EPSILON * (fabs(t) + fabs(d->t)) * (fabs(d->vx) + fabs(d->vy));
+    double speed = fabs(d->vx) + fabs(d->vy) +
+                   (fabs(sim->gravity[0]) + fabs(sim->gravity[1])) * fabs(t - d->t);
+    return 4.0 * DBL_EPSILON * (fabs(t) + fabs(d->t)) * speed;
 }
 
 /* Disc d's centre between the walls, up to round-off of a restored state's coordinates and
@@ -226,10 +232,10 @@ static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
                                  "disc %zu: last collision at %.17g, after the time %.17g", who,
                                  t_last, sim->time);
         edmd__disc now = *d;
-        edmd__advance(&now, sim->time);
+        edmd__move(sim, &now, sim->time);
         /* a restored centre touches a wall within the round-off of a long run (sim.c's input
          * tolerance is for exact input), so one that close is judged on the wall itself */
-        inside(sim, &now, drift(d, sim->time), 1);
+        inside(sim, &now, drift(sim, d, sim->time), 1);
         int64_t image[2] = {sim->image[2 * i], sim->image[2 * i + 1]};
         int status = edmd__check_disc(sim->box, sim->periodic, who, &now, sim->tally[i].mass,
                                       image, msg, msg_size);
@@ -251,8 +257,8 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         const edmd__cell_member *cell = edmd__grid_member(&sim->grid, (int32_t)i);
         size_t who = (size_t)sim->id[i];
         edmd__disc now = *d;
-        edmd__advance(&now, sim->time);
-        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(d, sim->time)))
+        edmd__move(sim, &now, sim->time);
+        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(sim, d, sim->time)))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: centre (%.17g, %.17g) lies outside its cell (%d, %d)",
                                  who, now.x, now.y, (int)cell->cx, (int)cell->cy);
@@ -269,8 +275,8 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         double then = key < INFINITY ? key : (speed > 0.0 ? sim->time + 2.0 * wide / speed : key);
         if (then < INFINITY) {
             edmd__disc at = *d;
-            edmd__advance(&at, then);
-            double err = drift(d, then);
+            edmd__move(sim, &at, then);
+            double err = drift(sim, d, then);
             if (!edmd__grid_holds(&sim->grid, (int32_t)i, at.x, at.y, err) ||
                 !inside(sim, &at, err, 0))
                 return edmd__message(msg, msg_size, EDMD_ECORRUPT,
@@ -336,7 +342,7 @@ static int check_overlaps(edmd_sim *sim, char *msg, size_t msg_size)
         const edmd__disc *d = &sim->disc[i];
         horizon[i] = edmd__queue_key(&sim->queue, (int32_t)i) - time;
         r_min = fmin(r_min, d->r);
-        err = fmax(err, drift(d, time));
+        err = fmax(err, drift(sim, d, time));
     }
     /* the drift of two centres, relative to the smallest contact distance (at 1 nothing is
      * an overlap: a state that imprecise cannot be judged) */
@@ -425,6 +431,10 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     int status = check_ids(sim, msg, msg_size);
     if (status != EDMD_OK)
         return status;
+    /* gravity as edmd_set_gravity takes it (the discs' paths below depend on it) */
+    if (edmd__check_gravity(sim, sim->gravity, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    edmd__put_gravity(sim, sim->gravity);
     if (check_discs(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_range(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;

@@ -47,9 +47,9 @@ void edmd_get_positions(const edmd_sim *sim, double *out)
     const double t = sim->time;
     const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double dt = t - d->t;
-        double x = d->x + d->vx * dt, y = d->y + d->vy * dt;
+        edmd__disc d = sim->disc[i];
+        edmd__move(sim, &d, t);
+        double x = d.x, y = d.y;
         size_t k = (size_t)sim->id[i];
         int shift;
         out[2 * k] = px ? wrap(x, sim->box[0], &shift) : x;
@@ -62,15 +62,15 @@ void edmd_get_images(const edmd_sim *sim, int64_t *out)
     const double t = sim->time;
     const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double dt = t - d->t;
+        edmd__disc d = sim->disc[i];
+        edmd__move(sim, &d, t);
         size_t k = (size_t)sim->id[i];
         int sx = 0, sy = 0;
         /* the same wrap as edmd_get_positions, so that the two agree */
         if (px)
-            (void)wrap(d->x + d->vx * dt, sim->box[0], &sx);
+            (void)wrap(d.x, sim->box[0], &sx);
         if (py)
-            (void)wrap(d->y + d->vy * dt, sim->box[1], &sy);
+            (void)wrap(d.y, sim->box[1], &sy);
         out[2 * k] = sim->image[2 * i] + sx;
         out[2 * k + 1] = sim->image[2 * i + 1] + sy;
     }
@@ -82,8 +82,10 @@ void edmd_get_velocities(const edmd_sim *sim, double *out)
         return;
     for (size_t i = 0; i < sim->n; ++i) {
         size_t k = (size_t)sim->id[i];
-        out[2 * k] = sim->disc[i].vx;
-        out[2 * k + 1] = sim->disc[i].vy;
+        edmd__disc d = sim->disc[i];
+        edmd__move(sim, &d, sim->time);
+        out[2 * k] = d.vx;
+        out[2 * k + 1] = d.vy;
     }
 }
 
@@ -138,6 +140,7 @@ void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
     out->momentum[0] = out->momentum[1] = NAN;
     out->initial_kinetic_energy = l->initial_kinetic_energy;
     out->dissipated_energy = edmd__sum_value(&l->dissipated);
+    out->injected_energy = edmd__sum_value(&l->injected);
     for (int w = 0; w < 4; ++w)
         for (int a = 0; a < 2; ++a)
             out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
@@ -157,7 +160,9 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
         return;
     edmd__sum k = {0, 0}, px = {0, 0}, py = {0, 0};
     for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
+        edmd__disc now = sim->disc[i];
+        const edmd__disc *d = &now;
+        edmd__move(sim, &now, sim->time);
         double m = sim->tally[i].mass;
         edmd__sum_add(&k, 0.5 * m * (d->vx * d->vx + d->vy * d->vy));
         edmd__sum_add(&px, m * d->vx);
@@ -167,6 +172,23 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
     out->kinetic_energy = edmd__sum_value(&k);
     out->momentum[0] = edmd__sum_value(&px);
     out->momentum[1] = edmd__sum_value(&py);
+    out->potential_energy = sim->falling ? edmd__potential(sim, sim->gravity) : 0.0;
+}
+
+double edmd__potential(const edmd_sim *sim, const double g[2])
+{
+    if (g[0] == 0.0 && g[1] == 0.0)
+        return 0.0;
+    edmd__sum u = {0, 0};
+    for (size_t i = 0; i < sim->n; ++i) {
+        edmd__disc d = sim->disc[i];
+        edmd__move(sim, &d, sim->time);
+        /* the unwrapped centre: continuous in time, so that the sum is the potential */
+        double x = d.x + (double)sim->image[2 * i] * sim->box[0];
+        double y = d.y + (double)sim->image[2 * i + 1] * sim->box[1];
+        edmd__sum_add(&u, -sim->tally[i].mass * (g[0] * x + g[1] * y));
+    }
+    return edmd__sum_value(&u);
 }
 
 void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
@@ -192,9 +214,9 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
      * depend on the internal (spatial) order of the discs. */
     uint64_t discs = 0;
     for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double dt = sim->time - d->t;
-        double s[4] = {d->x + d->vx * dt, d->y + d->vy * dt, d->vx, d->vy};
+        edmd__disc d = sim->disc[i];
+        edmd__move(sim, &d, sim->time);
+        double s[4] = {d.x, d.y, d.vx, d.vy};
         uint64_t h = EDMD__FNV_OFFSET;
         h = edmd__fnv1a(h, &sim->id[i], sizeof sim->id[i]);
         h = edmd__fnv1a(h, s, sizeof s);
@@ -208,6 +230,8 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &discs, sizeof discs);
     h = edmd__fnv1a(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
+    if (sim->falling) /* (only then: a run without gravity keeps its hash of old) */
+        h = edmd__fnv1a(h, sim->gravity, sizeof sim->gravity);
     return h;
 }
 

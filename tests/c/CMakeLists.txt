@@ -5,7 +5,7 @@
 # test exits nonzero when any check failed.
 
 set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism prefetch images
-    snapshot guard null range discs)
+    snapshot guard null range discs gravity)
 
 function(edmd_c_test target source library)
   add_executable(${target} ${source})
@@ -34,8 +34,17 @@ else()
   set(EDMD_TEST_GUARD_COLLISIONS 1000000)
 endif()
 
+# test_gravity's energy and momentum balance: 10^6 collisions (10^5 under the sanitizers).
+if(EDMD_SANITIZE)
+  set(EDMD_TEST_GRAVITY_COLLISIONS 100000)
+else()
+  set(EDMD_TEST_GRAVITY_COLLISIONS 1000000)
+endif()
+
 foreach(name ${EDMD_C_TESTS})
-  if(name STREQUAL "ledger")
+  if(name STREQUAL "gravity")
+    add_test(NAME c_${name} COMMAND test_${name} ${EDMD_TEST_GRAVITY_COLLISIONS})
+  elseif(name STREQUAL "ledger")
     add_test(NAME c_${name} COMMAND test_${name} ${EDMD_TEST_LEDGER_COLLISIONS})
   elseif(name STREQUAL "guard")
     add_test(NAME c_${name} COMMAND test_${name} ${EDMD_TEST_GUARD_COLLISIONS})

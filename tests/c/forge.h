@@ -1,5 +1,5 @@
 /* Forging snapshots for tests: where each field of an edmd snapshot lies (the layout of
- * libedmd/src/snapshot.c, format version 3), typed reads and writes of a field, and the
+ * libedmd/src/snapshot.c, format version 4), typed reads and writes of a field, and the
  * checksum recomputed after an edit, so that a test reaches the loader's checks behind it
  * (as someone editing a file on purpose would). Shared by tests/c/test_snapshot.c and the
  * structure-aware fuzz target tests/fuzz/fuzz_snapshot.c. Needs the internal headers. */
@@ -21,7 +21,7 @@
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, origin, time,
+    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown;
@@ -49,7 +49,7 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
     FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
-    FORGE_STEP(tc, tc) FORGE_STEP(origin, origin) FORGE_STEP(time, time)
+    FORGE_STEP(tc, tc) FORGE_STEP(gravity, gravity) FORGE_STEP(origin, origin) FORGE_STEP(time, time)
     FORGE_STEP(next_reorder, next_reorder) FORGE_STEP(ledger, ledger)
     FORGE_STEP(grid_nx, grid.nx) FORGE_STEP(grid_ny, grid.ny) FORGE_STEP(grid_wx, grid.wx)
     FORGE_STEP(grid_wy, grid.wy) FORGE_STEP(grid_box, grid.box)
@@ -252,7 +252,8 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     switch (pick) {
     case 0: { /* a scalar double */
         const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
-                            m->wall_tangential, m->tc, m->origin, m->time, m->grid_wx,
+                            m->wall_tangential, m->tc, m->gravity, m->gravity + 8, m->origin,
+                            m->time, m->grid_wx,
                             m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
                             m->q_inv_delta};
         at = f[below(state, sizeof f / sizeof f[0])];

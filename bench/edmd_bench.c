@@ -7,6 +7,8 @@
  *   --equil C    equilibration, in collisions per disc (default 10)
  *   --measure C  measured stretch, in collisions per disc (default: enough for 2e6 collisions)
  *   --big R      make disc 0 R times larger than the others (the crater's projectile is 5x)
+ *   --gravity G  an acceleration (0, -G) (default 0; periodic: free fall, with --walls a gas
+ *                stratified with scale height kT / (m G))
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
  * velocities at kT = 1, unit masses. Prints one line of results (or JSON with --json). */
 #define _POSIX_C_SOURCE 200112L
@@ -55,6 +57,7 @@ int main(int argc, char **argv)
     size_t n = 10000;
     double phi = 0.45, equil = 10.0, measure = -1.0;
     int walls = 0, json = 0;
+    double gravity = 0.0;
     double big = 1.0;
     uint64_t seed = 1;
     for (int k = 1; k < argc; ++k) {
@@ -72,11 +75,13 @@ int main(int argc, char **argv)
             seed = strtoull(argv[++k], NULL, 10);
         else if (!strcmp(argv[k], "--big") && k + 1 < argc)
             big = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--gravity") && k + 1 < argc)
+            gravity = atof(argv[++k]);
         else if (!strcmp(argv[k], "--json"))
             json = 1;
         else {
             fprintf(stderr, "usage: %s [--n N] [--phi F] [--walls] [--equil C] [--measure C] "
-                            "[--seed S] [--big R] [--json]\n", argv[0]);
+                            "[--seed S] [--big R] [--gravity G] [--json]\n", argv[0]);
             return 2;
         }
     }
@@ -111,6 +116,7 @@ int main(int argc, char **argv)
     def.radii = radii;
     def.box[0] = def.box[1] = L;
     def.periodic = periodic;
+    def.gravity[1] = -gravity;
     edmd_sim *sim;
     t0 = now();
     if ((status = edmd_create(&def, &sim, msg, sizeof msg)))
@@ -140,7 +146,9 @@ int main(int argc, char **argv)
     double inval = (double)(b.n_invalid - a.n_invalid);
     double bytes = (double)edmd_memory_usage(sim) / (double)n;
     double peak = peak_rss();
-    double drift = (b.kinetic_energy - b.initial_kinetic_energy) / b.initial_kinetic_energy;
+    /* (without gravity and dissipation all three terms but the kinetic energy are 0) */
+    double drift = (b.kinetic_energy + b.potential_energy - a.kinetic_energy - a.potential_energy) /
+                   a.kinetic_energy;
     if (json)
         printf("{\"n\": %zu, \"phi\": %.4f, \"walls\": %d, \"seconds\": %.6f, "
                "\"collisions\": %.0f, \"collisions_per_s\": %.1f, \"events_per_s\": %.1f, "

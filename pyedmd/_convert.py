@@ -121,6 +121,14 @@ def box(box):
     return float(arr[0]), float(arr[1])
 
 
+def pair(name, value):
+    """A pair of floats (x, y), e.g. an acceleration; ValueError naming `name` otherwise."""
+    arr = float_array(name, value)
+    if arr.shape != (2,):
+        raise ValueError(f"{name} must be a pair (x, y), got shape {arr.shape}")
+    return float(arr[0]), float(arr[1])
+
+
 def count(name, value):
     """A non-negative integer that fits in uint64, or None."""
     if value is None:

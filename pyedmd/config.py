@@ -88,6 +88,9 @@ wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
 wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
 tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
 
+[gravity]
+g = [0.0, 0.0]                    # uniform acceleration [gx, gy] (length/time^2); [0, 0]: none
+
 # Every criterion here counts since the start of the simulation (time 0), also after
 # --resume; the first reached wins. (pyedmd.Gas.run takes the same names with the same
 # meanings; only there do `collisions`, `events` and `duration` count from the call.)
@@ -115,8 +118,8 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 """
 
 _SCHEMA = {
-    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "stop",
-         "sampling", "output"},
+    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "gravity",
+         "stop", "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -124,6 +127,7 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
+    "gravity": {"g"},
     "stop": set(driver.names("creation")),
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
@@ -286,7 +290,7 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "stop",
+    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity", "stop",
                     "sampling", "output"):
         table = raw.get(section, {})
         if not isinstance(table, dict):
@@ -407,6 +411,12 @@ def normalise(raw, source="<config>") -> dict:
         co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
     co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
 
+    gr = cfg["gravity"]
+    g = gr.get("g", [0.0, 0.0])
+    if not (isinstance(g, list) and len(g) == 2):
+        raise ConfigError(f"{source} [gravity]: g must be [gx, gy], got {_show(g)}")
+    gr["g"] = [_num({"g": x}, "g", f"{source} [gravity]") for x in g]
+
     st = cfg["stop"]
     where = f"{source} [stop]"
     if not st:
@@ -510,7 +520,8 @@ def build_gas(cfg):
 
     co = cfg["collisions"]
     params = dict(restitution=co["restitution"], wall_restitution=co["wall_restitution"],
-                  wall_tangential=co["wall_tangential"], tc=co["tc"])
+                  wall_tangential=co["wall_tangential"], tc=co["tc"],
+                  gravity=tuple(cfg["gravity"]["g"]))
     pl = cfg["placement"]
     if pl["method"] == "file":
         return pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]), **params)
@@ -709,7 +720,8 @@ def _flat(cfg):
     """{'[section] key': value} of the settings that make the run what it is (everything but
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "sampling"):
+    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
+                    "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
     from_discs = cfg.get("species_table") == "discs"
@@ -751,6 +763,7 @@ def gas_differences(gas, cfg):
             ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
     for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
         rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    rows.append(("[gravity] g", [float(x) for x in gas.gravity], cfg["gravity"]["g"]))
     if len(gas) == n:
         radii, species, masses = _radii(cfg)
         for name, have, want in (("radii", gas.radii, radii), ("masses", gas.masses, masses),

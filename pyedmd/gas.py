@@ -40,6 +40,8 @@ class Stats:
     kinetic_energy: float
     initial_kinetic_energy: float
     dissipated_energy: float
+    injected_energy: float
+    potential_energy: float
     momentum: np.ndarray
     wall_impulse: np.ndarray
     virial: float
@@ -173,6 +175,9 @@ class Gas:
         walls; None: all 0. A position given outside the box on a periodic axis is wrapped
         into it and the wrap is added to its count, so :attr:`unwrapped_positions` starts
         where the positions were given.
+    gravity : (float, float)
+        A uniform acceleration (gx, gy) (length/time^2) on every disc; (0, 0): none. Discs
+        fly on parabolas; see :attr:`gravity` and :attr:`potential_energy`.
 
     Notes
     -----
@@ -204,6 +209,7 @@ class Gas:
         tc=0.0,
         species=None,
         images=None,
+        gravity=(0.0, 0.0),
     ):
         pos = cv.float_array("positions", positions)
         if pos.ndim != 2 or pos.shape[1] != 2:
@@ -224,6 +230,7 @@ class Gas:
             ("tc", tc),
         ):
             params[name] = cv.number(name, value)
+        g = cv.pair("gravity", gravity)
 
         d = ffi.new("edmd_def *")
         d[0] = lib.edmd_default_def()
@@ -264,6 +271,7 @@ class Gas:
         d.wall_restitution = params["wall_restitution"]
         d.wall_tangential = params["wall_tangential"]
         d.tc = params["tc"]
+        d.gravity[0], d.gravity[1] = g
 
         out = ffi.new("edmd_sim **")
         msg = new_msg()
@@ -505,6 +513,21 @@ class Gas:
     def tc(self, value):
         check_sim(lib.edmd_set_tc(self._sim, cv.number("tc", value)), self._sim)
 
+    @property
+    def gravity(self) -> np.ndarray:
+        """The uniform acceleration (gx, gy) on every disc, shape (2,), float64
+        (length/time^2); (0, 0): none. A copy. Settable between runs: the change of the
+        potential energy of the discs where they are is booked as injected energy, so that
+        kinetic + potential + dissipated - injected keeps its value across the change."""
+        g = ffi.new("double[2]")
+        lib.edmd_get_gravity(self._sim, g)
+        return np.array([g[0], g[1]], dtype=np.float64)
+
+    @gravity.setter
+    def gravity(self, value):
+        g = ffi.new("double[2]", list(cv.pair("gravity", value)))
+        check_sim(lib.edmd_set_gravity(self._sim, g), self._sim)
+
     # -----------------------------------------------------------------------------------------
     # bookkeeping: kinetic_energy, momentum, wall_impulse and stats() sum over the discs
     # (edmd_get_stats, O(N) per call: use stats() to read everything at once); the counters,
@@ -530,6 +553,8 @@ class Gas:
             kinetic_energy=float(st.kinetic_energy),
             initial_kinetic_energy=float(st.initial_kinetic_energy),
             dissipated_energy=float(st.dissipated_energy),
+            injected_energy=float(st.injected_energy),
+            potential_energy=float(st.potential_energy),
             momentum=np.array([st.momentum[0], st.momentum[1]], dtype=np.float64),
             wall_impulse=np.array(
                 [[st.wall_impulse[w][0], st.wall_impulse[w][1]] for w in range(4)],
@@ -565,6 +590,19 @@ class Gas:
         """Energy lost in inelastic disc-disc and disc-wall collisions since creation
         (energy); kinetic + dissipated = initial."""
         return float(self._counters().dissipated_energy)
+
+    @property
+    def injected_energy(self) -> float:
+        """Energy put in (negative: taken out) from outside since creation (energy): under
+        gravity, the change of the potential energy at each change of :attr:`gravity`."""
+        return float(self._counters().injected_energy)
+
+    @property
+    def potential_energy(self) -> float:
+        """Potential energy in the field of gravity, sum of -m g . x over the unwrapped
+        centres (energy); 0 without gravity. kinetic + potential + dissipated - injected is
+        the kinetic plus the potential energy at creation."""
+        return float(self._stats().potential_energy)
 
     @property
     def momentum(self) -> np.ndarray:

@@ -74,6 +74,9 @@ def calls(gas, tmp):
     prop("initial_kinetic_energy", lambda k: k == ke0)
     prop("dissipated_energy", lambda d: abs(d) < 1e-9 * ke0)
     prop("momentum", finite)
+    prop("gravity", lambda g: not g.any())
+    prop("potential_energy", lambda u: u == 0.0)
+    prop("injected_energy", lambda e: e == 0.0)
     prop("virial", math.isfinite)
     prop("max_overlap", lambda m: m < 1e-9)
     for name in ("n_collisions", "n_wall_collisions", "n_events"):

@@ -627,6 +627,64 @@ def dissipation(out, n=2000, seed=1, fraction=0.1, v0=1.0, heavy=4.0,
 _CRATER_FRACTION = 0.5  # the bed's wall-margin fraction (report sec. 6)
 
 
+def gravity_column(n=400, width=20.0, height=300.0, g=0.02, seed=0, equilibrate=5000.0,
+                   production=5000.0, every=1.0, nblocks=10, bin_width=2.0, fill=1.0 / 3.0):
+    """An elastic gas in a column under gravity (0, -g) (length/time^2): ``n`` discs of
+    radius 1/2 and mass 1, periodic in x (side ``width``), walls at y = 0 and ``height``,
+    placed at random in its lower ``fill`` (so that the fall heats the gas little) with
+    Maxwell velocities at kT = 1, run for ``equilibrate`` (time) and
+    then sampled every ``every`` over ``production`` in ``nblocks`` blocks. Returns numbers:
+    the bin edges of the centres' heights (``bin_width`` wide over [r, height - r]); per block
+    the counts and the summed m v^2 / 2 in each bin, the time-averaged net y force of the
+    floor and ceiling on the discs (minus the y impulse the walls took, per time); kT over the
+    production; and the residual of the exact momentum balance dP = M g t - wall impulses,
+    and of kinetic + potential = constant, each relative to its scale."""
+    import pyedmd
+
+    r = 0.5
+    pos = pyedmd.random_positions(n, r, region=(0.0, width, 0.0, fill * height), seed=seed,
+                                  periodic=(True, False))
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
+    gas = pyedmd.Gas(pos, vel, r, box=(width, height), periodic=(True, False),
+                     gravity=(0.0, -g))
+    e0 = gas.kinetic_energy + gas.potential_energy
+    gas.run(until=equilibrate)
+    edges = np.arange(r, height - r + 1e-12, bin_width)
+    nbins = len(edges) - 1
+    counts = np.zeros((nblocks, nbins))
+    ke = np.zeros((nblocks, nbins))
+    force = np.zeros(nblocks)
+    frames = int(round(production / every))
+    per_block = max(frames // nblocks, 1)
+    start = gas.stats()
+    kinetic = 0.0
+    for b in range(nblocks):
+        mark = gas.stats()
+        for _ in range(per_block):
+            gas.run(until=gas.time + every)
+            y = gas.positions[:, 1]
+            v = gas.velocities
+            e = 0.5 * np.sum(v * v, axis=1)
+            k = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, nbins - 1)
+            counts[b] += np.bincount(k, minlength=nbins)
+            ke[b] += np.bincount(k, weights=e, minlength=nbins)
+            kinetic += float(np.sum(e))
+        now = gas.stats()
+        walls = now.wall_impulse[2:, 1].sum() - mark.wall_impulse[2:, 1].sum()
+        force[b] = -walls / (now.time - mark.time)
+    end = gas.stats()
+    t = end.time - start.time
+    walls = end.wall_impulse[:, 1].sum() - start.wall_impulse[:, 1].sum()
+    momentum = end.momentum[1] - start.momentum[1]
+    scale = float(np.abs(end.wall_impulse[:, 1]).max())
+    balance = (momentum - (-g * n * t - walls)) / scale
+    energy = (end.kinetic_energy + end.potential_energy - e0) / abs(e0)
+    return {"edges": edges, "counts": counts, "ke": ke, "force": force, "weight": n * g,
+            "kT": kinetic / (nblocks * per_block * n), "momentum_balance": balance,
+            "energy_balance": energy, "width": width, "height": height, "g": g, "n": n,
+            "radius": r, "frames": nblocks * per_block, "n_collisions": end.n_collisions}
+
+
 def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.5,
                tc_rel=1e-5, fraction=_CRATER_FRACTION, lattice=False):
     """The crater set-up: a bed of ``n`` discs at rest in [0, 1] x [0, 0.5] of a closed unit

@@ -1,0 +1,126 @@
+"""Gravity through pyedmd: Gas(gravity=...), gas.gravity, the energy and momentum accounts,
+snapshots, the TOML [gravity] section, and a fast variant of validation/11_gravity.py."""
+
+import math
+
+import numpy as np
+import pytest
+
+import pyedmd
+from pyedmd import config, errors
+from pyedmd import experiments as ex
+
+
+def one_disc(g, pos=(5.0, 2.0), vel=(0.5, 3.0), periodic=False):
+    return pyedmd.Gas([pos], [vel], 0.25, box=(10.0, 10.0), periodic=periodic, gravity=g)
+
+
+def test_parabola_and_getters():
+    gas = one_disc((0.1, -1.0))
+    assert isinstance(gas.gravity, np.ndarray) and list(gas.gravity) == [0.1, -1.0]
+    gas.run(until=4.0)
+    t = 4.0
+    assert gas.positions[0] == pytest.approx([5.0 + 0.5 * t + 0.05 * t * t,
+                                              2.0 + 3.0 * t - 0.5 * t * t], abs=1e-12)
+    assert gas.velocities[0] == pytest.approx([0.5 + 0.1 * t, 3.0 - t], abs=1e-12)
+    # kinetic + potential (-m g . x) conserved with elastic walls
+    e = gas.kinetic_energy + gas.potential_energy
+    assert e == pytest.approx(0.5 * (0.25 + 9.0) + 2.0 - 0.5, rel=1e-12)
+    g = gas.gravity
+    g[0] = 7.0  # a copy
+    assert gas.gravity[0] == 0.1
+
+
+def test_no_gravity_is_plain():
+    gas = one_disc((0.0, 0.0))
+    assert gas.potential_energy == 0.0 and gas.injected_energy == 0.0
+    plain = pyedmd.Gas([(5.0, 2.0)], [(0.5, 3.0)], 0.25, box=(10.0, 10.0))
+    assert gas.state_hash() == plain.state_hash()
+
+
+def test_change_between_runs_books_injected_energy():
+    gas = pyedmd.Gas(pyedmd.random_positions(60, 0.3, box=(10.0, 10.0), seed=3),
+                     pyedmd.maxwell_velocities(60, 1.0, seed=4), 0.3, box=(10.0, 10.0),
+                     restitution=0.9, wall_restitution=0.9, tc=1e-3, gravity=(0.0, -0.5))
+    def total(s):
+        return s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy
+    s0 = gas.stats()
+    e0 = s0.kinetic_energy + s0.potential_energy
+    assert total(s0) == pytest.approx(e0, rel=1e-15)
+    gas.run(collisions=5000)
+    before = gas.stats()
+    gas.gravity = (0.3, -1.0)
+    after = gas.stats()
+    assert after.injected_energy - before.injected_energy == pytest.approx(
+        after.potential_energy - before.potential_energy, rel=1e-12)
+    gas.run(collisions=5000)
+    s = gas.stats()
+    assert s.dissipated_energy > 0
+    assert total(s) == pytest.approx(e0, rel=1e-12)
+    # momentum: dP = M g t - wall impulses
+    t = s.time - after.time
+    dp = s.momentum - after.momentum
+    walls = s.wall_impulse.sum(axis=0) - after.wall_impulse.sum(axis=0)
+    assert dp == pytest.approx(60 * np.array([0.3, -1.0]) * t - walls,
+                               abs=1e-12 * np.abs(s.wall_impulse).max())
+
+
+def test_snapshot_and_copy_carry_gravity(tmp_path):
+    gas = one_disc((0.2, -2.0), periodic=(True, False))
+    gas.run(until=1.3)
+    for other in (gas.copy(), pyedmd.Gas.from_bytes(gas.to_bytes())):
+        assert list(other.gravity) == [0.2, -2.0]
+        assert other.state_hash() == gas.state_hash()
+    path = tmp_path / "g.edmd"
+    gas.save(path)
+    back = pyedmd.Gas.load(path)
+    gas.run(until=9.0)
+    back.run(until=9.0)
+    assert back.state_hash() == gas.state_hash()
+
+
+@pytest.mark.parametrize("bad, exc, word", [
+    ((math.nan, 0.0), errors.NonFiniteError, "gx"),
+    ((0.0, 1e300), errors.OutOfRangeError, "gravity"),
+    ((1.0, 2.0, 3.0), ValueError, "gravity"),
+    ("down", ValueError, "gravity"),
+])
+def test_bad_gravity(bad, exc, word):
+    gas = one_disc((0.0, -1.0))
+    with pytest.raises(exc, match=word):
+        gas.gravity = bad
+    assert list(gas.gravity) == [0.0, -1.0]
+    with pytest.raises(exc, match=word):
+        one_disc(bad)
+
+
+def test_resting_disc_is_jammed_not_spinning():
+    gas = pyedmd.Gas([(5.0, 0.25)], [(0.0, 0.0)], 0.25, box=(10.0, 10.0), gravity=(0, -1))
+    with pytest.raises(errors.JammedError):
+        gas.run(until=1.0)
+
+
+def test_toml_section():
+    text = ('[discs]\nn = 20\nradius = 0.02\n[gravity]\ng = [0.0, -9.81]\n'
+            '[stop]\nuntil = 0.1\n')
+    gas = config.build_gas(config.loads(text))
+    assert list(gas.gravity) == [0.0, -9.81]
+    assert list(config.build_gas(config.loads(text.replace(
+        "[gravity]\ng = [0.0, -9.81]\n", ""))).gravity) == [0.0, 0.0]
+    for bad in ("g = -9.81", "g = [0.0]", 'g = ["a", 1.0]', "g = [0.0, nan]", "h = [0, 1]"):
+        with pytest.raises(config.ConfigError, match="gravity"):
+            config.loads(text.replace("g = [0.0, -9.81]", bad))
+
+
+def test_column_fast():
+    """validation/11_gravity.py in seconds: the walls carry the weight, exact balances."""
+    o = ex.gravity_column(n=150, width=10.0, height=120.0, g=0.05, seed=5, equilibrate=500.0,
+                          production=1500.0, every=1.0, nblocks=6)
+    f = o["force"]
+    assert abs(f.mean() / o["weight"] - 1) < 4 * f.std(ddof=1) / math.sqrt(len(f)) / o["weight"]
+    assert abs(o["momentum_balance"]) < 1e-12 and abs(o["energy_balance"]) < 1e-12
+    # denser at the bottom, and uniformly hot
+    c = o["counts"].sum(axis=0)
+    assert c[2] > 3 * c[len(c) // 2]
+    kt = o["ke"].sum(axis=0)[:len(c) // 2] / c[:len(c) // 2]
+    assert np.all(np.abs(kt / o["kT"] - 1) < 0.15)

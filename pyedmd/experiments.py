@@ -637,8 +637,8 @@ def gravity_column(n=400, width=20.0, height=300.0, g=0.02, seed=0, equilibrate=
     the bin edges of the centres' heights (``bin_width`` wide over [r, height - r]); per block
     the counts and the summed m v^2 / 2 in each bin, the time-averaged net y force of the
     floor and ceiling on the discs (minus the y impulse the walls took, per time); kT over the
-    production; and the residual of the exact momentum balance dP = M g t - wall impulses,
-    and of kinetic + potential = constant, each relative to its scale."""
+    production; the residual of the exact momentum balance dP = M g t - wall impulses, and
+    of kinetic + potential = constant, each relative to its scale; the largest overlap."""
     import pyedmd
 
     r = 0.5
@@ -682,7 +682,8 @@ def gravity_column(n=400, width=20.0, height=300.0, g=0.02, seed=0, equilibrate=
     return {"edges": edges, "counts": counts, "ke": ke, "force": force, "weight": n * g,
             "kT": kinetic / (nblocks * per_block * n), "momentum_balance": balance,
             "energy_balance": energy, "width": width, "height": height, "g": g, "n": n,
-            "radius": r, "frames": nblocks * per_block, "n_collisions": end.n_collisions}
+            "radius": r, "frames": nblocks * per_block, "n_collisions": end.n_collisions,
+            "max_overlap": end.max_overlap}
 
 
 def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.5,

@@ -698,7 +698,8 @@ def to_atoms(gas):
 def from_atoms(gas_class, atoms, radii=None, masses=None, velocities=None, species=None,
                **params):
     """:meth:`pyedmd.Gas.from_atoms`, making the gas with ``gas_class``."""
-    unknown = set(params) - {"restitution", "wall_restitution", "wall_tangential", "tc"}
+    unknown = set(params) - {"restitution", "wall_restitution", "wall_tangential", "tc",
+                             "gravity"}
     if unknown:
         raise TypeError(f"from_atoms() got unexpected keyword arguments {sorted(unknown)}")
     n = len(atoms)

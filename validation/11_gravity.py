@@ -88,6 +88,8 @@ def main(argv=None):
                 abs(o["momentum_balance"]), 1e-12)
     ex.check_le("kinetic + potential energy conserved, relative", abs(o["energy_balance"]),
                 1e-12)
+    ex.check_le("largest overlap of two discs at contact (relative): no collision missed",
+                o["max_overlap"], 1e-9)
 
     # density profile
     edges, counts = o["edges"], o["counts"]
@@ -127,11 +129,15 @@ def main(argv=None):
     n_lda = lda / (per_area * (edges[1] - edges[0]))
     top = n_lda * math.pi * sigma**2 / 4.0 < 0.01
     if top.sum() >= 5:
-        # (the residual scatter scales the error: the counts of the sparse top are strongly
-        # correlated in time, which the block errors see only roughly)
-        coef, cov = np.polyfit(mid[keep][top], np.log(measured[top]), 1,
-                               w=measured[top] / err[top], cov=True)
-        rate, se_rate = -float(coef[0]), float(math.sqrt(cov[0, 0]))
+        # the error from the spread of the blocks' own rates: the counts of the sparse top
+        # are correlated in time and from bin to bin, which per-bin errors do not see
+        ys = mid[keep][top]
+        rate = -float(np.polyfit(ys, np.log(measured[top]), 1, w=np.sqrt(measured[top]))[0])
+        rates = []
+        for block in counts[:, keep][:, top]:
+            ok = block > 0
+            rates.append(-np.polyfit(ys[ok], np.log(block[ok]), 1, w=np.sqrt(block[ok]))[0])
+        se_rate = float(np.std(rates, ddof=1) / math.sqrt(nb))
         rate_lda = -float(np.polyfit(mid[keep][top], np.log(lda[top]), 1)[0])
         tol = 4.0 * se_rate + abs(rate_lda - g / kT)
         ex.check(f"dilute top (eta < 0.01, {int(top.sum())} bins): decay rate of n(y) = m g / kT "

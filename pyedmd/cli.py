@@ -383,7 +383,8 @@ def cmd_crater(args) -> int:
     s, script = _experiment("04_crater", experiments.crater, args, mass=args.mass, v0=args.v0,
                             stop=args.stop, sample_every=args.sample_every,
                             masses=args.masses, beds=args.beds, movie=args.movie,
-                            workers=args.workers, lattice=args.lattice)
+                            workers=args.workers, lattice=args.lattice,
+                            gravity=args.gravity)
     lines = [f"crater: {s['n']} bed discs (radius {s['radius']:.4g}, bed coverage "
              f"{s['bed_coverage']:.4g}), projectile mass {s['mass']:g} at v0 = {s['v0']:g}",
              f"stopped by {s['reason']} at t = {s['time']:.4g}; crater size {s['size']} "
@@ -775,6 +776,9 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
          "stop when this fraction of the initial energy is dissipated, in [0, 1]")
     _arg(p, "--sample-every", ex.crater, "sample_every", _pos_float,
          "interval between trajectory frames (time)")
+    _arg(p, "--gravity", ex.crater, "gravity", _nonneg_float,
+         "acceleration (0, -G) on every disc (length/time^2); > 0: the bed first settles "
+         "under its weight, then the impact")
     p.add_argument("--movie", metavar="FILE", nargs="?", const="crater.mp4", default=None,
                    help="also write the impact as a movie in DIR (default: none; without a "
                         "name crater.mp4), MP4 or GIF by its extension")

@@ -50,6 +50,8 @@ __all__ = [
     "crater_run",
     "crater_gas",
     "crater_size",
+    "gravity_column",
+    "settle_bed",
     "tc_share",
     "equilibrium_speeds",
     "mixture_speeds",
@@ -686,25 +688,52 @@ def gravity_column(n=400, width=20.0, height=300.0, g=0.02, seed=0, equilibrate=
             "max_overlap": end.max_overlap}
 
 
+def settle_bed(positions, r, gravity, restitution, tc, falls=20.0):
+    """A bed of discs of radius ``r`` at ``positions`` (at rest, in a closed unit box) left to
+    settle under gravity (0, -gravity) with restitution ``restitution`` everywhere and the
+    TC model at t_c = ``tc`` for ``falls`` times the time of a fall through the unit box.
+    Returns the gas (at rest up to the rattle of the TC model, speeds about gravity t_c)."""
+    import pyedmd
+
+    gas = pyedmd.Gas(positions, None, r, box=(1.0, 1.0), restitution=restitution,
+                     wall_restitution=restitution, wall_tangential=restitution, tc=tc,
+                     gravity=(0.0, -gravity))
+    gas.run(until=falls * math.sqrt(2.0 / gravity))
+    return gas
+
+
 def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.5,
-               tc_rel=1e-5, fraction=_CRATER_FRACTION, lattice=False):
+               tc_rel=1e-5, fraction=_CRATER_FRACTION, lattice=False, gravity=0.0):
     """The crater set-up: a bed of ``n`` discs at rest in [0, 1] x [0, 0.5] of a closed unit
     box at the report's wall-margin fraction ``fraction`` (radius r from its eq. 3), placed
     at random (seed) or, with ``lattice``, on a triangular lattice, and a projectile (the
     last disc, species 1) of radius ``size_ratio`` r and mass ``mass`` (bed discs: mass 1)
     at (0.5, 0.75) with velocity (0, -v0) (length/time). Every collision has restitution
     ``restitution`` (disc-disc; walls normal and tangential); TC-model time
-    t_c = tc_rel r / v0. Returns ``(gas, bed_positions, r)``."""
+    t_c = tc_rel r / v0. Returns ``(gas, bed_positions, r)``.
+
+    With ``gravity`` > 0 (length/time^2) everything falls with (0, -gravity): the bed first
+    settles under its weight (:func:`settle_bed`, with t_c = 0.05 sqrt(r / gravity), under
+    which a disc resting on the floor rattles cheaply, since the rattle takes an event per
+    t_c), and the impact then runs with the larger of the two t_c; ``bed_positions`` are the
+    settled ones."""
     import pyedmd
 
     _positive("v0", v0)
     _positive("mass", mass)
+    if not (math.isfinite(gravity) and gravity >= 0.0):
+        raise ValueError(f"gravity must be a finite number >= 0, got {gravity!r}")
     r = pyedmd.packing_radius(n, fraction, region=(0.0, 1.0, 0.0, 0.5),
                               walls=(True, True, True, False))
     bed = _place(n, r, (0.0, 1.0, 0.0, 0.5 + r), seed, lattice, fraction)
+    tc = tc_rel * r / v0
+    bed_vel = np.zeros((n, 2))
+    if gravity > 0.0:
+        tc = max(tc, 0.05 * math.sqrt(r / gravity))
+        settled = settle_bed(bed, r, gravity, restitution, tc)
+        bed, bed_vel = settled.positions, settled.velocities
     pos = np.vstack([bed, [[0.5, 0.75]]])
-    vel = np.zeros((n + 1, 2))
-    vel[-1] = (0.0, -v0)
+    vel = np.vstack([bed_vel, [[0.0, -v0]]])
     radii = np.full(n + 1, r)
     radii[-1] = size_ratio * r
     masses = np.ones(n + 1)
@@ -713,36 +742,43 @@ def crater_gas(n=2000, mass=25.0, v0=5.0, seed=0, size_ratio=5.0, restitution=0.
     species[-1] = 1
     gas = pyedmd.Gas(pos, vel, radii, masses=masses, species=species, box=(1.0, 1.0),
                      restitution=restitution, wall_restitution=restitution,
-                     wall_tangential=restitution, tc=tc_rel * r / v0)
+                     wall_tangential=restitution, tc=tc, gravity=(0.0, -gravity))
     return gas, bed, r
 
 
-def crater_size(gas, n):
+def crater_size(gas, n, bed=None):
     """The crater size: the number of bed discs (the first ``n``) that collided at least
-    once (a disc at rest moves only when hit)."""
-    return int(np.count_nonzero(gas.collision_counts[:n]))
+    once (a disc at rest moves only when hit). Under gravity the discs of a settled bed
+    rattle and collide without the impact: there, with ``bed`` the settled positions, it is
+    the number of bed discs moved further than their radius from them."""
+    if bed is None or not gas.gravity.any():
+        return int(np.count_nonzero(gas.collision_counts[:n]))
+    moved = np.hypot(*(gas.positions[:n] - np.asarray(bed)[:n]).T)
+    return int(np.count_nonzero(moved > gas.radii[:n]))
 
 
 def crater_run(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0, restitution=0.5,
-               tc_rel=1e-5, collisions=None):
-    """One impact (see :func:`crater_gas`), run until the fraction ``stop`` of the initial
-    energy is dissipated (or ``collisions`` collisions, a guard). Returns ``(gas, bed
-    positions, r, run result)``."""
-    gas, bed, r = crater_gas(n, mass, v0, seed, size_ratio, restitution, tc_rel)
+               tc_rel=1e-5, collisions=None, gravity=0.0):
+    """One impact (see :func:`crater_gas`; with ``gravity`` > 0 into a bed settled under
+    its weight), run until the fraction ``stop`` of the initial energy is dissipated (or
+    ``collisions`` collisions, a guard). Returns ``(gas, bed positions, r, run result)``."""
+    gas, bed, r = crater_gas(n, mass, v0, seed, size_ratio, restitution, tc_rel,
+                             gravity=gravity)
     res = gas.run(dissipated=stop, collisions=collisions)
     return gas, bed, r, res
 
 
 def crater_impact(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0,
-                  restitution=0.5, tc_rel=1e-5):
+                  restitution=0.5, tc_rel=1e-5, gravity=0.0):
     """One impact (:func:`crater_run`). Returns plain numbers: ``size`` (the crater size,
     :func:`crater_size`), ``time`` (time), ``n_collisions``, ``dissipated_fraction``,
     ``reason``, ``state_hash`` (proves a rerun is bitwise identical). Picklable: the unit of
     :mod:`pyedmd.scan` crater scans."""
-    gas, _, r, res = crater_run(n, mass, v0, seed, stop, size_ratio, restitution, tc_rel)
+    gas, bed, r, res = crater_run(n, mass, v0, seed, stop, size_ratio, restitution, tc_rel,
+                                  gravity=gravity)
     st = gas.stats()
     return {
-        "size": crater_size(gas, n),
+        "size": crater_size(gas, n, bed),
         "time": st.time,
         "n_collisions": st.n_collisions,
         "dissipated_fraction": st.dissipated_energy / st.initial_kinetic_energy,
@@ -754,8 +790,9 @@ def crater_impact(n=2000, mass=25.0, v0=5.0, seed=0, stop=0.9, size_ratio=5.0,
 
 def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
            masses=None, beds=4, movie=None, executor=None, workers=None, progress="auto",
-           checkpoint=None, lattice=False, force=False):
-    """Experiment 4 (report sec. 6, Figs. 4-6): crater formation.
+           checkpoint=None, lattice=False, force=False, gravity=0.0):
+    """Experiment 4 (report sec. 6, Figs. 4-6): crater formation (with ``gravity`` > 0, into
+    a bed first settled under its weight: :func:`crater_gas`).
 
     One impact of a projectile of mass ``mass`` (radius 5 r, bed discs mass 1) at speed
     ``v0`` (length/time) into a bed of ``n`` discs (see :func:`crater_gas`; the bed is the
@@ -781,7 +818,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     o = Output(out, force=force)
     if movie:
         movie_path = o.name(movie)
-    gas, bed, r = crater_gas(n, mass, v0, _single(seed), lattice=lattice)
+    gas, bed, r = crater_gas(n, mass, v0, _single(seed), lattice=lattice, gravity=gravity)
     labels = {0: "bed", 1: "projectile"}
     fig, _, _ = plot.plot_discs(gas, color_by="species", labels=labels,
                                 title=f"before impact: {n} bed discs, projectile mass {mass:g}")
@@ -799,7 +836,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
         res = _progress.run(gas, dissipated=stop, sample_every=sample_every,
                             on_sample=on_sample, progress=progress, desc="crater",
                             checkpoint=checkpoint)
-    size = crater_size(gas, n)
+    size = crater_size(gas, n, bed)
     fig, _, _ = plot.plot_discs(
         gas, color_by="collisions",
         title=f"projectile mass {mass:g}, v0 = {v0:g}: crater size {size} "
@@ -812,7 +849,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
         "bed_coverage": float(n * math.pi * r * r / 0.5), "coverage": _coverage(gas),
         "placement": "lattice" if lattice else "random", "size": size, "time": gas.time,
         "reason": res.reason, "n_collisions": gas.n_collisions, "frames": traj.n_frames,
-        "sample_every": sample_every,
+        "sample_every": sample_every, "gravity": gravity,
     }
     if movie:
         summary["movie"] = o.add(plot.animate(o.name("crater.extxyz"), movie_path,
@@ -821,7 +858,7 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
         from . import scan
 
         table = scan.run_scan(crater_impact, scan.grid(n=[n], mass=list(masses), v0=[v0],
-                                                       stop=[stop]),
+                                                       stop=[stop], gravity=[gravity]),
                               repeats=beds, base_seed=seed, executor=executor,
                               workers=workers, progress=progress, desc="crater scan")
         table.to_csv(o.path("crater_scan.csv"))

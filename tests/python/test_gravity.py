@@ -124,3 +124,17 @@ def test_column_fast():
     assert c[2] > 3 * c[len(c) // 2]
     kt = o["ke"].sum(axis=0)[:len(c) // 2] / c[:len(c) // 2]
     assert np.all(np.abs(kt / o["kT"] - 1) < 0.15)
+
+
+def test_crater_bed_settles_then_impact():
+    n, g = 200, 1.0
+    r = pyedmd.packing_radius(n, 0.3, region=(0.0, 1.0, 0.0, 0.5), walls=(True, True, True, False))
+    bed = pyedmd.random_positions(n, r, region=(0.0, 1.0, 0.0, 0.5), seed=3)
+    settled = ex.settle_bed(bed, r, g, 0.5, 0.05 * math.sqrt(r / g))
+    # at rest under its weight: the rattle of the TC model is far below a fall through a radius
+    assert settled.kinetic_energy / n < 1e-3 * g * r
+    assert settled.positions[:, 1].max() < bed[:, 1].max()
+    gas, bed2, r2, res = ex.crater_run(n=n, mass=25.0, v0=5.0, seed=1, gravity=g)
+    assert res.reason == "dissipated" and list(gas.gravity) == [0.0, -g]
+    assert 0 < ex.crater_size(gas, n, bed2) <= n
+    assert np.all(gas.positions[:n, 1] >= r2 * (1 - 1e-9))

@@ -801,6 +801,15 @@ def _expected_end(gas, st):
     return min(ends) if ends else math.inf
 
 
+def _energy_balance(s, u0):
+    """kinetic + potential + dissipated - injected against its value at creation (kinetic
+    plus potential u0), relative; 0 for a system that started without energy."""
+    e0 = s.initial_kinetic_energy + u0
+    e = s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy
+    scale = s.initial_kinetic_energy + abs(u0)
+    return (e - e0) / scale if scale > 0 else 0.0
+
+
 def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=False,
                checkpoint_every=None, echo=print, force=False) -> dict:
     """Run a normalised configuration; return the summary dict (also written as
@@ -869,6 +878,10 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
             os.remove(ckpt)
         gas = build_gas(cfg)
         resumed_from = None
+    # the potential energy at creation, the reference of the energy balance under gravity
+    # (a checkpoint does not keep it: a resumed run with gravity reports no balance)
+    u0 = gas.potential_energy if resumed_from is None else (0.0 if not gas.gravity.any()
+                                                            else math.nan)
     traj = None
     last = {"time": None}
     every = cfg["sampling"]["every"]
@@ -959,8 +972,8 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "n_events": s.n_events, "mean_collisions": 2.0 * s.n_collisions / len(gas),
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
         s.initial_kinetic_energy, "dissipated_energy": s.dissipated_energy,
-        "energy_balance": (s.kinetic_energy + s.dissipated_energy) /
-        s.initial_kinetic_energy - 1.0 if s.initial_kinetic_energy > 0 else 0.0,
+        "potential_energy": s.potential_energy, "injected_energy": s.injected_energy,
+        "energy_balance": _energy_balance(s, u0),
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
         "max_overlap": s.max_overlap,
         # rates of this process only: a resumed run's totals include earlier processes

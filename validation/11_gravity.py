@@ -71,8 +71,8 @@ def main(argv=None):
         params = dict(n=400, width=20.0, height=300.0, g=0.02, equilibrate=5000.0,
                       production=5000.0, every=1.0, nblocks=10)
     else:
-        params = dict(n=1500, width=50.0, height=400.0, g=0.02, equilibrate=20000.0,
-                      production=40000.0, every=2.0, nblocks=20)
+        params = dict(n=1000, width=50.0, height=300.0, g=0.02, equilibrate=20000.0,
+                      production=30000.0, every=2.0, nblocks=20)
     ex.params = params
     seed = C.member_seeds(args, 1)[0]
     o = C.run_calls(member, [(seed, params)], args)[0]

@@ -98,10 +98,13 @@ static inline int gather_own(const edmd__grid *g, size_t c, int32_t i, int32_t *
  * rejections are both roots computed (packed, no branch per lane); its gain is measured in
  * bench/README.md (SSE2, two candidates per step). The list is padded to even length with disc i
  * itself, which every test rejects (b = 0). */
-static inline void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i,
-                                 double xi, double yi, double vxi, double vyi, double ti,
-                                 double ri, const double *g, double *best_io,
-                                 int32_t *partner_io)
+static inline
+#if defined(__GNUC__)
+    __attribute__((always_inline))
+#endif
+void test_gathered(const edmd__disc *disc, int32_t *cand, int n, int32_t i, double xi,
+                   double yi, double vxi, double vyi, double ti, double ri, const double *g,
+                   double *best_io, int32_t *partner_io)
 {
     double best = *best_io;
     int32_t won = *partner_io;
@@ -175,8 +178,11 @@ static inline void test_gathered(const edmd__disc *disc, int32_t *cand, int n, i
 
 /* Scan the small discs of the cells within `reach` cells of disc i's (1: the 3 x 3 block of
  * a small disc; more for a big one). */
-static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, const double *grav,
-                              best_event *b)
+static inline
+#if defined(__GNUC__)
+    __attribute__((always_inline))
+#endif
+void scan_block(const edmd_sim *sim, int32_t i, int32_t reach, const double *grav, best_event *b)
 {
     const edmd__grid *g = &sim->grid;
     const edmd__disc *disc = sim->disc;
@@ -227,9 +233,22 @@ static inline void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, con
     b->pair_partner = partner;
 }
 
+/* Its two copies (the compiler would otherwise make one, testing `grav` inside the loops):
+ * the plain one and the one under gravity g. */
+static void scan_cells(const edmd_sim *sim, int32_t i, int32_t reach, best_event *b)
+{
+    scan_block(sim, i, reach, NULL, b);
+}
+
+static void scan_cells_falling(const edmd_sim *sim, int32_t i, int32_t reach, const double *g,
+                               best_event *b)
+{
+    scan_block(sim, i, reach, g, b);
+}
+
 /* Check the big discs whose cells lie within `reach` of disc i's cell. */
-static inline void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, const double *grav,
-                            best_event *b)
+static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, const double *grav,
+                     best_event *b)
 {
     const edmd__grid *g = &sim->grid;
     const edmd__disc *di = &sim->disc[i];
@@ -368,10 +387,16 @@ double find_on(const edmd_sim *sim, int32_t i, edmd__event *ev, const double *gr
     b.pair_dt = dt;
     b.pair_partner = -1;
     if (g->is_big[i]) {
-        scan_cells(sim, i, g->reach_small, grav, &b);
+        if (grav)
+            scan_cells_falling(sim, i, g->reach_small, grav, &b);
+        else
+            scan_cells(sim, i, g->reach_small, &b);
         scan_big(sim, i, g->reach_big, grav, &b);
     } else {
-        scan_cells(sim, i, 1, grav, &b);
+        if (grav)
+            scan_cells_falling(sim, i, 1, grav, &b);
+        else
+            scan_cells(sim, i, 1, &b);
         if (g->nbig)
             scan_big(sim, i, g->reach_small, grav, &b);
     }
@@ -405,10 +430,20 @@ double find_on(const edmd_sim *sim, int32_t i, edmd__event *ev, const double *gr
     return dt;
 }
 
+/* The copy under gravity, kept out of line so that the plain find() stays as compact as it
+ * was without it. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static double find_falling(const edmd_sim *sim, int32_t i, edmd__event *ev)
+{
+    return find_on(sim, i, ev, sim->gravity);
+}
+
 /* The one dispatch on gravity: the plain copy has none of its arithmetic. */
 static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return sim->falling ? find_on(sim, i, ev, sim->gravity) : find_on(sim, i, ev, NULL);
+    return sim->falling ? find_falling(sim, i, ev) : find_on(sim, i, ev, NULL);
 }
 
 void edmd__set_recheck(edmd_sim *sim)

@@ -11,9 +11,11 @@
  *    the predicting disc's time): walls, periodic axes, polydisperse.
  *  - A bed settles under its weight (inelastic, TC model); a disc exactly at rest on the
  *    floor ends the run with EDMD_EJAMMED instead of spinning.
- *  - Snapshot and clone round trips continue bitwise; bad g is refused with its code.
+ *  - Snapshot and clone round trips continue bitwise; bad g is refused with its code, on
+ *    creation, on edmd_set_gravity and in a forged snapshot.
  */
 #include "check.h"
+#include "forge.h"
 #include "gas_fixture.h"
 #include "internal.h"
 #include "predict.h"
@@ -391,6 +393,21 @@ static void test_snapshot_and_errors(void)
     CHECK_STATUS(edmd_set_gravity(copy, g2), EDMD_OK);
     CHECK(edmd_state_hash(copy) != h);
 
+    /* a forged acceleration is refused on load as edmd_set_gravity refuses it */
+    forge_map map;
+    CHECK(forge_map_of(buf, size, &map) == 0);
+    const double forged[] = {NAN, INFINITY, 1e300, -1e300};
+    for (int k = 0; k < 4; ++k) {
+        unsigned char *f = malloc(size);
+        memcpy(f, buf, size);
+        forge_set_f64(f, map.gravity + 8 * (size_t)(k % 2), forged[k]);
+        forge_reseal(f, size);
+        edmd_sim *out = NULL;
+        CHECK_STATUS(edmd_load(f, size, &out, msg, sizeof msg), EDMD_ECORRUPT);
+        CHECK_CONTAINS(msg, "gravity");
+        CHECK(out == NULL);
+        free(f);
+    }
     edmd_sim *bad = NULL;
     const double nan_g[2] = {NAN, 0.0}, huge_g[2] = {0.0, 1e300}, tiny_g[2] = {1e-250, 0.0};
     CHECK_STATUS(edmd_set_gravity(sim, nan_g), EDMD_ENONFINITE);

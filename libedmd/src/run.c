@@ -247,9 +247,13 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                       "a chain along which collisions repeat without end, or a light disc is "
                       "squeezed between a wall and a heavy one (a Zeno sequence); leave gaps "
                       "between the discs and the walls (e.g. a radius a little below the "
-                      "touching one) and avoid such mass ratios",
+                      "touching one) and avoid such mass ratios%s",
                       edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION, scale,
-                      involved, list);
+                      involved, list,
+                      sim->falling ? "; under gravity a disc at rest on a wall it is pressed "
+                                     "against collides there without end: start it a little "
+                                     "above, or moving"
+                                   : "");
 }
 
 static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)

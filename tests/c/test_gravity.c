@@ -354,6 +354,7 @@ static void test_bed(void)
     sim = one_disc(10.0, 5.0, 0.5, 0.0, 0.0, 0.5, 0, down);
     CHECK_STATUS(run_until(sim, 1.0), EDMD_EJAMMED);
     CHECK_CONTAINS(edmd_last_error(sim), "no progress");
+    CHECK_CONTAINS(edmd_last_error(sim), "under gravity a disc at rest on a wall");
     edmd_free(sim);
 }
 

@@ -324,6 +324,8 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
 static inline double first_reach(double d, double u, double a)
 {
     d = d > 0.0 ? d : 0.0;
+    if (a == 0.0) /* (the axis across g: the straight line, without the square root) */
+        return u < 0.0 ? d / -u : INFINITY;
     double disc = u * u - 2.0 * a * d;
     if (u < 0.0)
         return disc >= 0.0 ? 2.0 * d / (sqrt(disc) - u) : INFINITY;

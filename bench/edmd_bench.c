@@ -8,6 +8,8 @@
  *   --equil C    equilibration, in collisions per disc (default 10)
  *   --measure C  measured stretch, in collisions per disc (default: enough for 2e6 collisions)
  *   --big R      make disc 0 R times larger than the others (the crater's projectile is 5x)
+ *   --gravity G  an acceleration (0, -G) (default 0; periodic: free fall, with --walls a gas
+ *                stratified with scale height kT / (m G))
  *   --andersen NU  measure with the Andersen thermostat at kT = 1, NU kicks per disc per mean
  *                free time (that of the second half of the equilibration; default: off)
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
@@ -58,7 +60,7 @@ int main(int argc, char **argv)
     size_t n = 10000;
     double phi = 0.45, equil = 10.0, measure = -1.0;
     int walls = 0, json = 0;
-    double big = 1.0, andersen = 0.0;
+    double big = 1.0, andersen = 0.0, gravity = 0.0;
     uint64_t seed = 1;
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--n") && k + 1 < argc)
@@ -75,13 +77,15 @@ int main(int argc, char **argv)
             seed = strtoull(argv[++k], NULL, 10);
         else if (!strcmp(argv[k], "--big") && k + 1 < argc)
             big = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--gravity") && k + 1 < argc)
+            gravity = atof(argv[++k]);
         else if (!strcmp(argv[k], "--andersen") && k + 1 < argc)
             andersen = atof(argv[++k]);
         else if (!strcmp(argv[k], "--json"))
             json = 1;
         else {
             fprintf(stderr, "usage: %s [--n N] [--phi F] [--walls] [--equil C] [--measure C] "
-                            "[--seed S] [--big R] [--andersen NU] [--json]\n", argv[0]);
+                            "[--seed S] [--big R] [--gravity G] [--andersen NU] [--json]\n", argv[0]);
             return 2;
         }
     }
@@ -116,6 +120,7 @@ int main(int argc, char **argv)
     def.radii = radii;
     def.box[0] = def.box[1] = L;
     def.periodic = periodic;
+    def.gravity[1] = -gravity;
     edmd_sim *sim;
     t0 = now();
     if ((status = edmd_create(&def, &sim, msg, sizeof msg)))
@@ -159,8 +164,10 @@ int main(int argc, char **argv)
     double inval = (double)(b.n_invalid - a.n_invalid);
     double bytes = (double)edmd_memory_usage(sim) / (double)n;
     double peak = peak_rss();
-    double drift = (b.kinetic_energy + b.dissipated_energy - b.injected_energy -
-                    b.initial_kinetic_energy) / b.initial_kinetic_energy;
+    /* the energy identity over the measured stretch (edmd.h, edmd_stats) */
+    double drift = ((b.kinetic_energy + b.potential_energy + b.dissipated_energy - b.injected_energy) -
+                    (a.kinetic_energy + a.potential_energy + a.dissipated_energy - a.injected_energy)) /
+                   a.kinetic_energy;
     if (json)
         printf("{\"n\": %zu, \"phi\": %.4f, \"walls\": %d, \"seconds\": %.6f, "
                "\"collisions\": %.0f, \"collisions_per_s\": %.1f, \"events_per_s\": %.1f, "

@@ -88,6 +88,8 @@ wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
 wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
 tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
 
+[gravity]
+g = [0.0, 0.0]                    # uniform acceleration [gx, gy] (length/time^2); [0, 0]: none
 # The Andersen thermostat (omit the section: off): each disc, at Poisson times of `rate`,
 # gets a fresh Maxwell-Boltzmann velocity at `kT`; the energy it puts in is booked as
 # injected (run.json: injected_energy).
@@ -123,8 +125,8 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 """
 
 _SCHEMA = {
-    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "stop",
-         "sampling", "output", "thermostat"},
+    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "gravity",
+         "thermostat", "stop", "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -132,6 +134,7 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
+    "gravity": {"g"},
     "thermostat": {"kT", "rate", "seed"},
     "stop": set(driver.names("creation")),
     "sampling": {"every"},
@@ -295,8 +298,8 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "thermostat",
-                    "stop", "sampling", "output"):
+    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
+                    "thermostat", "stop", "sampling", "output"):
         table = raw.get(section, {})
         if not isinstance(table, dict):
             raise ConfigError(f"{source}: [{section}] must be a table")
@@ -416,6 +419,11 @@ def normalise(raw, source="<config>") -> dict:
         co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
     co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
 
+    gr = cfg["gravity"]
+    g = gr.get("g", [0.0, 0.0])
+    if not (isinstance(g, list) and len(g) == 2):
+        raise ConfigError(f"{source} [gravity]: g must be [gx, gy], got {_show(g)}")
+    gr["g"] = [_num({"g": x}, "g", f"{source} [gravity]") for x in g]
     th = cfg["thermostat"]
     where = f"{source} [thermostat]"
     if th:  # (the library checks the safe range when the gas is built)
@@ -527,7 +535,8 @@ def build_gas(cfg):
 
     co = cfg["collisions"]
     params = dict(restitution=co["restitution"], wall_restitution=co["wall_restitution"],
-                  wall_tangential=co["wall_tangential"], tc=co["tc"])
+                  wall_tangential=co["wall_tangential"], tc=co["tc"],
+                  gravity=tuple(cfg["gravity"]["g"]))
     pl = cfg["placement"]
     if pl["method"] == "file":
         return _thermostat(pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]),
@@ -738,7 +747,8 @@ def _flat(cfg):
     """{'[section] key': value} of the settings that make the run what it is (everything but
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "thermostat",
+    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
+                    "thermostat",
                     "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
@@ -781,6 +791,7 @@ def gas_differences(gas, cfg):
             ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
     for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
         rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    rows.append(("[gravity] g", [float(x) for x in gas.gravity], cfg["gravity"]["g"]))
     th, have = cfg.get("thermostat") or {}, gas.thermostat
     for key in ("kT", "rate"):
         rows.append((f"[thermostat] {key}", getattr(have, key, None), th.get(key)))
@@ -819,6 +830,15 @@ def _expected_end(gas, st):
             if rate > 0:
                 ends.append(gas.time + per_disc / rate)
     return min(ends) if ends else math.inf
+
+
+def _energy_balance(s, u0):
+    """kinetic + potential + dissipated - injected against its value at creation (kinetic
+    plus potential u0), relative; 0 for a system that started without energy."""
+    e0 = s.initial_kinetic_energy + u0
+    e = s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy
+    scale = s.initial_kinetic_energy + abs(u0)
+    return (e - e0) / scale if scale > 0 else 0.0
 
 
 def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=False,
@@ -889,6 +909,10 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
             os.remove(ckpt)
         gas = build_gas(cfg)
         resumed_from = None
+    # the potential energy at creation, the reference of the energy balance under gravity
+    # (a checkpoint does not keep it: a resumed run with gravity reports no balance)
+    u0 = gas.potential_energy if resumed_from is None else (0.0 if not gas.gravity.any()
+                                                            else math.nan)
     traj = None
     last = {"time": None}
     every = cfg["sampling"]["every"]
@@ -979,9 +1003,8 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "n_events": s.n_events, "mean_collisions": 2.0 * s.n_collisions / len(gas),
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
         s.initial_kinetic_energy, "dissipated_energy": s.dissipated_energy,
-        "injected_energy": s.injected_energy,
-        "energy_balance": (s.kinetic_energy + s.dissipated_energy - s.injected_energy) /
-        s.initial_kinetic_energy - 1.0 if s.initial_kinetic_energy > 0 else 0.0,
+        "potential_energy": s.potential_energy, "injected_energy": s.injected_energy,
+        "energy_balance": _energy_balance(s, u0),
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
         "max_overlap": s.max_overlap,
         # rates of this process only: a resumed run's totals include earlier processes

@@ -23,7 +23,7 @@ static void schedule(edmd_sim *sim)
         sim->kick[i] = a->on ? sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate) : INFINITY;
         if (sim->event[i].kind == EDMD__EV_KICK ||
             sim->kick[i] < edmd__queue_key(&sim->queue, i)) {
-            edmd__advance(&sim->disc[i], sim->time);
+            edmd__move(sim, &sim->disc[i], sim->time);
             edmd__predict(sim, i);
         }
     }
@@ -109,7 +109,7 @@ void edmd__andersen_kick(edmd_sim *sim, int32_t i)
 {
     edmd__andersen *a = &sim->andersen;
     edmd__disc *d = &sim->disc[i];
-    edmd__advance(d, sim->time);
+    edmd__move(sim, d, sim->time);
     double m = sim->tally[i].mass, sigma = sqrt(a->kT / m);
     double before = 0.5 * m * (d->vx * d->vx + d->vy * d->vy);
     d->vx = gsl_ran_gaussian_ziggurat(a->rng, sigma);

@@ -21,7 +21,7 @@
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc,
+    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity,
         andersen_kT, andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
@@ -52,7 +52,7 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
     FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
-    FORGE_STEP(tc, tc)
+    FORGE_STEP(tc, tc) FORGE_STEP(gravity, gravity)
     /* the thermostat: kT, rate, kicks, generator bytes g, g bytes of state */
     m->andersen_kT = at;
     m->andersen_rate = at + 8;
@@ -272,8 +272,8 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     switch (pick) {
     case 0: { /* a scalar double */
         const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
-                            m->wall_tangential, m->tc, m->andersen_kT, m->andersen_rate,
-                            m->origin, m->time, m->grid_wx,
+                            m->wall_tangential, m->tc, m->gravity, m->gravity + 8,
+                            m->andersen_kT, m->andersen_rate, m->origin, m->time, m->grid_wx,
                             m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
                             m->q_inv_delta};
         at = f[below(state, sizeof f / sizeof f[0])];

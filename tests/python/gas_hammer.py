@@ -76,6 +76,9 @@ def calls(gas, tmp):
     prop("injected_energy", lambda e: e == 0.0)
     prop("thermostat", lambda t: t is None)  # (set back to None: off, the gas stays elastic)
     prop("momentum", finite)
+    prop("gravity", lambda g: not g.any())
+    prop("potential_energy", lambda u: u == 0.0)
+    prop("injected_energy", lambda e: e == 0.0)
     prop("virial", math.isfinite)
     prop("max_overlap", lambda m: m < 1e-9)
     for name in ("n_collisions", "n_wall_collisions", "n_events"):

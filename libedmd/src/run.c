@@ -248,6 +248,17 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                           "that rapid repeated collisions become elastic",
                           edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION,
                           scale, involved, list, sim->restitution, sim->wall_restitution, sim->tc);
+    /* Under gravity the likeliest cause comes first, and the text is short enough that the
+     * whole of it, with STALL_NAMED ten-digit ids, fits the handle's message (EDMD__MSG). */
+    if (sim->falling)
+        return edmd__fail(sim, EDMD_EJAMMED,
+                          "no progress at t = %.17g: %llu events advanced the time by %.3g, "
+                          "less than %.3g of the time scale %.3g; %zu discs collided (discs %s): "
+                          "under gravity a disc at rest on a wall it is pressed against collides "
+                          "there without end: start it a little above, or moving; or they are "
+                          "jammed (a closed chain of touching discs, a Zeno squeeze): leave gaps",
+                          edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION,
+                          scale, involved, list);
     return edmd__fail(sim, EDMD_EJAMMED,
                       "no progress at t = %.17g: %llu events advanced the time by %.3g, less "
                       "than %.3g of the time scale %.3g (mean radius over rms speed); %zu discs "
@@ -255,13 +266,9 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                       "a chain along which collisions repeat without end, or a light disc is "
                       "squeezed between a wall and a heavy one (a Zeno sequence); leave gaps "
                       "between the discs and the walls (e.g. a radius a little below the "
-                      "touching one) and avoid such mass ratios%s",
+                      "touching one) and avoid such mass ratios",
                       edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION, scale,
-                      involved, list,
-                      sim->falling ? "; under gravity a disc at rest on a wall it is pressed "
-                                     "against collides there without end: start it a little "
-                                     "above, or moving"
-                                   : "");
+                      involved, list);
 }
 
 static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)

@@ -355,6 +355,9 @@ static void test_bed(void)
     CHECK_STATUS(run_until(sim, 1.0), EDMD_EJAMMED);
     CHECK_CONTAINS(edmd_last_error(sim), "no progress");
     CHECK_CONTAINS(edmd_last_error(sim), "under gravity a disc at rest on a wall");
+    /* the advice whole, not cut off by the message buffer */
+    CHECK_CONTAINS(edmd_last_error(sim), "start it a little above, or moving");
+    CHECK_CONTAINS(edmd_last_error(sim), "leave gaps");
     edmd_free(sim);
 }
 

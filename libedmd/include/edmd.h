@@ -280,10 +280,12 @@ EDMD_API void edmd_get_params(const edmd_sim *sim, double *restitution, double *
 /* ---- Gravity: a uniform acceleration g = (gx, gy) (length/time^2) acting on every disc.
  * Between events a disc flies on the parabola x(t) = x + v t + g t^2 / 2; the relative motion
  * of two discs stays a straight line. It works with walls, periodic axes (a periodic axis
- * along g is free fall: the speed grows without bound) and every restitution; a bed settles
- * under its weight with the TC model, each disc on the floor then rattling at intervals of
- * about t_c. A disc exactly at rest on a wall that g presses it against (gap 0, normal speed
- * 0) would collide there at one instant without end: such a run stops with EDMD_EJAMMED.
+ * along g is free fall: the speed grows without bound, and a run in which the speeds leave
+ * the safe range of the conventions above stops with EDMD_ERANGE, its discs at their last
+ * event) and every restitution; a bed settles under its weight with the TC model, each disc
+ * on the floor then rattling at intervals of about t_c. A disc exactly at rest on a wall that
+ * g presses it against (gap 0, normal speed 0) would collide there at one instant without
+ * end: such a run stops with EDMD_EJAMMED.
  * Safe range (EDMD_ERANGE, checked with the other units, edmd_create): g finite and either 0
  * or, with G the largest component in magnitude, G * max(Lx, Ly)^3 <= 1e200 (the speed a fall
  * across the box gives, sqrt(G L), times L stays within the speed x length rule) and

@@ -177,6 +177,27 @@ static int slowed_error(edmd_sim *sim, const motion *m, double start)
                       edmd__now(sim), m->reach, EDMD__RANGE_MIN);
 }
 
+/* Free fall along a periodic axis (a component of g on it) speeds the discs up without
+ * bound, out of the safe range that edmd_create checks (edmd.h), into a state that it, and
+ * edmd_load of a snapshot, would refuse. Such a run stops with EDMD_ERANGE, by the same rule
+ * (edmd__check_range) on the discs' velocities, checked where the motion scales are taken. */
+static int free_fall(const edmd_sim *sim)
+{
+    return sim->falling && (((sim->periodic & EDMD_PERIODIC_X) && sim->gravity[0] != 0.0) ||
+                            ((sim->periodic & EDMD_PERIODIC_Y) && sim->gravity[1] != 0.0));
+}
+
+static int fallen_error(edmd_sim *sim)
+{
+    char why[EDMD__MSG];
+    if (edmd__check_range(sim, why, sizeof why) == EDMD_OK)
+        return EDMD_OK;
+    return edmd__fail(sim, EDMD_ERANGE,
+                      "at t = %.17g free fall along a periodic axis has sped the discs out of the "
+                      "safe range: %s",
+                      edmd__now(sim), why);
+}
+
 /* The internal time beyond which positions lose precision: REBASE_AFTER_CROSSING crossing
  * times, or, when the caller's time is so large that a rebase cannot bring the internal time
  * that low (the origin keeps 20 bits of it, edmd__rebase), 2^-18 of the caller's time, so that
@@ -481,7 +502,9 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     double rebase_at = rebase_time(sim, crossing);
     double horizon = horizon_at(rebase_at, &g);
 
-    if ((status = slowed_error(sim, &start, -INFINITY)) != EDMD_OK)
+    const int falls = free_fall(sim);
+    if ((status = slowed_error(sim, &start, -INFINITY)) != EDMD_OK ||
+        (falls && (status = fallen_error(sim)) != EDMD_OK))
         goto done;
     for (;;) {
         if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE)
@@ -490,7 +513,8 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);
             motion scales = motion_scales(sim);
-            if ((status = slowed_error(sim, &scales, now0)) != EDMD_OK)
+            if ((status = slowed_error(sim, &scales, now0)) != EDMD_OK ||
+                (falls && (status = fallen_error(sim)) != EDMD_OK))
                 goto done;
             double dissipated = edmd__sum_value(&sim->ledger.dissipated);
             if (!stall_open || stall_count(sim) - stall_events >= stall_window) {

@@ -452,6 +452,38 @@ static void balances(void)
     balance(0.8, n_balance / 4, g);
 }
 
+/* Free fall along a periodic axis speeds the discs up without bound: in units where one fall
+ * across the box already nears the safe range of speed x length (G L^3 just inside its bound),
+ * the run stops with EDMD_ERANGE naming the fall, instead of running on into a state that
+ * edmd_create, and so edmd_load of its snapshot, refuses. The system stays usable. */
+static void test_fall_out_of_range(void)
+{
+    const double g[2] = {0.0, -1e199};
+    edmd_sim *sim = one_disc(1.0, 0.5, 0.5, 0.3, 0.0, 0.05, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, g);
+    if (!sim)
+        return;
+    CHECK_STATUS(run_until(sim, 1e-96), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "free fall");
+    CHECK_CONTAINS(edmd_last_error(sim), "safe");
+    double v[2];
+    edmd_get_velocities(sim, v);
+    CHECK(isfinite(v[1]) && v[1] < 0.0);
+    CHECK(edmd_time(sim) < 1e-96);
+    /* the state it stopped in is still one the engine reports consistently: a clone runs */
+    edmd_sim *copy = NULL;
+    CHECK_STATUS(edmd_clone(sim, &copy), EDMD_OK);
+    edmd_free(copy);
+    edmd_free(sim);
+
+    /* at an ordinary scale the same fall runs on (speed 1e3 after t = 1e3 is far inside) */
+    const double g1[2] = {0.0, -1.0};
+    sim = one_disc(1.0, 0.5, 0.5, 0.3, 0.0, 0.05, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, g1);
+    if (!sim)
+        return;
+    CHECK_STATUS(run_until(sim, 50.0), EDMD_OK);
+    edmd_free(sim);
+}
+
 int main(int argc, char **argv)
 {
     n_balance = argc > 1 ? strtoull(argv[1], NULL, 10) : 1000000;
@@ -461,5 +493,6 @@ int main(int argc, char **argv)
     timed("predictions", test_predictions);
     timed("bed", test_bed);
     timed("snapshot", test_snapshot_and_errors);
+    timed("fall out of range", test_fall_out_of_range);
     return check_summary("test_gravity");
 }

@@ -443,11 +443,19 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = %.17g must be a fraction in [0, 1]",
                               stop->dissipated);
-        /* (a thermostat puts energy back: then the dissipated energy grows without bound) */
+        /* (a thermostat puts energy back, a fall turns potential energy into kinetic: then
+         * the dissipated energy can exceed the initial kinetic energy) */
         if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0 &&
-            !sim->andersen.on)
+            !sim->andersen.on && !sim->falling)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = 1 is never reached with restitution > 0");
+        /* (at rest at creation, e.g. a bed about to fall or a gas the thermostat will heat) */
+        if (stop->dissipated > 0.0 && sim->ledger.initial_kinetic_energy == 0.0)
+            return edmd__fail(sim, EDMD_ESTOP,
+                              "edmd_run: dissipated = %.17g is a fraction of the initial kinetic "
+                              "energy, which is 0: it would be met at once; stop by time, "
+                              "collisions or events instead",
+                              stop->dissipated);
         /* Discs dissipate only with a partner, walls only where the box has some. */
         int discs_dissipate = sim->n >= 2 && sim->restitution != 1.0;
         int walls_dissipate = sim->periodic != (EDMD_PERIODIC_X | EDMD_PERIODIC_Y) &&

@@ -484,6 +484,42 @@ static void test_fall_out_of_range(void)
     edmd_free(sim);
 }
 
+/* The dissipated-energy stop under gravity, where the fall feeds the dissipation: a target of
+ * the whole initial kinetic energy is reached (the potential energy pays for more), while a
+ * fraction of an initial kinetic energy of 0 would be met at once and is refused. */
+static void test_dissipated_stop(void)
+{
+    const double down[2] = {0.0, -1.0};
+    edmd_sim *sim = one_disc(10.0, 5.0, 5.0, 0.1, 0.0, 0.5, 0, down);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_wall_restitution(sim, 0.5, 1.0), EDMD_OK);
+    CHECK_STATUS(edmd_set_tc(sim, 1e-3), EDMD_OK);
+    edmd_stop stop = edmd_default_stop();
+    stop.use_dissipated = 1;
+    stop.dissipated = 1.0;
+    stop.use_until = 1;
+    stop.until = 100.0;
+    edmd_stop_reason why = EDMD_STOP_NONE;
+    CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_OK);
+    CHECK(why == EDMD_STOP_DISSIPATED);
+    edmd_stats st;
+    edmd_get_stats(sim, &st);
+    CHECK(st.dissipated_energy >= st.initial_kinetic_energy && st.time > 0.0);
+    edmd_free(sim);
+
+    sim = one_disc(10.0, 5.0, 5.0, 0.0, 0.0, 0.5, 0, down);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_wall_restitution(sim, 0.5, 1.0), EDMD_OK);
+    CHECK_STATUS(edmd_set_tc(sim, 1e-3), EDMD_OK);
+    stop.dissipated = 0.5;
+    CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_ESTOP);
+    CHECK_CONTAINS(edmd_last_error(sim), "initial kinetic energy");
+    CHECK(edmd_time(sim) == 0.0);
+    edmd_free(sim);
+}
+
 int main(int argc, char **argv)
 {
     n_balance = argc > 1 ? strtoull(argv[1], NULL, 10) : 1000000;
@@ -494,5 +530,6 @@ int main(int argc, char **argv)
     timed("bed", test_bed);
     timed("snapshot", test_snapshot_and_errors);
     timed("fall out of range", test_fall_out_of_range);
+    timed("dissipated stop", test_dissipated_stop);
     return check_summary("test_gravity");
 }

@@ -98,11 +98,12 @@ static int collapse_error(edmd_sim *sim, int32_t i)
         sim->tally[k].tiny_streak = 0;
     return edmd__fail(sim, EDMD_ECOLLAPSE,
                       "inelastic collapse at t = %.17g: disc %d collided %u times in a row at "
-                      "intervals below %.3g of the mean free time (restitution %.17g, t_c = "
-                      "%.17g); set a TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of the mean "
-                      "collision time) so that rapid repeated collisions become elastic",
+                      "intervals below %.3g of the mean free time (restitution %.17g, wall "
+                      "restitution %.17g, t_c = %.17g); set a TC-model time t_c > 0 (e.g. 1e-3 "
+                      "to 1e-2 of the mean collision time) so that rapid repeated collisions "
+                      "become elastic",
                       edmd__now(sim), (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL,
-                      sim->restitution, sim->tc);
+                      sim->restitution, sim->wall_restitution, sim->tc);
 }
 
 /* The time scales of a run's housekeeping, from one pass over the discs. */
@@ -163,11 +164,11 @@ static int slowed_error(edmd_sim *sim, const motion *m, double start)
                           "inelastic collapse at t = %.17g: every disc has slowed out of the "
                           "safe range of doubles (smallest radius x largest speed %.3g) while "
                           "disc %d collided %u times in a row at vanishing intervals "
-                          "(restitution %.17g, t_c = %.17g); set a TC-model time t_c > 0 (e.g. "
-                          "1e-3 to 1e-2 of the mean collision time) so that rapid repeated "
-                          "collisions become elastic",
+                          "(restitution %.17g, wall restitution %.17g, t_c = %.17g); set a "
+                          "TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of the mean collision time) "
+                          "so that rapid repeated collisions become elastic",
                           edmd__now(sim), m->reach, (int)sim->id[worst], streak,
-                          sim->restitution, sim->tc);
+                          sim->restitution, sim->wall_restitution, sim->tc);
     }
     return edmd__fail(sim, EDMD_ERANGE,
                       "at t = %.17g every disc has slowed so far that the smallest radius times "

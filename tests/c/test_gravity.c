@@ -520,6 +520,23 @@ static void test_dissipated_stop(void)
     edmd_free(sim);
 }
 
+/* A disc dropped on an inelastic floor without the TC model bounces ever lower and faster (a
+ * collapse against the wall, sum of the bounce times finite): the error says so and names
+ * the wall restitution behind it, not only the disc-disc one (1 here). */
+static void test_floor_collapse(void)
+{
+    const double down[2] = {0.0, -1.0};
+    edmd_sim *sim = one_disc(10.0, 5.0, 5.0, 0.0, 0.0, 0.5, 0, down);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_wall_restitution(sim, 0.5, 1.0), EDMD_OK);
+    CHECK_STATUS(run_until(sim, 100.0), EDMD_ECOLLAPSE);
+    CHECK_CONTAINS(edmd_last_error(sim), "inelastic collapse");
+    CHECK_CONTAINS(edmd_last_error(sim), "wall restitution 0.5");
+    CHECK_CONTAINS(edmd_last_error(sim), "t_c > 0");
+    edmd_free(sim);
+}
+
 int main(int argc, char **argv)
 {
     n_balance = argc > 1 ? strtoull(argv[1], NULL, 10) : 1000000;
@@ -531,5 +548,6 @@ int main(int argc, char **argv)
     timed("snapshot", test_snapshot_and_errors);
     timed("fall out of range", test_fall_out_of_range);
     timed("dissipated stop", test_dissipated_stop);
+    timed("floor collapse", test_floor_collapse);
     return check_summary("test_gravity");
 }

@@ -28,6 +28,8 @@ def to_double(value):
 def float_array(name, value):
     try:
         arr = np.asarray(value)
+        if arr.dtype.kind in "USO" and any(isinstance(x, (str, bytes)) for x in arr.ravel()):
+            raise ValueError("strings are not numbers")
         if np.iscomplexobj(arr):
             raise ValueError("complex values are not accepted (the imaginary parts would be "
                              "dropped)")
@@ -155,6 +157,10 @@ def number(name, value):
 def opt_float(name, value):
     if value is None:
         return None
+    # float() would read "1.0" and True as numbers: a value of the wrong type, refused (as the
+    # TOML front end refuses it)
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
     try:
         return to_double(value)
     except (TypeError, ValueError):

@@ -157,3 +157,21 @@ def test_initial_condition_helpers_refuse_huge_ints_as_their_infinity(call):
     err = error_of(call)
     assert isinstance(err, ValueError) and not isinstance(err, OverflowError), repr(err)
     assert isinstance(err, errors.EdmdError) or "inf" in str(err), repr(err)
+
+
+@pytest.mark.parametrize("value", ["1.0", b"1.0", True])
+def test_a_number_given_as_a_string_or_bool_is_refused_naming_the_argument(walled_gas, value):
+    # float() would take "1.0" and True silently; the TOML front end refuses them, and so
+    # does every Python setter, naming the argument
+    with pytest.raises(ValueError, match="thermostat kT"):
+        walled_gas.thermostat = pyedmd.Andersen(kT=value, rate=1.0, seed=1)
+    assert walled_gas.thermostat is None
+    with pytest.raises(ValueError, match="restitution"):
+        walled_gas.restitution = value
+    assert walled_gas.restitution == 1.0
+
+
+@pytest.mark.parametrize("g", [("0", "-1"), (b"0", b"-1")])
+def test_gravity_given_as_strings_is_refused(g):
+    with pytest.raises(ValueError, match="gravity"):
+        make_gas(gravity=g)

@@ -320,7 +320,8 @@ def cmd_maxwell(args) -> int:
 
     s, script = _experiment("01_maxwell", experiments.maxwell, args, fraction=args.fraction,
                             v0=args.v0, equilibrate=args.equilibrate, end=args.collisions,
-                            sample_every=args.sample_every, lattice=args.lattice)
+                            sample_every=args.sample_every, samples=args.samples,
+                            lattice=args.lattice)
     ks = "n/a (needs scipy)" if s["ks_pvalue"] is None else f"{s['ks_pvalue']:.3g}"
     return _finish_experiment(script, s, args, [
         f"maxwell: {s['n']} discs (coverage {s['coverage']:.4g}), {s['mean_collisions']:.3g} "
@@ -707,16 +708,22 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "maxwell", formatter_class=fmt, help="experiment 1: relaxation to Maxwell-Boltzmann",
         description="Experiment 1 (report sec. 3, Fig. 1): N discs of mass 1, all at speed v0 "
         "in random directions, in the closed unit box, run to --collisions per disc; the "
-        "speeds sampled after --equilibrate collisions per disc against the 2D "
-        "Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
-        "eq. 2, a KS test). Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
+        "speeds sampled --samples times after --equilibrate collisions per disc against the "
+        "2D Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
+        "eq. 2, a KS test). The run of member 0 of validation/01_maxwell.py with the same "
+        "--seed. Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
         "maxwell.json.", epilog=EPILOG_UNITS)
     _gas_opts(p, ex.maxwell, "maxwell")
     _arg(p, "--collisions", ex.maxwell, "end", _nonneg_float,
-         "stop at this mean number of collisions per disc since the start")
+         "mean collisions per disc since the start at the last sample")
     _arg(p, "--equilibrate", ex.maxwell, "equilibrate", _nonneg_float,
          "collisions per disc before speeds are sampled")
-    _sample_every_opt(p, ex.maxwell, "interval between speed samples and trajectory frames")
+    _arg(p, "--samples", ex.maxwell, "samples", _pos_int, "number of sample times (and "
+         "trajectory frames) after the equilibration, evenly spaced up to --collisions")
+    p.add_argument("--sample-every", type=_pos_float, default=None,
+                   help="interval between speed samples (time; default: the one that puts "
+                        "the last sample at --collisions, from the collision rate after "
+                        "the equilibration)")
     p.set_defaults(func=cmd_maxwell)
 
     p = sub.add_parser(

@@ -208,6 +208,16 @@ def _positive(name, value):
     return v
 
 
+def _positive_int(name, value):
+    """``value`` as an int, or a ValueError naming ``name`` unless it is an integer >= 1."""
+    if isinstance(value, (bool, np.bool_)) or not hasattr(value, "__index__"):
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    v = value.__index__()
+    if v < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return v
+
+
 def _coverage(gas, area=None):
     """sum(pi r^2) / area (default: the box's), dimensionless."""
     lx, ly = gas.box
@@ -233,11 +243,58 @@ def tc_share(stats):
     return stats.n_tc_elastic / max(1, stats.n_collisions + stats.n_wall_collisions)
 
 
+def _maxwell_sample(gas, equilibrate, end, samples, sample_every=None, on_frame=None,
+                    progress=False, checkpoint=None):
+    """Experiment 1's run: ``gas`` to ``equilibrate`` collisions per disc, then its speeds at
+    ``samples`` times ``dt`` apart from there, where ``dt`` (time) is ``sample_every`` or, by
+    default, the interval that puts the last sample at about ``end`` collisions per disc
+    from the collision rate of the equilibrated gas: (end - equilibrate) / samples / omega.
+    ``on_frame(gas)`` is called after the equilibration and at every sample. A run that ends
+    before the equilibration (``end`` <= ``equilibrate`` and no ``sample_every``) has one
+    sample, its final state. Returns a dict with ``speeds`` (samples, n), ``times``,
+    ``counts`` (every disc's collision count after the equilibration and at each sample:
+    (samples + 1, n)), ``omega`` (collisions per disc per unit time after the equilibration),
+    ``sample_every`` (dt) and ``events_per_second`` (of the runs, wall clock)."""
+    samples = _positive_int("samples", samples)
+    short = sample_every is None and not end > equilibrate
+    runs = [_progress.run(gas, mean_collisions=end if short else equilibrate,
+                          progress=progress, desc="maxwell: equilibrate", checkpoint=checkpoint)]
+    if on_frame is not None:
+        on_frame(gas)
+    omega = _collision_rate(gas)
+    if short:
+        dt, times = 0.0, []
+    else:
+        dt = _positive("sample_every", sample_every) if sample_every is not None else \
+            (end - equilibrate) / samples / omega
+        times = [gas.time + (k + 1) * dt for k in range(samples)]
+    speeds, counts = [], [gas.collision_counts.astype(np.int64)]
+    for k, t in enumerate(times):
+        res = _progress.run(gas, until=t, progress=progress, checkpoint=checkpoint,
+                            desc=f"maxwell: sample {k + 1}/{samples}")
+        runs.append(res)
+        if res.reason != "until":
+            raise RuntimeError(f"the run to sample time {t!r} stopped early at time "
+                               f"{res.time!r}: {res.reason}")
+        speeds.append(np.hypot(*gas.velocities.T))
+        counts.append(gas.collision_counts.astype(np.int64))
+        if on_frame is not None:
+            on_frame(gas)
+    if short:
+        speeds.append(np.hypot(*gas.velocities.T))
+    elapsed = sum(r.elapsed for r in runs)
+    return {"speeds": np.array(speeds), "times": np.array(times), "counts": np.array(counts),
+            "omega": omega, "sample_every": dt,
+            "events_per_second": sum(r.n_events for r in runs) / elapsed if elapsed > 0
+            else math.nan}
+
+
 def equilibrium_speeds(n=4000, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0, samples=8,
                        seed=0):
-    """One ensemble member of experiment 1: ``n`` discs at speed ``v0`` (length/time) in a
-    closed unit box at packing fraction ``fraction``, run to ``end`` collisions per disc; the
-    speeds at ``samples`` times evenly spaced after ``equilibrate`` collisions per disc.
+    """One ensemble member of experiment 1: the gas and the run of :func:`maxwell` (without
+    its files): ``n`` discs at speed ``v0`` (length/time) in a closed unit box at packing
+    fraction ``fraction``, run to ``end`` collisions per disc; the speeds at ``samples``
+    times evenly spaced after ``equilibrate`` collisions per disc.
     Returns a dict with ``speeds`` (samples, n), ``times``, ``kT`` (= m v0^2 / 2),
     ``v_init`` (the initial speeds), ``counts`` (every disc's collision count after the
     equilibration and at each sample: (samples + 1, n)), ``omega`` (collisions per disc per
@@ -245,16 +302,9 @@ def equilibrium_speeds(n=4000, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
     (|K / K0 - 1|) and ``radius``."""
     gas = _speed_gas(n, fraction, seed, v0=v0)
     v_init = np.hypot(*gas.velocities.T)
-    gas.run(mean_collisions=equilibrate)
-    omega = _collision_rate(gas)
-    dt = (end - equilibrate) / samples / omega
-    times = [gas.time + (k + 1) * dt for k in range(samples)]
-    speeds, counts = [], [gas.collision_counts.astype(np.int64)]
-    for g in gas.sample(times):
-        speeds.append(np.hypot(*g.velocities.T))
-        counts.append(g.collision_counts.astype(np.int64))
-    return {"speeds": np.array(speeds), "times": np.array(times), "kT": 0.5 * v0 * v0,
-            "seed": seed, "v_init": v_init, "counts": np.array(counts), "omega": omega,
+    r = _maxwell_sample(gas, equilibrate, end, samples)
+    return {"speeds": r["speeds"], "times": r["times"], "kT": 0.5 * v0 * v0,
+            "seed": seed, "v_init": v_init, "counts": r["counts"], "omega": r["omega"],
             "mean_collisions": 2.0 * gas.n_collisions / n,
             "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
             "radius": float(gas.radii[0])}
@@ -268,23 +318,28 @@ def delta_bins(v0, per_v0=20, upto=3.0):
 
 
 def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.0,
-            sample_every=None, spacing=5.0, bins=40, progress="auto", checkpoint=None,
+            sample_every=None, samples=8, bins=40, progress="auto", checkpoint=None,
             lattice=False, force=False):
     """Experiment 1 (report sec. 3, Fig. 1): relaxation to the Maxwell-Boltzmann distribution.
 
     ``n`` discs of mass 1 at speed ``v0`` (length/time) in random directions (``lattice``:
     on a triangular lattice instead of at random), in a unit box with walls at the report's
     wall-margin fraction ``fraction`` (eq. 3, :func:`pyedmd.packing_radius`; the JSON has
-    the resulting ``coverage``), run to ``end`` collisions per disc. Frames
-    and speed samples are taken every ``sample_every`` (time; default: ``spacing`` collisions
-    per disc, so successive samples are nearly independent); speeds sampled after
-    ``equilibrate`` collisions per disc make the histogram, compared with the 2D Maxwell-Boltzmann
-    distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in 2D).
+    the resulting ``coverage``). After ``equilibrate`` collisions per disc the speeds are
+    sampled ``samples`` times, evenly spaced up to about ``end`` collisions per disc (with
+    the default 10, 50 and 8: 5 collisions per disc apart, so successive samples are nearly
+    independent), or ``sample_every`` (time) apart; a trajectory frame is written at the
+    start, after the equilibration and at every sample. This is the run of each member of
+    ``validation/01_maxwell.py`` (:func:`equilibrium_speeds`): the same base seed gives the
+    speeds of its member 0. The histogram of the sampled speeds is compared with the 2D
+    Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in
+    2D).
 
     Writes into ``out``: ``maxwell_speeds.png`` (the initial delta and the final histogram
     with the curve), ``maxwell_final.png`` (the gas coloured by speed), ``maxwell.extxyz`` and
     ``maxwell.json`` (err1, err2 of the report's eq. 2, KS p-value). Returns the summary dict.
     """
+    samples = _positive_int("samples", samples)
     plt = _mpl()
     from . import plot
     from .io import FrameLimit
@@ -293,27 +348,19 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     gas = _speed_gas(n, fraction, _single(seed), v0=v0, lattice=lattice)
     kT = 0.5 * v0 * v0
     v_init = np.hypot(*gas.velocities.T)
-    omega = _collision_rate(gas)
-    dt = _positive("sample_every", sample_every) if sample_every is not None else \
-        _positive("spacing", spacing) / omega
-    samples = []
-    limit = FrameLimit(gas, "--sample-every", force, o.dir)
-    limit.check_ahead((end - 2.0 * gas.n_collisions / n) / max(omega, 1e-300) / dt)
+    limit = FrameLimit(gas, "--samples", force, o.dir)
+    limit.check_ahead(samples)
 
-    def on_sample(g):
+    def on_frame(g):
         limit(g)
         traj(g)
-        if 2.0 * g.n_collisions / n >= equilibrate:
-            samples.append(np.hypot(*g.velocities.T))
 
     with o.trajectory("maxwell.extxyz") as traj:
         traj(gas)
-        res = _progress.run(gas, mean_collisions=end, sample_every=dt, on_sample=on_sample,
-                            progress=progress, desc="maxwell", checkpoint=checkpoint)
-        traj(gas)
-    if not samples:  # a run too short to sample after equilibration: use the final state
-        samples.append(np.hypot(*gas.velocities.T))
-    speeds = np.concatenate(samples)
+        run = _maxwell_sample(gas, equilibrate, end, samples, sample_every, on_frame=on_frame,
+                              progress=progress, checkpoint=checkpoint)
+    dt = run["sample_every"]
+    speeds = run["speeds"].ravel()
     edges = np.append(np.linspace(0.0, 5.0 * math.sqrt(kT), bins), np.inf)
     e1, e2 = err_norms(speeds, edges, kT)
     p_ks = _ks_pvalue(speeds, kT)
@@ -332,7 +379,7 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
     a1.set_xlim(0, 5 * math.sqrt(kT))
     a1.set_xlabel("speed (length/time)")
     a1.set_ylabel("probability density (time/length)")
-    a1.set_title(f"after {end:g} collisions per disc")
+    a1.set_title(f"after {2.0 * gas.n_collisions / n:.3g} collisions per disc")
     a1.legend(fontsize="small")
     o.savefig(fig, "maxwell_speeds.png")
     plot_fig, _, _ = plot.plot_discs(gas, color_by="speed")
@@ -347,7 +394,7 @@ def maxwell(out, n=4000, seed=1, fraction=0.1, v0=1.0, equilibrate=10.0, end=50.
         "mean_speed": float(speeds.mean()),
         "mean_speed_expected": mb_mean_speed(kT),
         "energy_drift": abs(gas.kinetic_energy / gas.initial_kinetic_energy - 1.0),
-        "events_per_second": res.events_per_second, "frames": traj.n_frames,
+        "events_per_second": run["events_per_second"], "frames": traj.n_frames,
     }
     summary["files"] = list(o.files) + [o.path("maxwell.json")]
     o.write_json("maxwell.json", summary)

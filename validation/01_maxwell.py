@@ -4,7 +4,7 @@ Ensembles of discs in the unit box with walls, all at speed v0 in random directi
 initial speed distribution is delta(v - v0)), run to 50 mean collisions per disc. After an
 equilibration of 10 collisions per disc the speeds are sampled at fixed times about 5
 collisions per disc apart (each member is ``pyedmd.experiments.equilibrium_speeds``, the gas
-of ``python -m pyedmd maxwell``), and the histogram is compared with the 2D Maxwell-Boltzmann
+and sample times of ``python -m pyedmd maxwell``), and the histogram is compared with the 2D Maxwell-Boltzmann
 distribution at kT = m v0^2 / 2 (energy is conserved and E = N kT in 2D):
 
 * err1 and err2 (the report's eq. 2) with exact bin probabilities, each compared with its own

@@ -257,7 +257,7 @@ def test_sigterm_is_treated_like_ctrl_c(tmp_path):
 def test_an_interrupted_experiment_writes_no_results_and_does_not_offer_resume(tmp_path):
     out = tmp_path / "o"
     code, err = signal_when_written(["maxwell", "--n", "3000", "--collisions", "1e6",
-                                     "--sample-every", "0.05", "--out", out, "--force"],
+                                     "--samples", "100000", "--out", out, "--force"],
                                     out / "maxwell.extxyz", 3_000_000, signal.SIGINT)
     assert code == 130, err
     assert "cannot be resumed" in err and "--resume" not in err and "Traceback" not in err

@@ -94,6 +94,31 @@ def test_maxwell_member_reports_its_run():
     assert set(np.unique(m["masses"])) == {1.0, 4.0}
 
 
+def test_maxwell_command_samples_the_validation_member(tmp_path):
+    """`pyedmd maxwell` and validation/01_maxwell.py's members share the gas and the sample
+    times (before, the command sampled every 5 collision times from time 0 by the rate of the
+    initial gas, the member from the end of the equilibration by the rate it had then)."""
+    kw = dict(n=300, equilibrate=2.0, end=6.0, samples=3)
+    s = experiments.maxwell(tmp_path / "m", seed=7, progress=False, **kw)
+    m = experiments.equilibrium_speeds(seed=scan.derive_seed(7, 0), **kw)
+    assert s["sample_every"] == pytest.approx(np.diff(m["times"]).mean(), rel=1e-12)
+    assert s["time"] == m["times"][-1] and s["samples"] == m["speeds"].size == 900
+    speeds = m["speeds"].ravel()
+    assert s["mean_speed"] == float(speeds.mean())
+    edges = np.append(np.linspace(0.0, 5.0 * np.sqrt(0.5), 40), np.inf)
+    assert (s["err1"], s["err2"]) == experiments.err_norms(speeds, edges, 0.5)
+    # the start, the end of the equilibration and every sample
+    assert s["frames"] == 5
+
+
+def test_maxwell_run_shorter_than_its_equilibration_samples_its_end(tmp_path):
+    s = experiments.maxwell(tmp_path / "m", n=100, end=2.0, progress=False)
+    assert s["samples"] == 100 and 2.0 <= s["mean_collisions"] < 2.5
+    with pytest.raises(ValueError, match="samples must be a positive integer, got 0"):
+        experiments.maxwell(tmp_path / "z", n=100, samples=0, progress=False)
+    assert not (tmp_path / "z").exists()  # refused before any output
+
+
 def _square(x, y=0):
     return x * x + y
 

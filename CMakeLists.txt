@@ -2,13 +2,9 @@ cmake_minimum_required(VERSION 3.18)
 project(edmd VERSION 0.1.0 DESCRIPTION "Event-driven molecular dynamics of hard discs in 2D"
         LANGUAGES C)
 
-# The version is written here only: the library reports it (edmd_version) and pyedmd's
-# __version__ repeats the library's. pip reads pyproject.toml's own line, which must agree.
-file(STRINGS ${PROJECT_SOURCE_DIR}/pyproject.toml _edmd_pyproject_version REGEX "^version *=")
-if(_edmd_pyproject_version AND NOT _edmd_pyproject_version MATCHES "\"${PROJECT_VERSION}\"")
-  message(FATAL_ERROR "pyproject.toml says ${_edmd_pyproject_version}, CMakeLists.txt "
-                      "project(VERSION ${PROJECT_VERSION}); make them agree")
-endif()
+# The version is written here only: the library reports it (edmd_version), pyedmd's
+# __version__ repeats the library's, and pip reads it from this line (pyproject.toml's
+# regex metadata provider).
 
 option(EDMD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EDMD_NATIVE "Optimise for this machine's processor (-march=native)" OFF)

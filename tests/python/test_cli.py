@@ -71,6 +71,17 @@ def test_console_script_entry_point_is_main():
     assert 'edmd = "pyedmd.__main__:main"' in text
 
 
+def test_the_distribution_version_is_the_librarys():
+    """pip reads the version from CMakeLists.txt's project(VERSION), the line the library's
+    edmd_version comes from; pyproject.toml has no version of its own to disagree."""
+    from importlib import metadata
+
+    assert metadata.version("pyedmd") == pyedmd.__version__ == pyedmd.libedmd_version
+    cmake = (REPO / "CMakeLists.txt").read_text()
+    assert f"project(edmd VERSION {pyedmd.libedmd_version} " in cmake
+    assert 'dynamic = ["version"]' in (REPO / "pyproject.toml").read_text()
+
+
 def test_info_prints_versions_and_build_options():
     p = _run(["info"])
     assert p.returncode == 0, p.stderr

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: the C tests (ctest) in a release build, in an EDMD_NATIVE build, again under AddressSanitizer +
 # UndefinedBehaviorSanitizer and under valgrind, bounded libFuzzer runs (the C API, and edited
-# snapshots), then the Python tests (pytest), which include the quick validation checks.
+# snapshots), then the Python tests (pytest), which include the quick validation checks, and
+# the quick validation on deliberately broken copies of the library (validation/mutants.py).
 # Installs what is missing first (scripts/setup.sh). Every stage runs, even after one failed;
 # the summary at the end lists each stage as passed or FAILED, and the exit status is non-zero
 # if any failed. No stage skips: one that cannot run (a tool missing) fails and says why.
@@ -48,7 +49,10 @@ stage "C tests under valgrind memcheck (leaks included)" bash tests/fuzz/valgrin
 stage "fuzzing (libFuzzer + ASan + UBSan: C API 30 s, edited snapshots 30 s)" \
   bash tests/fuzz/run.sh 60
 # -rs: the reason of every skipped test is printed in pytest's summary
-stage "Python tests" .venv/bin/pytest -q -rs tests/python validation/test_quick.py
+stage "Python tests" .venv/bin/pytest -q -rs tests/python validation/test_quick.py \
+  validation/test_mutants.py
+# every experiment must fail on the broken libraries of validation/mutants.toml
+stage "validation against deliberately broken engines" .venv/bin/python validation/mutants.py
 
 echo "== summary"
 printf '  %s\n' "${summary[@]}"

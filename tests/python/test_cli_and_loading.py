@@ -87,6 +87,32 @@ def test_bad_library_override_is_a_clear_import_error():
     assert "EDMD_LIBRARY" in p.stderr
 
 
+def test_library_override_is_the_library_loaded_with_the_installed_header(tmp_path):
+    """EDMD_LIBRARY alone names the library (validation/mutants.py runs the validation on a
+    broken copy this way): that file, and no other libedmd, is mapped into the process, and
+    the header stays the one found without the override."""
+    import shutil
+
+    copy = tmp_path / "libedmd_copy.so"
+    shutil.copy2(pyedmd.library_path, copy)
+    code = """
+import os, pyedmd._ffi as f
+print(f.library_path)
+print(f.header_path)
+maps = "/proc/self/maps"
+if os.path.exists(maps):
+    print(sorted({os.path.realpath(l.split(None, 5)[5].strip()) for l in open(maps)
+                  if len(l.split(None, 5)) == 6 and "libedmd" in l.split(None, 5)[5]}))
+"""
+    # (run elsewhere than the checkout, whose own pyedmd/ would come first on the path)
+    p = _run(["-c", code], env={"EDMD_LIBRARY": str(copy)}, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.splitlines()
+    assert lines[0] == str(copy) and lines[1] == _ffi.header_path
+    if os.path.exists("/proc/self/maps"):
+        assert lines[2] == repr([os.path.realpath(copy)])
+
+
 def test_core_needs_neither_ase_nor_matplotlib_nor_a_display(tmp_path):
     """Creating, running, sampling and writing a trajectory imports neither ASE nor
     matplotlib, and works without a display."""

@@ -6,9 +6,10 @@ physics is in C. The main pieces:
 * :class:`Gas` -- a system of discs: create, :meth:`Gas.run` with stop criteria and sampling,
   read the state and the bookkeeping as numpy arrays, :meth:`Gas.copy`, snapshots
   (:meth:`Gas.save` / :meth:`Gas.load`, pickling), :meth:`Gas.to_atoms`;
-* initial conditions: :func:`random_positions`, :func:`lattice_positions`,
-  :func:`packing_radius` (the report's wall-margin formula), :func:`coverage_radius`,
-  :func:`isotropic_velocities`, :func:`maxwell_velocities`;
+* initial conditions (:mod:`pyedmd.initial`, all at the top level too):
+  :func:`random_positions`, :func:`lattice_positions`, :func:`packing_radius` (the report's
+  wall-margin formula), :func:`coverage_radius`, :func:`isotropic_velocities`,
+  :func:`maxwell_velocities`, :func:`walls_mask`;
 * :mod:`pyedmd.io` -- extxyz trajectories (:class:`pyedmd.io.TrajectoryWriter`);
 * :mod:`pyedmd.errors` -- the exception hierarchy under :class:`EdmdError`.
 
@@ -30,14 +31,8 @@ from .errors import (
     PackingError,
 )
 from .gas import Gas, RunResult, Stats
-from .initial import (
-    isotropic_velocities,
-    lattice_positions,
-    maxwell_velocities,
-    coverage_radius,
-    packing_radius,
-    random_positions,
-)
+from . import initial
+from .initial import *  # noqa: F401,F403  (the initial-condition helpers, initial.__all__)
 
 #: Version of the C library this package runs on (``edmd_version()``).
 libedmd_version = _ffi_obj.string(_lib.edmd_version()).decode("ascii", "replace")
@@ -47,12 +42,7 @@ __all__ = [
     "Gas",
     "RunResult",
     "Stats",
-    "random_positions",
-    "lattice_positions",
-    "packing_radius",
-    "coverage_radius",
-    "isotropic_velocities",
-    "maxwell_velocities",
+    *initial.__all__,
     "errors",
     "io",
     "EdmdError",

@@ -651,8 +651,21 @@ def _progress_opts(p):
                    help="never show the progress bar")
 
 
-_COLOR_BY = ("color by species (one colour each), speed |v| (length/time, colour bar) or "
-             "collisions (disc-disc count, log colour bar); default species")
+def _frames_opts(p):
+    """The options of the commands that draw a trajectory's frames: the file, the colouring."""
+    p.add_argument("file", metavar="FILE.extxyz")
+    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"],
+                   help="color by species (one colour each), speed |v| (length/time, colour "
+                        "bar) or collisions (disc-disc count, log colour bar); default species")
+
+
+def _experiment_parser(sub, name, cmd, help, description):
+    """The command ``name`` of an experiment, run by ``cmd``: its help, its description and
+    the units epilog."""
+    p = sub.add_parser(name, formatter_class=argparse.RawDescriptionHelpFormatter, help=help,
+                       description=description, epilog=EPILOG_UNITS)
+    p.set_defaults(func=cmd, experiment=True)
+    return p
 
 
 def build_parser(prog=None) -> argparse.ArgumentParser:
@@ -704,15 +717,15 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                         "in box widths / unit speed; default 0.05)")
     p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser(
-        "maxwell", formatter_class=fmt, help="experiment 1: relaxation to Maxwell-Boltzmann",
-        description="Experiment 1 (report sec. 3, Fig. 1): N discs of mass 1, all at speed v0 "
+    p = _experiment_parser(
+        sub, "maxwell", cmd_maxwell, "experiment 1: relaxation to Maxwell-Boltzmann",
+        "Experiment 1 (report sec. 3, Fig. 1): N discs of mass 1, all at speed v0 "
         "in random directions, in the closed unit box, run to --collisions per disc; the "
         "speeds sampled --samples times after --equilibrate collisions per disc against the "
         "2D Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
         "eq. 2, a KS test). The run of member 0 of validation/01_maxwell.py with the same "
         "--seed. Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
-        "maxwell.json.", epilog=EPILOG_UNITS)
+        "maxwell.json.")
     _gas_opts(p, ex.maxwell, "maxwell")
     _arg(p, "--collisions", ex.maxwell, "end", _nonneg_float,
          "mean collisions per disc since the start at the last sample")
@@ -724,30 +737,26 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                    help="interval between speed samples (time; default: the one that puts "
                         "the last sample at --collisions, from the collision rate after "
                         "the equilibration)")
-    p.set_defaults(func=cmd_maxwell)
 
-    p = sub.add_parser(
-        "mixture", formatter_class=fmt, help="experiment 2: two-mass mixture, equipartition",
-        description="Experiment 2 (report sec. 4, Table 1): half the discs of mass 1, half of "
+    p = _experiment_parser(
+        sub, "mixture", cmd_mixture, "experiment 2: two-mass mixture, equipartition",
+        "Experiment 2 (report sec. 4, Table 1): half the discs of mass 1, half of "
         "mass --heavy, all at speed v0; after --equilibrate collisions per disc, mean speed "
         "and mean kinetic energy per species with standard errors against kT = E/N. Writes "
-        "mixture_speeds.png, mixture_final.png, mixture.extxyz, mixture.json.",
-        epilog=EPILOG_UNITS)
+        "mixture_speeds.png, mixture_final.png, mixture.extxyz, mixture.json.")
     _gas_opts(p, ex.mixture, "mixture", heavy=True)
     _arg(p, "--equilibrate", ex.mixture, "equilibrate", _nonneg_float,
          "collisions per disc before sampling")
     _arg(p, "--samples", ex.mixture, "samples", _pos_int, "number of sample times, "
          f"{_default(ex.mixture, 'spacing'):g} collisions per disc apart")
     _sample_every_opt(p, ex.mixture, "interval between samples")
-    p.set_defaults(func=cmd_mixture)
 
-    p = sub.add_parser(
-        "dissipation", formatter_class=fmt, help="experiment 3: energy decay with restitution",
-        description="Experiment 3 (report sec. 5, Fig. 3): the two-mass mixture at each "
+    p = _experiment_parser(
+        sub, "dissipation", cmd_dissipation, "experiment 3: energy decay with restitution",
+        "Experiment 3 (report sec. 5, Fig. 3): the two-mass mixture at each "
         "restitution (disc-disc and walls), mean kinetic energy of the light, heavy and all "
         "discs against time, in units of the mean free time tau of the elastic gas. Writes "
-        "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.",
-        epilog=EPILOG_UNITS)
+        "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.")
     _gas_opts(p, ex.dissipation, "dissipation", heavy=True)
     d = _default(ex.dissipation, "restitutions")
     p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
@@ -759,11 +768,10 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
          "energy samples per tau")
     _arg(p, "--tc-rel", ex.dissipation, "tc_rel", _nonneg_float,
          "TC-model time t_c in units of tau")
-    p.set_defaults(func=cmd_dissipation)
 
-    p = sub.add_parser(
-        "crater", formatter_class=fmt, help="experiment 4: crater formation by an impact",
-        description="Experiment 4 (report sec. 6, Figs. 4-6): a bed of N discs (mass 1) at "
+    p = _experiment_parser(
+        sub, "crater", cmd_crater, "experiment 4: crater formation by an impact",
+        "Experiment 4 (report sec. 6, Figs. 4-6): a bed of N discs (mass 1) at "
         "rest in [0,1] x [0,0.5] at the report's wall-margin fraction "
         f"{_default(ex.crater_gas, 'fraction'):g} (eq. 3), a projectile of "
         f"{_default(ex.crater_gas, 'size_ratio'):g}x the bed radius and mass --mass from "
@@ -773,7 +781,7 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "dissipated. Crater size = bed discs hit. Writes crater_initial.png, crater_bed.png "
         "(coloured by collision count on a log scale, never-hit discs grey), crater.extxyz, "
         "crater.json; --movie adds a video, --masses a mass scan (crater_scan.csv, "
-        "crater_size_vs_mass.png).", epilog=EPILOG_UNITS)
+        "crater_size_vs_mass.png).")
     _common(p, ex.crater, "edmd-crater", n_help="number of bed discs")
     _arg(p, "--mass", ex.crater, "mass", _pos_float, "projectile mass in bed-disc masses")
     _arg(p, "--v0", ex.crater, "v0", _pos_float,
@@ -791,7 +799,6 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
     _arg(p, "--beds", ex.crater, "beds", _pos_int, "beds (seeds) per mass in the scan")
     p.add_argument("--workers", type=_pos_int, default=None,
                    help="processes for the scan (default: all cores; 1: serial)")
-    p.set_defaults(func=cmd_crater)
 
     p = sub.add_parser(
         "run", formatter_class=fmt, help="a custom simulation from a TOML configuration",
@@ -849,10 +856,8 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                        "as edmd writes) into an image (PNG, PDF, SVG by extension), every "
                        "disc at its true radius.",
                        epilog="Lengths in the file's units; speed in length/time.")
-    p.add_argument("file", metavar="FILE.extxyz")
+    _frames_opts(p)
     p.add_argument("--frame", default="-1", help="frame index (default -1: the last)")
-    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"],
-                   help=_COLOR_BY)
     p.add_argument("-o", "--output", metavar="IMAGE", help="default: FILE.png")
     p.add_argument("--force", action="store_true", help="replace an existing IMAGE")
     p.add_argument("--dpi", type=_pos_int, default=150,
@@ -865,10 +870,8 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                        "an animated GIF (Pillow), by the extension of MOVIE. The movie is "
                        "written under a temporary name and renamed when complete.",
                        epilog="One movie frame per trajectory frame (--every to thin).")
-    p.add_argument("file", metavar="FILE.extxyz")
+    _frames_opts(p)
     p.add_argument("output", metavar="MOVIE", help="output file, .mp4 or .gif")
-    p.add_argument("--color-by", default="species", choices=["species", "speed", "collisions"],
-                   help=_COLOR_BY)
     p.add_argument("--fps", type=_pos_int, default=20,
                    help="movie frames per second (default 20)")
     p.add_argument("--every", type=_pos_int, default=1,
@@ -879,6 +882,12 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
     _progress_opts(p)
     p.set_defaults(func=cmd_movie)
     return parser
+
+
+def _print_no_resume():
+    print("the experiment's results were not written, and it cannot be resumed: run it again "
+          "(add --force for the same --out; the same --seed gives the same run)",
+          file=sys.stderr)
 
 
 class _Terminated(KeyboardInterrupt):
@@ -930,13 +939,13 @@ def main(argv=None) -> int:
             if exc.checkpoint:
                 print(f"the gas is saved in {exc.checkpoint} (pyedmd.Gas.load restores it)",
                       file=sys.stderr)
-            print("the experiment's results were not written, and it cannot be resumed: run "
-                  "it again (add --force for the same --out; the same --seed gives the same "
-                  "run)", file=sys.stderr)
+            _print_no_resume()
         return 143 if getattr(_on_sigterm, "came", False) else 130
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # outside a run: e.g. while an experiment writes a frame
         how = "terminated (SIGTERM)" if getattr(_on_sigterm, "came", False) else "interrupted"
         print(f"\n{prefix}: {how}", file=sys.stderr)
+        if getattr(args, "experiment", False):
+            _print_no_resume()
         return 143 if getattr(_on_sigterm, "came", False) else 130
     except _UsageError as exc:
         print(f"{prefix}: error: {exc}", file=sys.stderr)

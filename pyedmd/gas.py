@@ -113,6 +113,17 @@ def _exclusive(func):
     return guarded
 
 
+def _counter(field, kind, doc):
+    """A read-only property of Gas: field ``field`` of the counters (:meth:`Gas._counters`,
+    O(1)) as ``kind`` (int or float), documented by ``doc``."""
+
+    def get(self):
+        return kind(getattr(self._counters(), field))
+
+    get.__name__, get.__doc__, get.__annotations__ = field, doc, {"return": kind}
+    return property(get, doc=doc)
+
+
 def _guard_methods(cls, unguarded):
     """Wrap every public method and property of ``cls`` (and the dunders that read the
     state) in :func:`_exclusive`, except the names in ``unguarded``; a method added later is
@@ -555,16 +566,14 @@ class Gas:
         """Total kinetic energy sum m v^2 / 2 at the current time (energy)."""
         return float(self._stats().kinetic_energy)
 
-    @property
-    def initial_kinetic_energy(self) -> float:
-        """Kinetic energy at creation (energy)."""
-        return float(self._counters().initial_kinetic_energy)
+    initial_kinetic_energy = _counter(
+        "initial_kinetic_energy", float,
+        "Kinetic energy at creation (energy).")
 
-    @property
-    def dissipated_energy(self) -> float:
-        """Energy lost in inelastic disc-disc and disc-wall collisions since creation
-        (energy); kinetic + dissipated = initial."""
-        return float(self._counters().dissipated_energy)
+    dissipated_energy = _counter(
+        "dissipated_energy", float,
+        "Energy lost in inelastic disc-disc and disc-wall collisions since creation "
+        "(energy); kinetic + dissipated = initial.")
 
     @property
     def momentum(self) -> np.ndarray:
@@ -579,13 +588,12 @@ class Gas:
         Momentum + the sum of the rows is conserved."""
         return self.stats().wall_impulse
 
-    @property
-    def virial(self) -> float:
-        """Cumulative collision virial sum r_ij . dp_i over disc-disc collisions since creation
-        (length*momentum = energy*time), r_ij = x_i - x_j at contact (minimum image), dp_i the
-        impulse on i. In 2D the compressibility factor over an interval is
-        Z = P A / (N k T) = 1 + delta(virial) / (2 delta(t) K), K the kinetic energy."""
-        return float(self._counters().virial)
+    virial = _counter(
+        "virial", float,
+        "Cumulative collision virial sum r_ij . dp_i over disc-disc collisions since "
+        "creation (length*momentum = energy*time), r_ij = x_i - x_j at contact (minimum "
+        "image), dp_i the impulse on i. In 2D the compressibility factor over an interval "
+        "is Z = P A / (N k T) = 1 + delta(virial) / (2 delta(t) K), K the kinetic energy.")
 
     @property
     def temperature(self) -> float:
@@ -604,41 +612,34 @@ class Gas:
 
         return thermo.pressure(self, since)
 
-    @property
-    def max_overlap(self) -> float:
-        """Largest overlap ever seen between two discs, relative to their contact distance
-        (dimensionless)."""
-        return float(self._counters().max_overlap)
+    max_overlap = _counter(
+        "max_overlap", float,
+        "Largest overlap ever seen between two discs, relative to their contact distance "
+        "(dimensionless).")
 
-    @property
-    def n_collisions(self) -> int:
-        """Disc-disc collisions since creation."""
-        return int(self._counters().n_collisions)
+    n_collisions = _counter(
+        "n_collisions", int,
+        "Disc-disc collisions since creation.")
 
-    @property
-    def n_wall_collisions(self) -> int:
-        """Disc-wall collisions since creation."""
-        return int(self._counters().n_wall_collisions)
+    n_wall_collisions = _counter(
+        "n_wall_collisions", int,
+        "Disc-wall collisions since creation.")
 
-    @property
-    def n_events(self) -> int:
-        """Events of every kind popped from the queue since creation (invalid ones included)."""
-        return int(self._counters().n_events)
+    n_events = _counter(
+        "n_events", int,
+        "Events of every kind popped from the queue since creation (invalid ones included).")
 
-    @property
-    def n_invalid(self) -> int:
-        """Events discarded since creation because a partner had changed course."""
-        return int(self._counters().n_invalid)
+    n_invalid = _counter(
+        "n_invalid", int,
+        "Events discarded since creation because a partner had changed course.")
 
-    @property
-    def n_cell_crossings(self) -> int:
-        """Cell-crossing (grid bookkeeping) events since creation."""
-        return int(self._counters().n_cell_crossings)
+    n_cell_crossings = _counter(
+        "n_cell_crossings", int,
+        "Cell-crossing (grid bookkeeping) events since creation.")
 
-    @property
-    def n_tc_elastic(self) -> int:
-        """Collisions made elastic by the TC model since creation."""
-        return int(self._counters().n_tc_elastic)
+    n_tc_elastic = _counter(
+        "n_tc_elastic", int,
+        "Collisions made elastic by the TC model since creation.")
 
     # -----------------------------------------------------------------------------------------
     # running

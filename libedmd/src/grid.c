@@ -131,6 +131,21 @@ int edmd__grid_plan(edmd__grid *g, size_t n, const double *radii, const double b
     return 0;
 }
 
+/* The grid's arrays, for its nx * ny cells and n discs (no disc big yet); -1 with the grid
+ * freed if out of memory. */
+static int alloc_arrays(edmd__grid *g)
+{
+    size_t ncell = (size_t)g->nx * (size_t)g->ny;
+    g->slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *g->slot);
+    g->count = edmd__alloc_hot(ncell);
+    g->is_big = edmd__calloc_hot(g->n);
+    if (!g->slot || !g->count || !g->is_big) {
+        edmd__grid_free(g);
+        return -1;
+    }
+    return 0;
+}
+
 int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double box[2],
                     unsigned periodic, void *members, size_t stride, char *msg,
                     size_t msg_size)
@@ -142,14 +157,8 @@ int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double b
     g->stride = stride;
     size_t nbig = (size_t)g->nbig;
     g->nbig = 0;
-    size_t ncell = (size_t)g->nx * (size_t)g->ny;
-    g->slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *g->slot);
-    g->count = edmd__alloc_hot(ncell);
-    g->is_big = edmd__calloc_hot(n);
-    if (!g->slot || !g->count || !g->is_big) {
-        edmd__grid_free(g);
+    if (alloc_arrays(g) != 0)
         return -1;
-    }
     edmd__grid_clear(g);
     if (nbig) {
         double cut = g->r_cut;
@@ -172,19 +181,14 @@ void edmd__grid_free(edmd__grid *g)
 
 int edmd__grid_copy(edmd__grid *dst, const edmd__grid *src, void *members)
 {
-    size_t n = src->n, ncell = (size_t)src->nx * (size_t)src->ny;
     *dst = *src;
     dst->members = members;
-    dst->slot = edmd__alloc_hot(ncell * EDMD__CELL_SLOTS * sizeof *dst->slot);
-    dst->count = edmd__alloc_hot(ncell);
-    dst->is_big = edmd__alloc_hot(n);
-    if (!dst->slot || !dst->count || !dst->is_big) {
-        edmd__grid_free(dst);
+    if (alloc_arrays(dst) != 0)
         return -1;
-    }
+    size_t ncell = (size_t)src->nx * (size_t)src->ny;
     memcpy(dst->count, src->count, ncell);
     memcpy(dst->slot, src->slot, ncell * EDMD__CELL_SLOTS * sizeof *dst->slot);
-    memcpy(dst->is_big, src->is_big, n);
+    memcpy(dst->is_big, src->is_big, src->n);
     return 0;
 }
 

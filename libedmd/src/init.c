@@ -95,6 +95,19 @@ static gsl_rng *make_rng(uint64_t seed)
     return rng;
 }
 
+/* What every helper here checks first, with the caller's message emptied: discs to work on
+ * and an output array (`name` in the message). */
+static int check_output(size_t n, const void *out, const char *name, char *msg, size_t msg_size)
+{
+    if (msg && msg_size)
+        msg[0] = '\0';
+    if (n == 0)
+        return edmd__message(msg, msg_size, EDMD_ENODISCS, "N = 0; nothing to do");
+    if (!out)
+        return edmd__message(msg, msg_size, EDMD_EINVAL, "%s is NULL", name);
+    return EDMD_OK;
+}
+
 static int check_region(const double region[4], char *msg, size_t msg_size)
 {
     if (!region)
@@ -108,6 +121,16 @@ static int check_region(const double region[4], char *msg, size_t msg_size)
                     "region {x0, x1, y0, y1} = {%.17g, %.17g, %.17g, %.17g} is empty", region[0],
                     region[1], region[2], region[3]);
     return EDMD_OK;
+}
+
+/* The first checks of both placements: discs, an output array, a periodic mask, a region. */
+static int check_placement(size_t n, const double *positions, const double region[4],
+                           unsigned periodic, char *msg, size_t msg_size)
+{
+    int status = check_output(n, positions, "positions", msg, msg_size);
+    if (status != EDMD_OK || (status = edmd__check_periodic(periodic, msg, msg_size)) != EDMD_OK)
+        return status;
+    return check_region(region, msg, msg_size);
 }
 
 typedef struct ranked {
@@ -229,28 +252,18 @@ int edmd_place_random(size_t n, const double *radii, double radius, const double
                       unsigned periodic, uint64_t seed, double *positions, char *msg,
                       size_t msg_size)
 {
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (n == 0)
-        return edmd__message(msg, msg_size, EDMD_ENODISCS, "N = 0; nothing to place");
-    if (!positions)
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "positions is NULL");
-    if (n > (size_t)INT32_MAX - 1)
-        return edmd__message(msg, msg_size, EDMD_ENOMEM, "N = %zu is too large", n);
-    if (periodic & ~(unsigned)(EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "periodic mask %u has unknown bits", periodic);
-    int status = check_region(region, msg, msg_size);
+    int status = check_placement(n, positions, region, periodic, msg, msg_size);
     if (status != EDMD_OK)
         return status;
+    if (n > (size_t)INT32_MAX - 1)
+        return edmd__message(msg, msg_size, EDMD_ENOMEM, "N = %zu is too large", n);
     const double W = region[1] - region[0], H = region[3] - region[2];
     const double side[2] = {W, H};
     double r_max = 0.0, r_min = INFINITY, covered = 0.0;
     for (size_t i = 0; i < n; ++i) {
         double r = radii ? radii[i] : radius;
-        if (!isfinite(r))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: radius = %g is not finite", i, r);
-        if (!(r > 0.0))
-            return edmd__message(msg, msg_size, EDMD_ERADIUS, "disc %zu: radius = %.17g is not positive", i, r);
+        if ((status = edmd__check_positive("radius", i, r, EDMD_ERADIUS, msg, msg_size)) != EDMD_OK)
+            return status;
         for (int a = 0; a < 2; ++a) {
             int per = (periodic >> a) & 1u;
             if (per ? !(4.0 * r <= side[a]) : !(2.0 * r < side[a]))
@@ -372,21 +385,11 @@ done:
 int edmd_place_lattice(size_t n, double radius, const double region[4], unsigned periodic,
                        double *positions, char *msg, size_t msg_size)
 {
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (n == 0)
-        return edmd__message(msg, msg_size, EDMD_ENODISCS, "N = 0; nothing to place");
-    if (!positions)
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "positions is NULL");
-    if (periodic & ~(unsigned)(EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "periodic mask %u has unknown bits", periodic);
-    int status = check_region(region, msg, msg_size);
-    if (status != EDMD_OK)
+    int status = check_placement(n, positions, region, periodic, msg, msg_size);
+    if (status != EDMD_OK ||
+        (status = edmd__check_positive("radius", EDMD__NO_DISC, radius, EDMD_ERADIUS, msg,
+                                       msg_size)) != EDMD_OK)
         return status;
-    if (!isfinite(radius))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "radius = %g is not finite", radius);
-    if (!(radius > 0.0))
-        return edmd__message(msg, msg_size, EDMD_ERADIUS, "radius = %.17g is not positive", radius);
     const double W = region[1] - region[0], H = region[3] - region[2];
     const int px = (periodic & EDMD_PERIODIC_X) != 0, py = (periodic & EDMD_PERIODIC_Y) != 0;
     /* Room for the centres along each axis: the whole side when periodic (sites every
@@ -461,14 +464,8 @@ int edmd_place_lattice(size_t n, double radius, const double region[4], unsigned
 int edmd_packing_radius(size_t n, double fraction, const double region[4], unsigned walls,
                         double *radius, char *msg, size_t msg_size)
 {
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (n == 0)
-        return edmd__message(msg, msg_size, EDMD_ENODISCS, "N = 0");
-    if (!radius)
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "radius is NULL");
-    int status = check_region(region, msg, msg_size);
-    if (status != EDMD_OK)
+    int status = check_output(n, radius, "radius", msg, msg_size);
+    if (status != EDMD_OK || (status = check_region(region, msg, msg_size)) != EDMD_OK)
         return status;
     if (walls & ~15u)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "wall mask %u has unknown bits", walls);
@@ -499,12 +496,9 @@ int edmd_packing_radius(size_t n, double fraction, const double region[4], unsig
 int edmd_velocities_isotropic(size_t n, double speed, uint64_t seed, double *velocities,
                               char *msg, size_t msg_size)
 {
-    if (msg && msg_size)
-        msg[0] = '\0';
-    if (n == 0)
-        return edmd__message(msg, msg_size, EDMD_ENODISCS, "N = 0");
-    if (!velocities)
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "velocities is NULL");
+    int status = check_output(n, velocities, "velocities", msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
     if (!isfinite(speed))
         return edmd__message(msg, msg_size, EDMD_ENONFINITE, "speed = %g is not finite", speed);
     if (speed < 0.0)
@@ -524,24 +518,20 @@ int edmd_velocities_isotropic(size_t n, double speed, uint64_t seed, double *vel
 int edmd_velocities_maxwell(size_t n, double kT, const double *masses, double mass,
                             uint64_t seed, double *velocities, char *msg, size_t msg_size)
 {
-    if (msg && msg_size)
-        msg[0] = '\0';
+    int status = check_output(n, velocities, "velocities", msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
     if (n < 2)
-        return edmd__message(msg, msg_size, n ? EDMD_EINVAL : EDMD_ENODISCS,
+        return edmd__message(msg, msg_size, EDMD_EINVAL,
                     "N = %zu; removing the total momentum needs at least 2 discs", n);
-    if (!velocities)
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "velocities is NULL");
     if (!isfinite(kT))
         return edmd__message(msg, msg_size, EDMD_ENONFINITE, "kT = %g is not finite", kT);
     if (kT < 0.0)
         return edmd__message(msg, msg_size, EDMD_EINVAL, "kT = %.17g is negative", kT);
-    for (size_t i = 0; i < n; ++i) {
-        double m = masses ? masses[i] : mass;
-        if (!isfinite(m))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: mass = %g is not finite", i, m);
-        if (!(m > 0.0))
-            return edmd__message(msg, msg_size, EDMD_EMASS, "disc %zu: mass = %.17g is not positive", i, m);
-    }
+    for (size_t i = 0; i < n; ++i)
+        if ((status = edmd__check_positive("mass", i, masses ? masses[i] : mass, EDMD_EMASS, msg,
+                                           msg_size)) != EDMD_OK)
+            return status;
     gsl_rng *rng = make_rng(seed);
     if (!rng)
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory for the random number generator");

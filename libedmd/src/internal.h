@@ -130,6 +130,14 @@ int edmd__fail(edmd_sim *sim, int code, const char *fmt, ...)
  * image[2] (which must be 0 on an axis with walls). Each returns EDMD_OK or the specific code
  * with a message in msg. */
 int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size);
+/* The parts of those checks that the handle-less helpers (init.c) share: a periodic mask with
+ * no unknown bits; a quantity `what` (a radius, a mass) that must be finite and positive,
+ * EDMD_ENONFINITE or `code` otherwise, its message naming disc i (EDMD__NO_DISC: none, the
+ * one value of all discs). */
+#define EDMD__NO_DISC ((size_t)-1)
+int edmd__check_periodic(unsigned periodic, char *msg, size_t msg_size);
+int edmd__check_positive(const char *what, size_t i, double v, int code, char *msg,
+                         size_t msg_size);
 int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
                        double tc, char *msg, size_t msg_size);
 int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__disc *d, double m,

@@ -460,15 +460,13 @@ int edmd__queue_adopt(edmd__queue *q, const edmd__queue *saved)
 {
     if (saved->nslot != q->nslot)
         return -1;
-    q->root = saved->root;
-    q->overflow = saved->overflow;
-    q->to_spill = saved->to_spill;
-    q->never = saved->never;
-    q->delta = saved->delta;
-    q->inv_delta = saved->inv_delta;
-    q->current = saved->current;
-    q->in_ring = saved->in_ring;
-    q->countdown = saved->countdown;
+    /* every scalar a snapshot stores (the one list, EDMD__QUEUE_SAVED), from the same field
+     * of `saved`: the field's offset in q is its offset in saved */
+#define ADOPT(field)                                                                        \
+    memcpy(&(field), (const char *)saved + ((const char *)&(field) - (const char *)q),     \
+           sizeof(field));
+    EDMD__QUEUE_SAVED(ADOPT, *q)
+#undef ADOPT
     return 0;
 }
 

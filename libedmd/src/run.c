@@ -83,18 +83,26 @@ static int note_collision(edmd_sim *sim, int32_t i, double tiny, int elastic)
     return 0;
 }
 
-static int collapse_error(edmd_sim *sim, int32_t i)
+/* The run ends in an inelastic collapse, `what` says how: EDMD_ECOLLAPSE with the remedy. The
+ * next run starts counting afresh (with, one hopes, t_c > 0). */
+static int collapsed(edmd_sim *sim, const char *what)
 {
-    /* the next run starts counting afresh (with, one hopes, t_c > 0) */
     for (size_t k = 0; k < sim->n; ++k)
         sim->tally[k].tiny_streak = 0;
     return edmd__fail(sim, EDMD_ECOLLAPSE,
-                      "inelastic collapse at t = %.17g: disc %d collided %u times in a row at "
-                      "intervals below %.3g of the mean free time (restitution %.17g, t_c = "
-                      "%.17g); set a TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of the mean "
-                      "collision time) so that rapid repeated collisions become elastic",
-                      edmd__now(sim), (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL,
-                      sim->restitution, sim->tc);
+                      "inelastic collapse at t = %.17g: %s (restitution %.17g, t_c = %.17g); set "
+                      "a TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of the mean collision time) so "
+                      "that rapid repeated collisions become elastic",
+                      edmd__now(sim), what, sim->restitution, sim->tc);
+}
+
+static int collapse_error(edmd_sim *sim, int32_t i)
+{
+    char what[160];
+    snprintf(what, sizeof what,
+             "disc %d collided %u times in a row at intervals below %.3g of the mean free time",
+             (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL);
+    return collapsed(sim, what);
 }
 
 /* The time scales of a run's housekeeping, from one pass over the discs. */
@@ -139,18 +147,13 @@ static int slowed_error(edmd_sim *sim, const motion *m, double start)
         if (sim->tally[k].tiny_streak > sim->tally[worst].tiny_streak)
             worst = k;
     if (sim->tally[worst].tiny_streak > 0 || edmd__now(sim) == start) {
-        unsigned streak = (unsigned)sim->tally[worst].tiny_streak;
-        for (size_t k = 0; k < sim->n; ++k)
-            sim->tally[k].tiny_streak = 0;
-        return edmd__fail(sim, EDMD_ECOLLAPSE,
-                          "inelastic collapse at t = %.17g: every disc has slowed out of the "
-                          "safe range of doubles (smallest radius x largest speed %.3g) while "
-                          "disc %d collided %u times in a row at vanishing intervals "
-                          "(restitution %.17g, t_c = %.17g); set a TC-model time t_c > 0 (e.g. "
-                          "1e-3 to 1e-2 of the mean collision time) so that rapid repeated "
-                          "collisions become elastic",
-                          edmd__now(sim), m->reach, (int)sim->id[worst], streak,
-                          sim->restitution, sim->tc);
+        char what[224];
+        snprintf(what, sizeof what,
+                 "every disc has slowed out of the safe range of doubles (smallest radius x "
+                 "largest speed %.3g) while disc %d collided %u times in a row at vanishing "
+                 "intervals", m->reach, (int)sim->id[worst],
+                 (unsigned)sim->tally[worst].tiny_streak);
+        return collapsed(sim, what);
     }
     return edmd__fail(sim, EDMD_ERANGE,
                       "at t = %.17g every disc has slowed so far that the smallest radius times "

@@ -116,11 +116,33 @@ int edmd__check_params(double restitution, double wall_restitution, double wall_
     return EDMD_OK;
 }
 
-int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size)
+int edmd__check_periodic(unsigned periodic, char *msg, size_t msg_size)
 {
     if (periodic & ~(unsigned)(EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
         return edmd__message(msg, msg_size, EDMD_EINVAL, "periodic mask %u has unknown bits",
                         periodic);
+    return EDMD_OK;
+}
+
+int edmd__check_positive(const char *what, size_t i, double v, int code, char *msg,
+                         size_t msg_size)
+{
+    if (isfinite(v) && v > 0.0)
+        return EDMD_OK;
+    char who[32] = "";
+    if (i != EDMD__NO_DISC)
+        snprintf(who, sizeof who, "disc %zu: ", i);
+    if (!isfinite(v))
+        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "%s%s = %g is not finite", who,
+                             what, v);
+    return edmd__message(msg, msg_size, code, "%s%s = %.17g is not positive", who, what, v);
+}
+
+int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size)
+{
+    int status = edmd__check_periodic(periodic, msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
     for (int a = 0; a < 2; ++a) {
         if (!isfinite(box[a]))
             return edmd__message(msg, msg_size, EDMD_ENONFINITE, "box side L%c = %g is not finite",
@@ -146,15 +168,10 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
             return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: velocity %c = %g is not finite",
                             i, axis_name[a], vel[a]);
     }
-    if (!isfinite(d->r))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: radius = %g is not finite", i, d->r);
-    if (!(d->r > 0.0))
-        return edmd__message(msg, msg_size, EDMD_ERADIUS, "disc %zu: radius = %.17g is not positive", i,
-                        d->r);
-    if (!isfinite(m))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: mass = %g is not finite", i, m);
-    if (!(m > 0.0))
-        return edmd__message(msg, msg_size, EDMD_EMASS, "disc %zu: mass = %.17g is not positive", i, m);
+    int status = edmd__check_positive("radius", i, d->r, EDMD_ERADIUS, msg, msg_size);
+    if (status != EDMD_OK ||
+        (status = edmd__check_positive("mass", i, m, EDMD_EMASS, msg, msg_size)) != EDMD_OK)
+        return status;
     for (int a = 0; a < 2; ++a) {
         double L = box[a];
         if (periodic & (1u << a)) {

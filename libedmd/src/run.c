@@ -14,6 +14,7 @@
 #include "reorder.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 
 /* A disc whose collisions follow each other at intervals below this fraction of the mean
@@ -83,10 +84,21 @@ static int note_collision(edmd_sim *sim, int32_t i, double tiny, int elastic)
     return 0;
 }
 
-/* The run ends in an inelastic collapse, `what` says how: EDMD_ECOLLAPSE with the remedy. The
- * next run starts counting afresh (with, one hopes, t_c > 0). */
-static int collapsed(edmd_sim *sim, const char *what)
+/* The run ends in an inelastic collapse, which `how` (printf format and arguments) describes:
+ * EDMD_ECOLLAPSE with the remedy. The next run starts counting afresh (with, one hopes,
+ * t_c > 0). (Variadic, so never inlined: the hot loop that calls it keeps its frame small.) */
+static int collapsed(edmd_sim *sim, const char *how, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static int collapsed(edmd_sim *sim, const char *how, ...)
 {
+    char what[256];
+    va_list ap;
+    va_start(ap, how);
+    vsnprintf(what, sizeof what, how, ap);
+    va_end(ap);
     for (size_t k = 0; k < sim->n; ++k)
         sim->tally[k].tiny_streak = 0;
     return edmd__fail(sim, EDMD_ECOLLAPSE,
@@ -98,11 +110,9 @@ static int collapsed(edmd_sim *sim, const char *what)
 
 static int collapse_error(edmd_sim *sim, int32_t i)
 {
-    char what[160];
-    snprintf(what, sizeof what,
-             "disc %d collided %u times in a row at intervals below %.3g of the mean free time",
-             (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL);
-    return collapsed(sim, what);
+    return collapsed(sim,
+                     "disc %d collided %u times in a row at intervals below %.3g of the mean "
+                     "free time", (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL);
 }
 
 /* The time scales of a run's housekeeping, from one pass over the discs. */
@@ -147,13 +157,11 @@ static int slowed_error(edmd_sim *sim, const motion *m, double start)
         if (sim->tally[k].tiny_streak > sim->tally[worst].tiny_streak)
             worst = k;
     if (sim->tally[worst].tiny_streak > 0 || edmd__now(sim) == start) {
-        char what[224];
-        snprintf(what, sizeof what,
-                 "every disc has slowed out of the safe range of doubles (smallest radius x "
-                 "largest speed %.3g) while disc %d collided %u times in a row at vanishing "
-                 "intervals", m->reach, (int)sim->id[worst],
-                 (unsigned)sim->tally[worst].tiny_streak);
-        return collapsed(sim, what);
+        return collapsed(sim,
+                         "every disc has slowed out of the safe range of doubles (smallest "
+                         "radius x largest speed %.3g) while disc %d collided %u times in a row "
+                         "at vanishing intervals", m->reach, (int)sim->id[worst],
+                         (unsigned)sim->tally[worst].tiny_streak);
     }
     return edmd__fail(sim, EDMD_ERANGE,
                       "at t = %.17g every disc has slowed so far that the smallest radius times "

@@ -14,6 +14,7 @@
 #include "reorder.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 
 /* A disc whose collisions follow each other at intervals below this fraction of the mean
@@ -91,19 +92,35 @@ static int note_collision(edmd_sim *sim, int32_t i, double tiny, int elastic)
     return 0;
 }
 
-static int collapse_error(edmd_sim *sim, int32_t i)
+/* The run ends in an inelastic collapse, which `how` (printf format and arguments) describes:
+ * EDMD_ECOLLAPSE with the remedy. The next run starts counting afresh (with, one hopes,
+ * t_c > 0). (Variadic, so never inlined: the hot loop that calls it keeps its frame small.) */
+static int collapsed(edmd_sim *sim, const char *how, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static int collapsed(edmd_sim *sim, const char *how, ...)
 {
-    /* the next run starts counting afresh (with, one hopes, t_c > 0) */
+    char what[256];
+    va_list ap;
+    va_start(ap, how);
+    vsnprintf(what, sizeof what, how, ap);
+    va_end(ap);
     for (size_t k = 0; k < sim->n; ++k)
         sim->tally[k].tiny_streak = 0;
     return edmd__fail(sim, EDMD_ECOLLAPSE,
-                      "inelastic collapse at t = %.17g: disc %d collided %u times in a row at "
-                      "intervals below %.3g of the mean free time (restitution %.17g, wall "
-                      "restitution %.17g, t_c = %.17g); set a TC-model time t_c > 0 (e.g. 1e-3 "
-                      "to 1e-2 of the mean collision time) so that rapid repeated collisions "
-                      "become elastic",
-                      edmd__now(sim), (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL,
-                      sim->restitution, sim->wall_restitution, sim->tc);
+                      "inelastic collapse at t = %.17g: %s (restitution %.17g, wall restitution "
+                      "%.17g, t_c = %.17g); set a TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of "
+                      "the mean collision time) so that rapid repeated collisions become elastic",
+                      edmd__now(sim), what, sim->restitution, sim->wall_restitution, sim->tc);
+}
+
+static int collapse_error(edmd_sim *sim, int32_t i)
+{
+    return collapsed(sim,
+                     "disc %d collided %u times in a row at intervals below %.3g of the mean "
+                     "free time", (int)sim->id[i], (unsigned)COLLAPSE_STREAK, COLLAPSE_INTERVAL);
 }
 
 /* The time scales of a run's housekeeping, from one pass over the discs. */
@@ -157,18 +174,11 @@ static int slowed_error(edmd_sim *sim, const motion *m, double start)
         if (sim->tally[k].tiny_streak > sim->tally[worst].tiny_streak)
             worst = k;
     if (sim->tally[worst].tiny_streak > 0 || edmd__now(sim) == start) {
-        unsigned streak = (unsigned)sim->tally[worst].tiny_streak;
-        for (size_t k = 0; k < sim->n; ++k)
-            sim->tally[k].tiny_streak = 0;
-        return edmd__fail(sim, EDMD_ECOLLAPSE,
-                          "inelastic collapse at t = %.17g: every disc has slowed out of the "
-                          "safe range of doubles (smallest radius x largest speed %.3g) while "
-                          "disc %d collided %u times in a row at vanishing intervals "
-                          "(restitution %.17g, wall restitution %.17g, t_c = %.17g); set a "
-                          "TC-model time t_c > 0 (e.g. 1e-3 to 1e-2 of the mean collision time) "
-                          "so that rapid repeated collisions become elastic",
-                          edmd__now(sim), m->reach, (int)sim->id[worst], streak,
-                          sim->restitution, sim->wall_restitution, sim->tc);
+        return collapsed(sim,
+                         "every disc has slowed out of the safe range of doubles (smallest "
+                         "radius x largest speed %.3g) while disc %d collided %u times in a row "
+                         "at vanishing intervals", m->reach, (int)sim->id[worst],
+                         (unsigned)sim->tally[worst].tiny_streak);
     }
     return edmd__fail(sim, EDMD_ERANGE,
                       "at t = %.17g every disc has slowed so far that the smallest radius times "
@@ -188,6 +198,10 @@ static int free_fall(const edmd_sim *sim)
                             ((sim->periodic & EDMD_PERIODIC_Y) && sim->gravity[1] != 0.0));
 }
 
+/* (never inlined: edmd_run's frame stays without the message buffer, see collapsed()) */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static int fallen_error(edmd_sim *sim)
 {
     char why[EDMD__MSG];

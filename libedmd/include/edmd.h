@@ -288,8 +288,9 @@ EDMD_API void edmd_get_params(const edmd_sim *sim, double *restitution, double *
  * g presses it against (gap 0, normal speed 0) would collide there at one instant without
  * end: such a run stops with EDMD_EJAMMED.
  * Safe range (EDMD_ERANGE, checked with the other units, edmd_create): g finite and either 0
- * or, with G the largest component in magnitude, G * max(Lx, Ly)^3 <= 1e200 (the speed a fall
- * across the box gives, sqrt(G L), times L stays within the speed x length rule) and
+ * or, with G the largest component in magnitude, 2 G * max(Lx, Ly)^3 <= 1e200 (the speed a
+ * fall from rest across the box gives, sqrt(2 G L), times L stays within the speed x length
+ * rule) and
  * G * (smallest radius)^3 >= 1e-200 (a fall through one radius is fast enough for it).
  * Energy: the stats' potential_energy is the sum of -m g.x over the unwrapped centres
  * (position + image * L on periodic axes), and

@@ -418,6 +418,15 @@ static void test_snapshot_and_errors(void)
     CHECK_CONTAINS(edmd_last_error(sim), "gx");
     CHECK_STATUS(edmd_set_gravity(sim, huge_g), EDMD_ERANGE);
     CHECK_STATUS(edmd_set_gravity(sim, tiny_g), EDMD_ERANGE);
+    /* the bound is the fall from rest across the box, sqrt(2 G L) L <= 1e100 */
+    double L = 0.0, box[2];
+    edmd_get_box(sim, box, NULL);
+    L = box[0] > box[1] ? box[0] : box[1];
+    const double over_g[2] = {0.0, -0.6e200 / (L * L * L)}, under_g[2] = {0.0, -0.4e200 / (L * L * L)};
+    CHECK_STATUS(edmd_set_gravity(sim, over_g), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "twice the cube");
+    CHECK_STATUS(edmd_set_gravity(sim, under_g), EDMD_OK);
+    CHECK_STATUS(edmd_set_gravity(sim, g), EDMD_OK);
     CHECK_STATUS(edmd_set_gravity(sim, NULL), EDMD_EINVAL);
     CHECK_STATUS(edmd_set_gravity(NULL, g), EDMD_EINVAL);
     edmd_get_gravity(sim, got);

@@ -96,7 +96,10 @@ typedef enum edmd_stop_reason {
     EDMD_STOP_DISSIPATED = 4,     /* dissipated / initial kinetic energy reached the target */
     EDMD_STOP_EVENTS = 5,         /* the number of further events of any kind was reached */
     EDMD_STOP_NO_EVENTS = 6,      /* nothing will ever happen again (all at rest or receding) */
-    EDMD_STOP_INTERRUPTED = 7     /* edmd_interrupt() was called */
+    EDMD_STOP_INTERRUPTED = 7,    /* edmd_interrupt() was called */
+    EDMD_STOP_PACKING_FRACTION = 8, /* the packing fraction (growth) reached the target; every
+                                       disc is at exactly that time */
+    EDMD_STOP_REDUCED_PRESSURE = 9  /* the reduced pressure of a recent window reached the target */
 } edmd_stop_reason;
 
 /* Opaque simulation handle. */
@@ -136,6 +139,12 @@ typedef struct edmd_stop {
     double dissipated;        /* fraction in [0, 1] */
     int use_events;           /* stop after `events` further events of any kind */
     uint64_t events;
+    int use_packing_fraction; /* stop when edmd_packing_fraction() reaches packing_fraction */
+    double packing_fraction;  /* in (0, pi / sqrt(12)]; above the current one needs growth */
+    int use_reduced_pressure; /* stop when beta P A / N >= reduced_pressure, P from the collision
+                               * virial over the last window of max(N, 1000) disc-disc collisions:
+                               * 1 + dW / (dt (K_start + K_end)), kT = K / N (jamming) */
+    double reduced_pressure;  /* > 0, dimensionless */
 } edmd_stop;
 
 /* Bookkeeping, accumulated since creation. */
@@ -144,6 +153,7 @@ typedef struct edmd_stats {
     double kinetic_energy;         /* sum of m v^2 / 2, recomputed from the velocities */
     double initial_kinetic_energy; /* at creation */
     double dissipated_energy;      /* lost in inelastic collisions (disc-disc and wall) */
+    double injected_energy;   /* put in (or, negative, taken out) by growth, rescaling and the thermostat */
     double momentum[2];            /* sum of m v, recomputed from the velocities */
     double wall_impulse[4][2];     /* impulse given to each wall (left, right, bottom, top) */
     double virial;                 /* sum of r_ij . dp_i over disc-disc collisions, length*momentum */
@@ -233,7 +243,7 @@ EDMD_API void edmd_get_images(const edmd_sim *sim, int64_t *out);
 /* Copy the velocities into out[2n] (caller-owned). */
 EDMD_API void edmd_get_velocities(const edmd_sim *sim, double *out);
 
-/* Copy the radii into out[n]. */
+/* Copy the radii at the current time into out[n] (with growth, they change with time). */
 EDMD_API void edmd_get_radii(const edmd_sim *sim, double *out);
 
 /* Copy the masses into out[n]. */
@@ -269,11 +279,39 @@ EDMD_API int edmd_set_tc(edmd_sim *sim, double tc);
 EDMD_API void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
                               double *wall_tangential, double *tc);
 
+/* ---- Growth (Lubachevsky-Stillinger compression; Lubachevsky & Stillinger, J. Stat. Phys. 60,
+ * 561 (1990); Donev, Torquato & Stillinger, J. Comput. Phys. 202, 737 (2005)). Every radius
+ * grows at one relative rate g: r_i(t) = r_i(t0) (1 + g (t - t0)), so size ratios stay. A
+ * collision then makes the pair separate at least as fast as its contact distance grows: the
+ * normal relative velocity is reflected (times the restitution) in the frame of the growing
+ * contact; a wall the same with the growing radius. The kinetic energy this adds is booked as
+ * injected energy: kinetic + dissipated - injected = initial kinetic energy (at creation). The
+ * cell grid is rebuilt whenever the largest disc would outgrow its cells; a box that can no
+ * longer hold the grid stops the run with EDMD_EGRID, one that the discs no longer fit with
+ * EDMD_EBOX. */
+
+/* Set the relative growth rate g (1/time, finite, >= 0; 0: off) between runs. The radii
+ * reached so far are kept (edmd_get_radii). */
+EDMD_API int edmd_set_growth_rate(edmd_sim *sim, double rate);
+
+/* The relative growth rate (1/time); 0 when off (and for a NULL handle). */
+EDMD_API double edmd_growth_rate(const edmd_sim *sim);
+
+/* Coverage sum pi r_i^2 / (Lx Ly) at the current time (NaN for a NULL handle). */
+EDMD_API double edmd_packing_fraction(const edmd_sim *sim);
+
+/* Rescale every velocity by one factor to the temperature kT (energy: the kinetic energy
+ * becomes N kT) each time the disc-disc collisions grow by collisions_per_disc * N / 2 (each
+ * disc colliding that often on average); the energy change is booked as injected. kT 0: off
+ * (collisions_per_disc then ignored); else kT finite > 0 and collisions_per_disc finite > 0. */
+EDMD_API int edmd_set_rescale(edmd_sim *sim, double kT, double collisions_per_disc);
+
 /* Bytes of memory the handle owns (all its arrays and the handle itself). */
 EDMD_API size_t edmd_memory_usage(const edmd_sim *sim);
 
-/* A 64-bit FNV-1a hash of the full dynamical state (time, positions, velocities, counters),
- * to prove that two runs are bitwise identical. */
+/* A 64-bit FNV-1a hash of the full dynamical state (time, positions, velocities, counters;
+ * with growth or rescaling on also the radii and their parameters), to prove that two runs are
+ * bitwise identical. */
 EDMD_API uint64_t edmd_state_hash(const edmd_sim *sim);
 
 /* ---- Checkpoint and restart. A snapshot holds the complete state, so that a restored

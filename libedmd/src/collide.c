@@ -1,6 +1,8 @@
 /* Collision rules; see collide.h. */
 #include "collide.h"
 
+#include <math.h>
+
 void edmd__collide_pair(const double dx[2], const double dv[2], double mi, double mj, double xi,
                         edmd__pair_outcome *out)
 {
@@ -31,4 +33,40 @@ double edmd__collide_wall(int axis, const double v[2], double m, double xi_n, do
     /* Written per component rather than as a difference of energies: exact 0 when elastic. */
     return 0.5 * m * ((1.0 - xi_n * xi_n) * v[axis] * v[axis] +
                       (1.0 - tangential * tangential) * v[t] * v[t]);
+}
+
+double edmd__collide_pair_grow(const double dx[2], const double dv[2], double mi, double mj,
+                               double xi, double Rd, edmd__pair_outcome *out)
+{
+    double dist = sqrt(dx[0] * dx[0] + dx[1] * dx[1]);
+    double u = (dx[0] * dv[0] + dx[1] * dv[1]) / dist;
+    double w = Rd - u; /* > 0 at a contact the prediction found, up to round-off */
+    w = w > 0.0 ? w : 0.0;
+    double msum = mi + mj, mu = mi * (mj / msum);
+    double du = (1.0 + xi) * w / dist; /* the change of dv.n, over |dx| */
+    double fi = du * (mj / msum), fj = du * (mi / msum);
+    out->dvi[0] = -fi * dx[0];
+    out->dvi[1] = -fi * dx[1];
+    out->dvj[0] = fj * dx[0];
+    out->dvj[1] = fj * dx[1];
+    /* r_ij . dp_i = -dx . (-mu du dx) */
+    out->virial = mu * du * dist * dist;
+    out->dissipated = xi == 1.0 ? 0.0 : 0.5 * mu * (1.0 - xi * xi) * w * w;
+    return mu * (1.0 + xi) * w * Rd;
+}
+
+double edmd__collide_wall_grow(int axis, int up, const double v[2], double m, double xi_n,
+                               double tangential, double rd, double v_new[2],
+                               double impulse_on_wall[2], double *injected)
+{
+    int t = 1 - axis;
+    double sign = up ? 1.0 : -1.0;
+    double w = sign * v[axis] + rd;
+    w = w > 0.0 ? w : 0.0;
+    v_new[axis] = sign * (-xi_n * w - rd);
+    v_new[t] = tangential * v[t];
+    impulse_on_wall[0] = -m * (v_new[0] - v[0]);
+    impulse_on_wall[1] = -m * (v_new[1] - v[1]);
+    *injected = m * (1.0 + xi_n) * w * rd;
+    return 0.5 * m * ((1.0 - xi_n * xi_n) * w * w + (1.0 - tangential * tangential) * v[t] * v[t]);
 }

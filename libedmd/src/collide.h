@@ -25,6 +25,24 @@ void edmd__collide_pair(const double dx[2], const double dv[2], double mi, doubl
 double edmd__collide_wall(int axis, const double v[2], double m, double xi_n, double tangential,
                           double v_new[2], double impulse_on_wall[2]);
 
+/* The same with growth, the contact distance growing at rate Rd (Lubachevsky & Stillinger,
+ * J. Stat. Phys. 60, 561 (1990); Donev, Torquato & Stillinger, J. Comput. Phys. 202, 765
+ * (2005)): in the frame of the growing contact the pair closes in at w = Rd - dv.n
+ * (n = dx/|dx|); that is reversed and scaled by xi, so the normal relative velocity becomes
+ * Rd + xi w and the pair separates at least as fast as the contact grows. The energy lost is
+ * (1 - xi^2) mu w^2 / 2 (out->dissipated), the kinetic energy changes by
+ * injected - dissipated, and injected = mu (1 + xi) w Rd is returned. */
+double edmd__collide_pair_grow(const double dx[2], const double dv[2], double mi, double mj,
+                               double xi, double Rd, edmd__pair_outcome *out);
+
+/* The same for a wall: the surface of a disc of radius growing at rate rd closes in on wall
+ * side `up` (0: the wall below on the axis, 1: above) at w = +-v_n + rd; w becomes -xi w.
+ * Returns the energy lost (as edmd__collide_wall) and stores the energy injected,
+ * m (1 + xi) w rd, in *injected. */
+double edmd__collide_wall_grow(int axis, int up, const double v[2], double m, double xi_n,
+                               double tangential, double rd, double v_new[2],
+                               double impulse_on_wall[2], double *injected);
+
 /* The TC model (Luding & McNamara, Granular Matter 1, 113 (1998)): an inelastic collision
  * (`inelastic`: a restitution or tangential factor below 1) comes within t_c of the previous
  * collision of a disc involved, its last ones `since_i` and `since_j` ago (+inf for a wall), and

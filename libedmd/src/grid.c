@@ -131,6 +131,21 @@ int edmd__grid_plan(edmd__grid *g, size_t n, const double *radii, const double b
     return 0;
 }
 
+double edmd__grid_scale_limit(const edmd__grid *g, double r_small, double r_max)
+{
+    /* a contact distance d s must stay below reach cells: the cell offset of two centres d s
+     * apart is at most floor(d s / w) + 1 */
+    double w = (g->wx < g->wy ? g->wx : g->wy) / CELL_MARGIN;
+    double limit = w / (2.0 * r_small);
+    if (g->nbig) {
+        double a = (double)g->reach_small * w / (r_max + r_small);
+        double b = (double)g->reach_big * w / (2.0 * r_max);
+        limit = a < limit ? a : limit;
+        limit = b < limit ? b : limit;
+    }
+    return limit;
+}
+
 int edmd__grid_init(edmd__grid *g, size_t n, const double *radii, const double box[2],
                     unsigned periodic, void *members, size_t stride, char *msg,
                     size_t msg_size)

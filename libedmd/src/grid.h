@@ -92,6 +92,11 @@ int edmd__grid_adopt(edmd__grid *g, const edmd__grid *saved, const uint8_t *is_b
  * discs and free of cycles, only chain members linked, big discs in no cell and each once in
  * the big-disc list. O(N + cells). EDMD_OK, EDMD_ECORRUPT (first fault in msg) or EDMD_ENOMEM. */
 int edmd__grid_check(const edmd__grid *g, char *msg, size_t msg_size);
+/* The largest factor by which the radii may grow, the largest small one being r_small and the
+ * largest of all r_max, while the grid stays valid: two small discs touch only from
+ * neighbouring cells, and a big one within its reaches (strictly inside the factor, by the
+ * cells' round-off margin). */
+double edmd__grid_scale_limit(const edmd__grid *g, double r_small, double r_max);
 /* Whether position (x, y), known to within err, lies in disc i's cell, up to round-off. */
 int edmd__grid_holds(const edmd__grid *g, int32_t i, double x, double y, double err);
 void edmd__grid_free(edmd__grid *g);

@@ -98,6 +98,23 @@ struct edmd_sim {
     unsigned periodic;
     double restitution, wall_restitution, wall_tangential, tc;
 
+    /* Growth (grow.c). A disc record's `r` is its radius at the internal time grow_t0; at
+     * internal time t it is r (1 + growth (t - grow_t0)) (edmd__grow_scale). The radii are
+     * folded (r scaled to the current time, grow_t0 moved there) only when the rate changes,
+     * the rate being relative to the radii at that time; a rebuild of the grid leaves them
+     * alone (the trajectory must not depend on when the grid is rebuilt) and records the
+     * factor on the records' radii that it planned for in grow_margin (1 without growth):
+     * the grid is always edmd__grid_plan of r * grow_margin. edmd__rebase shifts grow_t0
+     * with the other times. Rescaling: the velocities go to rescale_kT when the disc-disc
+     * collisions reach next_rescale (UINT64_MAX when off), every rescale_every collisions per
+     * disc. */
+    double growth;        /* relative rate, 1/time; 0: off */
+    double grow_t0;       /* reference time of the records' radii, internal */
+    double grow_margin;   /* the factor on the records' radii that the grid was planned for */
+    double rescale_kT;    /* 0: off */
+    double rescale_every; /* collisions per disc between rescales */
+    uint64_t next_rescale;
+
     /* Times inside the engine (disc times, queue keys, t_last) count from `origin`, which is
      * moved up now and then (edmd__rebase) so that their precision does not erode as the
      * simulated time grows. The caller's time is origin + time. */
@@ -156,6 +173,16 @@ static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->
 /* Bring every disc to the current time and move the origin of internal times up to about the
  * current time; O(N). */
 void edmd__rebase(edmd_sim *sim);
+
+/* The factor by which the radii at internal time t exceed the records' `r` (exactly 1
+ * without growth). */
+static inline double edmd__grow_scale(const edmd_sim *sim, double t)
+{
+    return 1.0 + sim->growth * (t - sim->grow_t0);
+}
+
+/* Put every disc into the cell of its centre (sim.c). */
+void edmd__fill_grid(edmd_sim *sim);
 
 /* Move disc i along its straight line to time t. */
 static inline void edmd__advance(edmd__disc *d, double t)

@@ -23,11 +23,14 @@ void edmd__ledger_wall(edmd__ledger *l, int wall, double dissipated, const doubl
         l->max_overlap = overlap;
 }
 
+void edmd__ledger_inject(edmd__ledger *l, double energy) { edmd__sum_add(&l->injected, energy); }
+
 static int sum_finite(const edmd__sum *a) { return isfinite(a->s) && isfinite(a->c); }
 
 int edmd__ledger_finite(const edmd__ledger *l)
 {
     int ok = isfinite(l->initial_kinetic_energy) && sum_finite(&l->dissipated) &&
+             sum_finite(&l->injected) &&
              sum_finite(&l->virial) && isfinite(l->max_overlap);
     for (int w = 0; w < 4; ++w)
         ok = ok && sum_finite(&l->wall_impulse[w][0]) && sum_finite(&l->wall_impulse[w][1]);

@@ -26,6 +26,7 @@ static inline double edmd__sum_value(const edmd__sum *a) { return a->s + a->c; }
 typedef struct edmd__ledger {
     double initial_kinetic_energy;
     edmd__sum dissipated;
+    edmd__sum injected;      /* put in (negative: taken out) by growth and rescaling */
     edmd__sum virial;
     edmd__sum wall_impulse[4][2];
     double max_overlap;      /* relative to the contact distance */
@@ -43,6 +44,9 @@ void edmd__ledger_pair(edmd__ledger *l, double dissipated, double virial, double
 /* Book a wall collision: energy lost, impulse given to wall `wall`, overlap with the wall. */
 void edmd__ledger_wall(edmd__ledger *l, int wall, double dissipated, const double impulse[2],
                        double overlap);
+
+/* Book energy put into the discs (negative when taken out) by growth or rescaling. */
+void edmd__ledger_inject(edmd__ledger *l, double energy);
 
 /* Every sum, energy and overlap of the ledger is finite (a restored ledger, see snapshot.c). */
 int edmd__ledger_finite(const edmd__ledger *l);

@@ -349,14 +349,131 @@ void edmd__set_recheck(edmd_sim *sim)
     sim->recheck = !(sqrt(g->wx * g->wx + g->wy * g->wy) <= FAR_RADII * r_min);
 }
 
+/* ---- Growth (see edmd__pair_dt_grow): the same search with growing radii, by the plain
+ * cell walk (the fast gathered scan above is the fixed-radius kernel's). */
+
+/* One candidate j (image shift sx, sy) against disc i at time ti; Rd is dR/dt per unit of
+ * the records' radii, s the scale of the radii at ti. */
+static inline void test_pair_grow(const edmd__disc *di, const edmd__disc *dj, int32_t j,
+                                  double sx, double sy, double s, double rate, double *best,
+                                  int32_t *partner)
+{
+    double tj = di->t - dj->t;
+    double dx = dj->x + dj->vx * tj + sx - di->x, dy = dj->y + dj->vy * tj + sy - di->y;
+    double R0 = di->r + dj->r;
+    double t = edmd__pair_dt_grow(dx, dy, dj->vx - di->vx, dj->vy - di->vy, R0 * s, R0 * rate,
+                                  *best);
+    if (t < *best) {
+        *best = t;
+        *partner = j;
+    }
+}
+
+/* Walls with the growing radius (a disc at rest reaches both), then the cell edge ahead. */
+static double boundary_grow(const edmd_sim *sim, const edmd__disc *di, double s, uint8_t *kind,
+                            uint8_t *sub)
+{
+    const edmd__grid *g = &sim->grid;
+    const double pos[2] = {di->x, di->y}, vel[2] = {di->vx, di->vy};
+    const int32_t cell[2] = {di->cell.cx, di->cell.cy}, ncell[2] = {g->nx, g->ny};
+    const double width[2] = {g->wx, g->wy};
+    const double r = di->r * s, rd = di->r * sim->growth;
+    double best = INFINITY;
+    int code = EDMD__EV_NONE * 4;
+    for (int axis = 0; axis < 2; ++axis) {
+        double v = vel[axis], x = pos[axis], L = sim->box[axis];
+        int periodic = (sim->periodic & (1u << axis)) != 0;
+        if (!periodic) {
+            if (rd - v > 0.0)
+                earlier((x - r) / (rd - v), EDMD__EV_WALL * 4 + 2 * axis, &best, &code);
+            if (rd + v > 0.0)
+                earlier((L - r - x) / (rd + v), EDMD__EV_WALL * 4 + 2 * axis + 1, &best, &code);
+        }
+        if (v == 0.0)
+            continue;
+        int up = v > 0.0;
+        int32_t edge_cell = cell[axis] + up;
+        if (!periodic && (edge_cell == 0 || edge_cell == ncell[axis]))
+            continue; /* the wall is the edge */
+        double edge = edge_cell == ncell[axis] ? L : (double)edge_cell * width[axis];
+        earlier((edge - x) / v, EDMD__EV_CROSS * 4 + 2 * axis + up, &best, &code);
+    }
+    *kind = (uint8_t)(code / 4);
+    *sub = (uint8_t)(code % 4);
+    return best;
+}
+
+/* find() with growing radii: the cells within reach (edmd__grid_growth_limit keeps every
+ * contact inside them until the grid is rebuilt) and the big discs. */
+static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
+{
+    const edmd__grid *g = &sim->grid;
+    const edmd__disc *di = &sim->disc[i];
+    const double s = edmd__grow_scale(sim, di->t), rate = sim->growth;
+    uint8_t kind, sub;
+    double best = boundary_grow(sim, di, s, &kind, &sub);
+    int32_t partner = -1;
+    int big = g->is_big[i];
+    int32_t reach = big ? g->reach_small : 1;
+    for (int32_t oy = -reach; oy <= reach; ++oy) {
+        int32_t y;
+        double sy;
+        if (!edmd__grid_wrap(g, 1, di->cell.cy + oy, &y, &sy))
+            continue;
+        for (int32_t ox = -reach; ox <= reach; ++ox) {
+            int32_t x;
+            double sx;
+            if (!edmd__grid_wrap(g, 0, di->cell.cx + ox, &x, &sx))
+                continue;
+            edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)g->nx + (size_t)x);
+            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+                if (j != i)
+                    test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+        }
+    }
+    int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
+    int32_t reach_big = big ? g->reach_big : g->reach_small;
+    for (int32_t k = 0; k < g->nbig; ++k) {
+        int32_t j = g->big[k], wx, wy;
+        if (j == i)
+            continue;
+        int32_t ox = edmd__grid_offset(di->cell.cx, sim->disc[j].cell.cx, g->nx, px, &wx);
+        int32_t oy = edmd__grid_offset(di->cell.cy, sim->disc[j].cell.cy, g->ny, py, &wy);
+        if (ox > reach_big || ox < -reach_big || oy > reach_big || oy < -reach_big)
+            continue;
+        double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
+        double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
+        test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+    }
+    ev->pair_partner = partner;
+    ev->pair_version = partner >= 0 ? sim->disc[partner].version : 0;
+    if (partner >= 0) {
+        kind = EDMD__EV_PAIR;
+        sub = 0;
+    }
+    if (sim->recheck) { /* as in find() */
+        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
+        if (best * speed > FAR_RADII * di->r) {
+            best = FAR_RADII * di->r / speed;
+            kind = EDMD__EV_RECHECK;
+            sub = 0;
+            ev->pair_partner = -1;
+            ev->pair_version = 0;
+        }
+    }
+    ev->kind = kind;
+    ev->sub = sub;
+    return best;
+}
+
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return find(sim, i, ev);
+    return sim->growth != 0.0 ? find_grow(sim, i, ev) : find(sim, i, ev);
 }
 
 void edmd__predict(edmd_sim *sim, int32_t i)
 {
-    double dt = find(sim, i, &sim->event[i]);
+    double dt = sim->growth != 0.0 ? find_grow(sim, i, &sim->event[i]) : find(sim, i, &sim->event[i]);
     edmd__queue_update(&sim->queue, i, sim->time + dt);
 }
 
@@ -368,7 +485,7 @@ static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double
 {
     const edmd__disc *di = &sim->disc[i], *dj = &sim->disc[j];
     double dx = dj->x + sx - di->x, dy = dj->y + sy - di->y;
-    double R = di->r + dj->r;
+    double R = (di->r + dj->r) * edmd__grow_scale(sim, sim->time);
     double d2 = dx * dx + dy * dy;
     double deep = R * (1.0 - tolerance);
     if (d2 < deep * deep) {
@@ -377,7 +494,12 @@ static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double
     }
     if (horizon) {
         double until = horizon[i] < horizon[j] ? horizon[i] : horizon[j];
-        if (edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until) < until) {
+        double grows = (di->r + dj->r) * sim->growth * (1.0 - tolerance);
+        double dt = sim->growth != 0.0
+                        ? edmd__pair_dt_grow(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep,
+                                             grows, until)
+                        : edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until);
+        if (dt < until) {
             *dist = sqrt(d2);
             return 1;
         }

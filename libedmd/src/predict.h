@@ -32,6 +32,36 @@ static inline double edmd__pair_dt(double dx, double dy, double dvx, double dvy,
     return t > 0.0 ? t : 0.0; /* overlapping by round-off and approaching: now */
 }
 
+/* The same with growth: the contact distance is R + Rd t (R at the present, Rd = dR/dt >= 0),
+ * so |dx + dv t|^2 = (R + Rd t)^2 is a t^2 + 2 B t + c = 0 with a = v^2 - Rd^2,
+ * B = dx.dv - R Rd, c = |dx|^2 - R^2: the earliest root at which the pair closes in on its
+ * contact (a t + B < 0). None of edmd__pair_dt's shortcuts hold in general: a pair whose
+ * centres recede (dx.dv > 0) still meets when the contact outgrows them (B < 0), and when
+ * the contact grows faster than the pair moves apart (a < 0) every pair meets some time,
+ * receding or not, at the larger root. Both roots in the cancellation-free forms,
+ * c / (-B + sqrt(B^2 - a c)) for B < 0 and (B + sqrt(B^2 - a c)) / (-a) for B >= 0
+ * (Numerical Recipes 5.6); the bound c / (-2B) rejects far pairs only when a >= 0. */
+static inline double edmd__pair_dt_grow(double dx, double dy, double dvx, double dvy, double R,
+                                        double Rd, double t_best)
+{
+    double B = dx * dvx + dy * dvy - R * Rd;
+    double c = dx * dx + dy * dy - R * R;
+    double a = dvx * dvx + dvy * dvy - Rd * Rd;
+    double disc = B * B - a * c;
+    if (B < 0.0) {
+        if (c <= 0.0)
+            return 0.0; /* touching by round-off and closing in: now */
+        if (a >= 0.0 && !(c < t_best * (-2.0 * B)))
+            return INFINITY;
+        if (!(disc > 0.0))
+            return INFINITY;
+        return c / (sqrt(disc) - B);
+    }
+    if (!(a < 0.0))
+        return INFINITY;
+    return (B + sqrt(disc > 0.0 ? disc : 0.0)) / (-a);
+}
+
 /* Decide whether predictions must cap how far ahead they look (only when a cell's diagonal
  * exceeds that reach for the smallest disc: see find() in predict.c); O(N). Call before the
  * first prediction and whenever the handle may come from elsewhere (a snapshot). */

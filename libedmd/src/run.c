@@ -9,6 +9,7 @@
  * this way is not lost: whichever of the two changed course last scanned the other. */
 #include "internal.h"
 #include "collide.h"
+#include "grow.h"
 #include "predict.h"
 #include "prefetch.h"
 #include "reorder.h"
@@ -176,6 +177,11 @@ typedef struct goal {
     const edmd_stop *stop;
     uint64_t coll0, events0;
     double until;
+    double packing;   /* the internal time the packing fraction is reached (+inf: off) */
+    double regrid;    /* the internal time the grid must be rebuilt (+inf without growth) */
+    /* the reduced pressure's window: it ends at collision count press_end */
+    uint64_t press_end;
+    double press_t0, press_virial0, press_k0;
 } goal;
 
 /* The end time in internal time: exact, as the origin has few significant bits (edmd__rebase). */
@@ -188,7 +194,53 @@ static double end_time(const edmd_sim *sim, const edmd_stop *stop)
  * end, or the rebase point `rebase_at` when that comes first. */
 static double horizon_at(double rebase_at, const goal *g)
 {
-    return rebase_at < g->until ? rebase_at : g->until;
+    double at = rebase_at < g->until ? rebase_at : g->until;
+    at = at < g->packing ? at : g->packing;
+    return at < g->regrid ? at : g->regrid;
+}
+
+/* The packing fraction's time in internal time (+inf when off; a target already reached is
+ * taken before the first event). */
+static double packing_time(const edmd_sim *sim, const edmd_stop *stop)
+{
+    if (!stop->use_packing_fraction || sim->growth == 0.0)
+        return INFINITY;
+    return edmd__grow_packing_time(sim, stop->packing_fraction);
+}
+
+/* The reduced pressure's window: max(N, PRESSURE_WINDOW_MIN) disc-disc collisions. */
+#define PRESSURE_WINDOW_MIN 1000u
+
+static double kinetic_energy(const edmd_sim *sim)
+{
+    edmd__sum k = {0.0, 0.0};
+    for (size_t i = 0; i < sim->n; ++i) {
+        const edmd__disc *d = &sim->disc[i];
+        edmd__sum_add(&k, 0.5 * sim->tally[i].mass * (d->vx * d->vx + d->vy * d->vy));
+    }
+    return edmd__sum_value(&k);
+}
+
+static void open_pressure_window(const edmd_sim *sim, goal *g)
+{
+    uint64_t window = sim->n > PRESSURE_WINDOW_MIN ? (uint64_t)sim->n : PRESSURE_WINDOW_MIN;
+    g->press_end = g->stop->use_reduced_pressure ? sim->ledger.n_collisions + window : UINT64_MAX;
+    g->press_t0 = edmd__now(sim);
+    g->press_virial0 = edmd__sum_value(&sim->ledger.virial);
+    g->press_k0 = g->stop->use_reduced_pressure ? kinetic_energy(sim) : 0.0;
+}
+
+/* At the end of a window: whether its reduced pressure beta P A / N = 1 + dW / (2 dt N kT),
+ * with N kT = K (two dimensions) the mean of the kinetic energy at its ends (Allen &
+ * Tildesley, Computer Simulation of Liquids, 2017, sec. 2.4), reaches the target; the next
+ * window opens. */
+static int pressure_reached(const edmd_sim *sim, goal *g)
+{
+    double dt = edmd__now(sim) - g->press_t0, k1 = kinetic_energy(sim);
+    double dw = edmd__sum_value(&sim->ledger.virial) - g->press_virial0;
+    double z = 1.0 + dw / (dt * (g->press_k0 + k1));
+    open_pressure_window(sim, g);
+    return dt > 0.0 && z >= g->stop->reduced_pressure;
 }
 
 /* edmd__rebase, keeping the internal time *t0 of the stall window where it was and the end
@@ -199,6 +251,8 @@ static void rebase(edmd_sim *sim, double *t0, goal *g)
     edmd__rebase(sim);
     *t0 -= sim->origin - origin;
     g->until = end_time(sim, g->stop);
+    g->packing = packing_time(sim, g->stop);
+    g->regrid = edmd__grow_regrid_time(sim);
 }
 
 /* A window of `events` events that began at internal time t0 advanced the time by less than
@@ -263,12 +317,19 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
         sim->ledger.n_tc_elastic++;
     }
     edmd__pair_outcome out;
-    edmd__collide_pair(dx, dv, sim->tally[i].mass, sim->tally[j].mass, xi, &out);
+    double R = di->r + dj->r;
+    if (sim->growth != 0.0) {
+        edmd__ledger_inject(&sim->ledger,
+                            edmd__collide_pair_grow(dx, dv, sim->tally[i].mass,
+                                                    sim->tally[j].mass, xi, R * sim->growth, &out));
+        R *= edmd__grow_scale(sim, sim->time);
+    } else {
+        edmd__collide_pair(dx, dv, sim->tally[i].mass, sim->tally[j].mass, xi, &out);
+    }
     di->vx += out.dvi[0];
     di->vy += out.dvi[1];
     dj->vx += out.dvj[0];
     dj->vy += out.dvj[1];
-    double R = di->r + dj->r;
     double dist = sqrt(dx[0] * dx[0] + dx[1] * dx[1]);
     /* negative for a gap, which never raises the recorded maximum; no branch on the sign,
      * which at contact is round-off */
@@ -300,13 +361,21 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
         xi = tangential = 1.0;
         sim->ledger.n_tc_elastic++;
     }
-    double v[2] = {d->vx, d->vy}, v_new[2], impulse[2];
-    double lost = edmd__collide_wall(axis, v, sim->tally[i].mass, xi, tangential, v_new, impulse);
+    double v[2] = {d->vx, d->vy}, v_new[2], impulse[2], r = d->r, lost;
+    if (sim->growth != 0.0) {
+        double injected;
+        lost = edmd__collide_wall_grow(axis, wall & 1, v, sim->tally[i].mass, xi, tangential,
+                                       r * sim->growth, v_new, impulse, &injected);
+        edmd__ledger_inject(&sim->ledger, injected);
+        r *= edmd__grow_scale(sim, sim->time);
+    } else {
+        lost = edmd__collide_wall(axis, v, sim->tally[i].mass, xi, tangential, v_new, impulse);
+    }
     d->vx = v_new[0];
     d->vy = v_new[1];
     double pos = axis ? d->y : d->x;
-    double gap = (wall & 1) ? sim->box[axis] - d->r - pos : pos - d->r;
-    double overlap = gap < 0.0 ? -gap / (2.0 * d->r) : 0.0;
+    double gap = (wall & 1) ? sim->box[axis] - r - pos : pos - r;
+    double overlap = gap < 0.0 ? -gap / (2.0 * r) : 0.0;
     edmd__ledger_wall(&sim->ledger, wall, lost, impulse, overlap);
     sim->disc[i].version++;
     sim->n_wall[i]++;
@@ -337,7 +406,7 @@ static void cross_event(edmd_sim *sim, int32_t i, int side)
  * dissipated energy), or by an interrupt, looked at every INTERRUPT_EVERY events. Criteria
  * met at once are reported in this order. The end time is no decision of this kind: no event
  * beyond it is ever taken (edmd_run's horizon), and the run ends there when it is the next. */
-static inline edmd_stop_reason stop_reason(const edmd_sim *sim, const goal *g)
+static inline edmd_stop_reason stop_reason(const edmd_sim *sim, goal *g)
 {
     const edmd__ledger *l = &sim->ledger;
     const edmd_stop *stop = g->stop;
@@ -351,6 +420,8 @@ static inline edmd_stop_reason stop_reason(const edmd_sim *sim, const goal *g)
         return EDMD_STOP_DISSIPATED;
     if (stop->use_events && l->n_events - g->events0 >= stop->events)
         return EDMD_STOP_EVENTS;
+    if (l->n_collisions >= g->press_end && pressure_reached(sim, g))
+        return EDMD_STOP_REDUCED_PRESSURE;
     if (((l->n_events - g->events0) & (INTERRUPT_EVERY - 1)) == INTERRUPT_EVERY - 1 &&
         sim->interrupt)
         return EDMD_STOP_INTERRUPTED;
@@ -362,10 +433,38 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
     if (!stop)
         return edmd__fail(sim, EDMD_EINVAL, "edmd_run: stop criteria pointer is NULL");
     if (!stop->use_until && !stop->use_collisions && !stop->use_mean_collisions &&
-        !stop->use_dissipated && !stop->use_events)
+        !stop->use_dissipated && !stop->use_events && !stop->use_packing_fraction &&
+        !stop->use_reduced_pressure)
         return edmd__fail(sim, EDMD_ENOSTOP,
                           "edmd_run: no stop criterion is switched on (until, collisions, "
-                          "mean_collisions, dissipated or events)");
+                          "mean_collisions, dissipated, events, packing_fraction or "
+                          "reduced_pressure)");
+    if (stop->use_packing_fraction) {
+        /* the densest packing of discs, the triangular one (Thue; Fejes Toth 1940) */
+        const double densest = 0.90689968211710892; /* pi / sqrt(12) */
+        double now = edmd_packing_fraction(sim);
+        if (!(stop->packing_fraction > 0.0 && stop->packing_fraction <= densest))
+            return edmd__fail(sim, EDMD_ESTOP,
+                              "edmd_run: packing_fraction = %.17g must be in (0, %.6f], the "
+                              "densest packing of discs",
+                              stop->packing_fraction, densest);
+        if (stop->packing_fraction > now && sim->growth == 0.0)
+            return edmd__fail(sim, EDMD_ESTOP,
+                              "edmd_run: packing_fraction = %.17g is never reached: the packing "
+                              "fraction is %.17g and the growth rate is 0",
+                              stop->packing_fraction, now);
+    }
+    if (stop->use_reduced_pressure) {
+        if (!(stop->reduced_pressure > 0.0 && isfinite(stop->reduced_pressure)))
+            return edmd__fail(sim, EDMD_ESTOP,
+                              "edmd_run: reduced_pressure = %.17g must be a finite number > 0",
+                              stop->reduced_pressure);
+        if (sim->n == 1)
+            return edmd__fail(sim, EDMD_ESTOP,
+                              "edmd_run: reduced_pressure = %.17g is never reached: a single "
+                              "disc has no partner to collide with",
+                              stop->reduced_pressure);
+    }
     if (stop->use_until && !(stop->until >= edmd__now(sim)))
         return edmd__fail(sim, EDMD_ESTOP,
                           "edmd_run: end time until = %.17g is not a number >= the current "
@@ -435,8 +534,12 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     g.coll0 = sim->ledger.n_collisions;
     g.events0 = sim->ledger.n_events;
     g.until = end_time(sim, stop);
+    g.packing = packing_time(sim, stop);
+    g.regrid = edmd__grow_regrid_time(sim);
+    open_pressure_window(sim, &g);
     double tiny = collapse_threshold(sim);
     uint64_t next_refresh = sim->ledger.n_collisions + sim->n;
+    next_refresh = next_refresh < sim->next_rescale ? next_refresh : sim->next_rescale;
     /* the no-progress window: it opens at the first housekeeping point of the run */
     const uint64_t stall_window = sim->n > STALL_MIN_EVENTS / STALL_EVENTS_PER_DISC
                                       ? (uint64_t)sim->n * STALL_EVENTS_PER_DISC
@@ -453,6 +556,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
 
     if ((status = slowed_error(sim, &start, -INFINITY)) != EDMD_OK)
         goto done;
+    if (stop->use_packing_fraction && edmd_packing_fraction(sim) >= stop->packing_fraction) {
+        reason = EDMD_STOP_PACKING_FRACTION;
+        goto done;
+    }
     for (;;) {
         if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE)
             break;
@@ -490,10 +597,20 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
 #endif
         double t = edmd__queue_key(&sim->queue, i);
         if (t > horizon) {
-            if (t > g.until) {
-                edmd__sync_all(sim, g.until);
-                reason = EDMD_STOP_UNTIL;
+            double end = g.until < g.packing ? g.until : g.packing;
+            if (t > end) {
+                edmd__sync_all(sim, end);
+                reason = end == g.until ? EDMD_STOP_UNTIL : EDMD_STOP_PACKING_FRACTION;
                 break;
+            }
+            if (t > g.regrid) {
+                /* nothing happens before it: the discs grow out of their cells there */
+                sim->time = g.regrid > sim->time ? g.regrid : sim->time;
+                if ((status = edmd__grow_regrid(sim)) != EDMD_OK)
+                    goto done;
+                g.regrid = edmd__grow_regrid_time(sim);
+                horizon = horizon_at(rebase_at, &g);
+                continue;
             }
             if (t < INFINITY) {
                 /* The event lies beyond the time at which positions lose precision: move the
@@ -528,8 +645,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if (status != EDMD_OK)
                 goto done;
             if (sim->ledger.n_collisions >= next_refresh) {
+                if (sim->ledger.n_collisions >= sim->next_rescale)
+                    edmd__grow_rescale(sim);
                 tiny = collapse_threshold(sim);
                 next_refresh = sim->ledger.n_collisions + sim->n;
+                next_refresh = next_refresh < sim->next_rescale ? next_refresh : sim->next_rescale;
             }
             break;
         case EDMD__EV_WALL:

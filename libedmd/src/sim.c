@@ -284,8 +284,7 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size)
     return EDMD_OK;
 }
 
-/* Put every disc into the cell of its centre. */
-static void fill_grid(edmd_sim *sim)
+void edmd__fill_grid(edmd_sim *sim)
 {
     edmd__grid *g = &sim->grid;
     for (size_t i = 0; i < sim->n; ++i) {
@@ -336,6 +335,8 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     sim->tc = def->tc;
     sim->time = 0.0;
     sim->origin = 0.0;
+    sim->grow_margin = 1.0;
+    sim->next_rescale = UINT64_MAX;
 
     edmd__sum energy = {0.0, 0.0};
     for (size_t i = 0; i < n; ++i) {
@@ -380,7 +381,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         status = edmd__message(msg, msg_size, EDMD_ENOMEM, "edmd_create: out of memory for N = %zu discs", n);
         goto fail;
     }
-    fill_grid(sim);
+    edmd__fill_grid(sim);
     for (size_t i = 0; i < n; ++i) {
         double dist;
         int32_t j = edmd__find_overlap(sim, (int32_t)i, INPUT_TOLERANCE, &dist);
@@ -470,6 +471,7 @@ void edmd__rebase(edmd_sim *sim)
         sim->tally[i].t_last -= shift;
     }
     sim->time -= shift;
+    sim->grow_t0 -= shift;
     sim->origin = origin;
     edmd__queue_shift_keys(&sim->queue, shift);
 }

@@ -11,6 +11,7 @@
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
 #include "fnv.h"
+#include "grow.h"
 #include "predict.h"
 #include "prefetch.h"
 
@@ -27,7 +28,8 @@
 #include <unistd.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 3u /* 3: periodic image counts (2: cells as slots; 1: linked lists) */
+#define SNAP_VERSION 4u /* 4: growth, injected energy (3: periodic image counts; 2: cells as
+                          * slots; 1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
@@ -61,7 +63,11 @@ static void get(cursor *c, void *p, size_t size)
  * queue's (each module lists its own, grid.h and queue.h). */
 #define SCALARS(X)                                                                          \
     X(sim->box) X(sim->periodic) X(sim->restitution) X(sim->wall_restitution)                \
-    X(sim->wall_tangential) X(sim->tc) X(sim->origin) X(sim->time) X(sim->next_reorder)      \
+    X(sim->wall_tangential) X(sim->tc)                                                       \
+    /* growth */                                                                            \
+    X(sim->growth) X(sim->grow_t0) X(sim->grow_margin) X(sim->rescale_kT)                    \
+    X(sim->rescale_every) X(sim->next_rescale)                                              \
+    X(sim->origin) X(sim->time) X(sim->next_reorder)                                         \
     X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)
 
 static void put_event(cursor *c, const edmd__event *e)
@@ -227,6 +233,7 @@ static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
                                  t_last, sim->time);
         edmd__disc now = *d;
         edmd__advance(&now, sim->time);
+        now.r *= edmd__grow_scale(sim, sim->time);
         /* a restored centre touches a wall within the round-off of a long run (sim.c's input
          * tolerance is for exact input), so one that close is judged on the wall itself */
         inside(sim, &now, drift(d, sim->time), 1);
@@ -270,6 +277,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         if (then < INFINITY) {
             edmd__disc at = *d;
             edmd__advance(&at, then);
+            at.r *= edmd__grow_scale(sim, then);
             double err = drift(d, then);
             if (!edmd__grid_holds(&sim->grid, (int32_t)i, at.x, at.y, err) ||
                 !inside(sim, &at, err, 0))
@@ -378,6 +386,23 @@ static int check_scalars(const edmd_sim *sim, char *msg, size_t msg_size)
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "time %.17g from origin %.17g is not finite", sim->time,
                              sim->origin);
+    /* growth as edmd_set_growth_rate and edmd_set_rescale check it; its clock not ahead */
+    if (edmd__check_growth(sim->growth, msg, msg_size) != EDMD_OK ||
+        edmd__check_rescale(sim->rescale_kT, sim->rescale_every, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    if (!(sim->grow_t0 <= sim->time && isfinite(sim->grow_t0)) ||
+        !(edmd__grow_scale(sim, sim->time) >= 1.0) ||
+        !(sim->growth == 0.0 ? sim->grow_margin == 1.0
+                             : sim->grow_margin >= 1.0 && sim->grow_margin <= 1e100) ||
+        (sim->rescale_kT == 0.0 ? sim->next_rescale != UINT64_MAX || sim->rescale_every != 0.0
+                                : sim->next_rescale == UINT64_MAX))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "growth state impossible: rate %.17g from t0 = %.17g (time %.17g), "
+                             "grid margin %.17g, rescale to kT %.17g every %.17g collisions per "
+                             "disc (next at %llu)",
+                             sim->growth, sim->grow_t0, sim->time, sim->grow_margin,
+                             sim->rescale_kT, sim->rescale_every,
+                             (unsigned long long)sim->next_rescale);
     if (!edmd__ledger_finite(&sim->ledger))
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "the accounts (energy, virial, impulse, overlap) are not finite");
@@ -435,7 +460,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %zu discs",
                              sim->n);
     for (size_t i = 0; i < sim->n; ++i)
-        radii[i] = sim->disc[i].r;
+        radii[i] = sim->disc[i].r * sim->grow_margin;
     edmd__grid plan;
     if (edmd__grid_plan(&plan, sim->n, radii, sim->box, sim->periodic, msg, msg_size) != 0 ||
         edmd__grid_same_plan(&plan, &saved_grid, msg, msg_size) != EDMD_OK)
@@ -486,6 +511,11 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
         return EDMD_ECORRUPT;
     if (check_places(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
+    /* the discs have not outgrown the grid (or the box) */
+    if (!(edmd__grow_regrid_time(sim) >= sim->time))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "the radii at the time %.17g have outgrown the cell grid or the box",
+                             sim->time);
     status = check_overlaps(sim, msg, msg_size);
     if (status != EDMD_OK)
         return status;

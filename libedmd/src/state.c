@@ -91,8 +91,9 @@ void edmd_get_radii(const edmd_sim *sim, double *out)
 {
     if (!sim || !out)
         return;
+    const double scale = edmd__grow_scale(sim, sim->time);
     for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->disc[i].r;
+        out[sim->id[i]] = sim->disc[i].r * scale;
 }
 
 void edmd_get_masses(const edmd_sim *sim, double *out)
@@ -138,6 +139,7 @@ void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
     out->momentum[0] = out->momentum[1] = NAN;
     out->initial_kinetic_energy = l->initial_kinetic_energy;
     out->dissipated_energy = edmd__sum_value(&l->dissipated);
+    out->injected_energy = edmd__sum_value(&l->injected);
     for (int w = 0; w < 4; ++w)
         for (int a = 0; a < 2; ++a)
             out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
@@ -191,6 +193,8 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     /* Each disc hashed with its caller index, combined by addition, so the result does not
      * depend on the internal (spatial) order of the discs. */
     uint64_t discs = 0;
+    /* growth and rescaling enter only when on, so that runs without them keep their hashes */
+    const int growing = sim->growth != 0.0 || sim->rescale_kT != 0.0;
     for (size_t i = 0; i < sim->n; ++i) {
         const edmd__disc *d = &sim->disc[i];
         double dt = sim->time - d->t;
@@ -200,6 +204,10 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
         h = edmd__fnv1a(h, s, sizeof s);
         h = edmd__fnv1a(h, &sim->tally[i].n_coll, sizeof sim->tally[i].n_coll);
         h = edmd__fnv1a(h, &sim->n_wall[i], sizeof sim->n_wall[i]);
+        if (growing) {
+            double r = d->r * edmd__grow_scale(sim, sim->time);
+            h = edmd__fnv1a(h, &r, sizeof r);
+        }
         discs += h;
     }
     uint64_t h = EDMD__FNV_OFFSET;
@@ -208,6 +216,11 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &discs, sizeof discs);
     h = edmd__fnv1a(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
+    if (growing) {
+        const double p[3] = {sim->growth, sim->rescale_kT, sim->rescale_every};
+        h = edmd__fnv1a(h, p, sizeof p);
+        h = edmd__fnv1a(h, &sim->next_rescale, sizeof sim->next_rescale);
+    }
     return h;
 }
 

@@ -1,5 +1,5 @@
 /* Forging snapshots for tests: where each field of an edmd snapshot lies (the layout of
- * libedmd/src/snapshot.c, format version 3), typed reads and writes of a field, and the
+ * libedmd/src/snapshot.c, format version 4), typed reads and writes of a field, and the
  * checksum recomputed after an edit, so that a test reaches the loader's checks behind it
  * (as someone editing a file on purpose would). Shared by tests/c/test_snapshot.c and the
  * structure-aware fuzz target tests/fuzz/fuzz_snapshot.c. Needs the internal headers. */
@@ -21,7 +21,8 @@
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, origin, time,
+    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, growth, grow_t0,
+        grow_margin, rescale_kT, rescale_every, next_rescale, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown;
@@ -49,7 +50,11 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
     FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
-    FORGE_STEP(tc, tc) FORGE_STEP(origin, origin) FORGE_STEP(time, time)
+    FORGE_STEP(tc, tc)
+    FORGE_STEP(growth, growth) FORGE_STEP(grow_t0, grow_t0) FORGE_STEP(grow_margin, grow_margin)
+    FORGE_STEP(rescale_kT, rescale_kT) FORGE_STEP(rescale_every, rescale_every)
+    FORGE_STEP(next_rescale, next_rescale)
+    FORGE_STEP(origin, origin) FORGE_STEP(time, time)
     FORGE_STEP(next_reorder, next_reorder) FORGE_STEP(ledger, ledger)
     FORGE_STEP(grid_nx, grid.nx) FORGE_STEP(grid_ny, grid.ny) FORGE_STEP(grid_wx, grid.wx)
     FORGE_STEP(grid_wy, grid.wy) FORGE_STEP(grid_box, grid.box)

@@ -35,7 +35,7 @@ import numpy as np
 from . import driver
 from ._ffi import lib
 from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
-from .errors import InputError, PackingError
+from .errors import InputError, PackingError, check_sim
 from .initial import CLOSE_PACKING
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
@@ -88,6 +88,13 @@ wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
 wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
 tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
 
+# Growth (Lubachevsky-Stillinger compression): every radius grows at a relative rate; with
+# [stop] packing_fraction or reduced_pressure this makes dense or jammed states.
+[growth]
+rate = 0.0                        # relative growth rate of the radii (1/time); 0: off
+# kT = 1.0                        # rescale the velocities to this temperature (energy) ...
+# rescale_every = 1.0             # ... every so many collisions per disc
+
 # Every criterion here counts since the start of the simulation (time 0), also after
 # --resume; the first reached wins. (pyedmd.Gas.run takes the same names with the same
 # meanings; only there do `collisions`, `events` and `duration` count from the call.)
@@ -97,6 +104,8 @@ mean_collisions = 20.0            # 2 x disc-disc collisions / N
 # total_collisions = 1000000      # disc-disc collisions
 # total_events = 10000000         # events of any kind
 # dissipated = 0.9                # fraction of the initial kinetic energy, [0, 1]
+# packing_fraction = 0.8          # coverage reached by growth ([growth] rate > 0)
+# reduced_pressure = 1000.0       # beta P A / N of the last collisions (jamming)
 
 [sampling]
 every = 0.05                      # time between trajectory frames (omit: first and last only)
@@ -115,8 +124,8 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 """
 
 _SCHEMA = {
-    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "stop",
-         "sampling", "output"},
+    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "growth",
+         "stop", "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -124,6 +133,7 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
+    "growth": {"rate", "kT", "rescale_every"},
     "stop": set(driver.names("creation")),
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
@@ -286,7 +296,7 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "stop",
+    for section in ("box", "discs", "placement", "velocities", "collisions", "growth", "stop",
                     "sampling", "output"):
         table = raw.get(section, {})
         if not isinstance(table, dict):
@@ -406,6 +416,7 @@ def normalise(raw, source="<config>") -> dict:
     for key in ("restitution", "wall_restitution", "wall_tangential"):
         co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
     co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
+    _normalise_growth(cfg, source)
 
     st = cfg["stop"]
     where = f"{source} [stop]"
@@ -501,6 +512,23 @@ def _typed_fraction(cfg):
     if d["wall_margin_fraction"] is not None:
         return f"[discs] wall_margin_fraction = {d['wall_margin_fraction']!r}"
     return None
+
+
+def _normalise_growth(cfg, source):
+    gr = cfg.setdefault("growth", {})
+    where = f"{source} [growth]"
+    gr["rate"] = _num(gr, "rate", where, 0.0, minimum=0.0)
+    gr["kT"] = _num(gr, "kT", where, 0.0, minimum=0.0)
+    gr["rescale_every"] = _num(gr, "rescale_every", where, 1.0, positive=True)
+
+
+def apply_growth(gas, cfg):
+    """Switch on the growth and rescaling of a normalised configuration's [growth]."""
+    gr = cfg.get("growth", {})
+    if gr.get("rate", 0.0):
+        gas.growth_rate = gr["rate"]
+    if gr.get("kT", 0.0):
+        check_sim(lib.edmd_set_rescale(gas._sim, gr["kT"], gr["rescale_every"]), gas._sim)
 
 
 def build_gas(cfg):
@@ -709,7 +737,8 @@ def _flat(cfg):
     """{'[section] key': value} of the settings that make the run what it is (everything but
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "sampling"):
+    for section in ("box", "discs", "placement", "velocities", "collisions", "growth",
+                    "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
     from_discs = cfg.get("species_table") == "discs"
@@ -855,6 +884,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
                                       "checkpoint; it is left as it is: choose another name")
             os.remove(ckpt)
         gas = build_gas(cfg)
+        apply_growth(gas, cfg)
         resumed_from = None
     traj = None
     last = {"time": None}

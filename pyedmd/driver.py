@@ -51,6 +51,9 @@ QUANTITIES = {
     "mean_collisions": (lambda st, n: 2.0 * int(st.n_collisions) / n, False),
     "dissipated": (_dissipated_fraction, False),
     "events": (lambda st, n: int(st.n_events), True),
+    # (no reading in edmd_stats: the engine alone judges them; no progress is measured)
+    "packing_fraction": (lambda st, n: math.nan, False),
+    "reduced_pressure": (lambda st, n: math.nan, False),
 }
 
 #: Stop reason (edmd_stop_reason) -> the name RunResult.reason gives it.
@@ -96,6 +99,8 @@ class Stop:
     dissipated: float = _criterion("dissipated", "creation", "fraction")
     events: int = _criterion("events", "call", "count")
     total_events: int = _criterion("events", "creation", "count")
+    packing_fraction: float = _criterion("packing_fraction", "creation", "real")
+    reduced_pressure: float = _criterion("reduced_pressure", "creation", "real")
 
     def __post_init__(self):
         for f in dataclasses.fields(self):

@@ -23,6 +23,7 @@ from . import _convert as cv, driver, io as _io
 from ._convert import periodic_mask  # noqa: F401  (pyedmd.gas.periodic_mask, as before)
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
+from . import errors
 from .errors import check, check_sim
 
 __all__ = ["Gas", "RunResult", "Stats"]
@@ -40,6 +41,7 @@ class Stats:
     kinetic_energy: float
     initial_kinetic_energy: float
     dissipated_energy: float
+    injected_energy: float
     momentum: np.ndarray
     wall_impulse: np.ndarray
     virial: float
@@ -530,6 +532,7 @@ class Gas:
             kinetic_energy=float(st.kinetic_energy),
             initial_kinetic_energy=float(st.initial_kinetic_energy),
             dissipated_energy=float(st.dissipated_energy),
+            injected_energy=float(st.injected_energy),
             momentum=np.array([st.momentum[0], st.momentum[1]], dtype=np.float64),
             wall_impulse=np.array(
                 [[st.wall_impulse[w][0], st.wall_impulse[w][1]] for w in range(4)],
@@ -565,6 +568,58 @@ class Gas:
         """Energy lost in inelastic disc-disc and disc-wall collisions since creation
         (energy); kinetic + dissipated = initial."""
         return float(self._counters().dissipated_energy)
+
+    @property
+    def injected_energy(self) -> float:
+        """Energy put in (negative: taken out) since creation by growth (its collision rule)
+        and velocity rescaling (energy); kinetic + dissipated - injected = initial."""
+        return float(self._counters().injected_energy)
+
+    # -----------------------------------------------------------------------------------------
+    # growth (Lubachevsky-Stillinger compression)
+
+    @property
+    def growth_rate(self) -> float:
+        """Relative growth rate g of every radius (1/time): r(t) = r(t0) (1 + g (t - t0)), t0
+        the time it was set; 0 (off) at creation. Settable between runs (a finite g >= 0;
+        :class:`~pyedmd.errors.InvalidArgumentError` otherwise). Growing discs collide by the
+        Lubachevsky-Stillinger rule, which injects energy (:attr:`injected_energy`)."""
+        return float(lib.edmd_growth_rate(self._sim))
+
+    @growth_rate.setter
+    def growth_rate(self, value):
+        check_sim(lib.edmd_set_growth_rate(self._sim, cv.number("growth_rate", value)), self._sim)
+
+    @property
+    def packing_fraction(self) -> float:
+        """Coverage sum pi r_i^2 / (Lx Ly) at the current time (dimensionless)."""
+        return float(lib.edmd_packing_fraction(self._sim))
+
+    def compress(self, fraction=None, rate=1e-3, kT=None, reduced_pressure=None,
+                 rescale_every=1.0) -> RunResult:
+        """Grow the discs at relative rate ``rate`` (1/time) until the packing fraction
+        ``fraction`` or the reduced pressure beta P A / N ``reduced_pressure`` (jamming) is
+        reached, whichever comes first; return the :class:`RunResult`. With ``kT`` the
+        velocities are rescaled to that temperature every ``rescale_every`` collisions per
+        disc (booked as injected energy). Growth and rescaling are off again afterwards,
+        whatever happened; the radii stay grown.
+
+        Compressing beyond jamming without ``reduced_pressure`` ends in
+        :class:`~pyedmd.errors.JammedError`.
+        """
+        if fraction is None and reduced_pressure is None:
+            raise errors.NoStopError("compress() needs fraction= or reduced_pressure=",
+                                     lib.EDMD_ENOSTOP)
+        self.growth_rate = rate
+        try:
+            if kT is not None:
+                check_sim(lib.edmd_set_rescale(self._sim, cv.number("kT", kT),
+                                               cv.number("rescale_every", rescale_every)),
+                          self._sim)
+            return self.run(packing_fraction=fraction, reduced_pressure=reduced_pressure)
+        finally:
+            lib.edmd_set_rescale(self._sim, 0.0, 0.0)
+            self.growth_rate = 0.0
 
     @property
     def momentum(self) -> np.ndarray:
@@ -666,6 +721,8 @@ class Gas:
         total_collisions=None,
         total_events=None,
         duration=None,
+        packing_fraction=None,
+        reduced_pressure=None,
     ) -> RunResult:
         """Advance the gas until the first stop criterion is reached; return a
         :class:`RunResult`.
@@ -684,6 +741,8 @@ class Gas:
         ``total_events``        since creation                   ``'events'``
         ``mean_collisions``     since creation                   ``'mean_collisions'``
         ``dissipated``          since creation                   ``'dissipated'``
+        ``packing_fraction``    a value (growth)                 ``'packing_fraction'``
+        ``reduced_pressure``    a recent window                  ``'reduced_pressure'``
         ======================  ===============================  ===========================
 
         Parameters
@@ -709,6 +768,13 @@ class Gas:
         duration : float
             A time span from this call: the run ends at ``self.time + duration`` at the
             latest (the same stop as ``until`` there, with every disc synchronised).
+        packing_fraction : float
+            Target packing fraction (:attr:`packing_fraction`), in (0, pi/sqrt(12)]; above
+            the current one it needs growth (:attr:`growth_rate`), and is then reached at a
+            known time, every disc synchronised there.
+        reduced_pressure : float
+            Stop when beta P A / N from the collision virial over the last window of
+            max(N, 1000) collisions reaches this (> 0): jamming, with growth.
         sample_every : float
             Sampling interval dt (time), > 0; needs ``on_sample``. Not a stop criterion.
             An interval below the time resolution (the spacing of doubles) at the starting
@@ -743,7 +809,8 @@ class Gas:
         """
         stop = driver.Stop(until=until, duration=duration, collisions=collisions,
                            total_collisions=total_collisions, mean_collisions=mean_collisions,
-                           dissipated=dissipated, events=events, total_events=total_events)
+                           dissipated=dissipated, events=events, total_events=total_events,
+                           packing_fraction=packing_fraction, reduced_pressure=reduced_pressure)
         return driver.drive(self, stop, sample_every, on_sample)
 
     def sample(self, times):

@@ -398,36 +398,20 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
     double best = boundary_grow(sim, di, s, &kind, &sub);
     int32_t partner = -1;
     int big = g->is_big[i];
-    int32_t reach = big ? g->reach_small : 1;
-    for (int32_t oy = -reach; oy <= reach; ++oy) {
-        int32_t y;
-        double sy;
-        if (!edmd__grid_wrap(g, 1, di->cell.cy + oy, &y, &sy))
-            continue;
-        for (int32_t ox = -reach; ox <= reach; ++ox) {
-            int32_t x;
-            double sx;
-            if (!edmd__grid_wrap(g, 0, di->cell.cx + ox, &x, &sx))
-                continue;
-            edmd__cell_walk w = edmd__grid_walk(g, (size_t)y * (size_t)g->nx + (size_t)x);
-            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
-                if (j != i)
-                    test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
-        }
+    edmd__cell_block block = edmd__grid_block(di->cell.cx, di->cell.cy, big ? g->reach_small : 1);
+    size_t c;
+    double sx, sy;
+    while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+        edmd__cell_walk w = edmd__grid_walk(g, c);
+        for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+            if (j != i)
+                test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
     }
-    int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     int32_t reach_big = big ? g->reach_big : g->reach_small;
     for (int32_t k = 0; k < g->nbig; ++k) {
-        int32_t j = g->big[k], wx, wy;
-        if (j == i)
-            continue;
-        int32_t ox = edmd__grid_offset(di->cell.cx, sim->disc[j].cell.cx, g->nx, px, &wx);
-        int32_t oy = edmd__grid_offset(di->cell.cy, sim->disc[j].cell.cy, g->ny, py, &wy);
-        if (ox > reach_big || ox < -reach_big || oy > reach_big || oy < -reach_big)
-            continue;
-        double sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
-        double sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
-        test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+        int32_t j = g->big[k];
+        if (j != i && edmd__grid_near(g, &di->cell, &sim->disc[j].cell, reach_big, &sx, &sy))
+            test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
     }
     ev->pair_partner = partner;
     ev->pair_version = partner >= 0 ? sim->disc[partner].version : 0;

@@ -35,7 +35,7 @@ import numpy as np
 from . import driver
 from ._ffi import lib
 from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
-from .errors import InputError, PackingError, check_sim
+from .errors import InputError, PackingError
 from .initial import CLOSE_PACKING
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
@@ -528,7 +528,7 @@ def apply_growth(gas, cfg):
     if gr.get("rate", 0.0):
         gas.growth_rate = gr["rate"]
     if gr.get("kT", 0.0):
-        check_sim(lib.edmd_set_rescale(gas._sim, gr["kT"], gr["rescale_every"]), gas._sim)
+        gas.set_rescale(gr["kT"], gr["rescale_every"])
 
 
 def build_gas(cfg):

@@ -55,6 +55,10 @@ __all__ = [
     "mixture_speeds",
     "dissipation_clock",
     "dissipation_run",
+    "growth_gas",
+    "compression_eos",
+    "compress_to_jamming",
+    "compress",
     "mb_pdf",
     "mb_cdf",
     "mb_mean_speed",
@@ -782,3 +786,87 @@ def crater(out, n=2000, seed=1, mass=25.0, v0=5.0, stop=0.9, sample_every=0.01,
     summary["files"] = list(o.files) + [o.path("crater.json")]
     o.write_json("crater.json", summary)
     return summary
+
+
+# ---------------------------------------------------------------------------------------------
+# growth (Lubachevsky-Stillinger compression, validation/10_compression.py)
+
+
+def growth_gas(n=1000, fraction=0.3, seed=1, ratio=1.0, kT=1.0):
+    """A periodic square box of ``n`` discs of mass 1 at packing fraction ``fraction``: radius
+    1 (monodisperse, ``ratio`` 1) or a 50:50 mixture of radii 1 and ``ratio``, at random
+    positions, Maxwell-Boltzmann velocities at ``kT`` (lengths in small radii)."""
+    import pyedmd
+
+    s_pos, s_vel = _seeds(seed, 2)
+    radii = np.where(np.arange(n) % 2 == 1, float(ratio), 1.0)
+    side = math.sqrt(math.pi * float(np.sum(radii ** 2)) / fraction)
+    pos = pyedmd.random_positions(n, radii if ratio != 1.0 else 1.0, box=(side, side),
+                                  seed=s_pos, periodic=True)
+    vel = pyedmd.maxwell_velocities(n, kT, seed=s_vel)
+    return pyedmd.Gas(pos, vel, radii, box=(side, side), periodic=True)
+
+
+def _z_window(gas, target):
+    """Run to packing fraction ``target``; Z = 1 + dW / (dt (K0 + K1)) over the stretch."""
+    a = gas.stats()
+    gas.run(packing_fraction=target)
+    b = gas.stats()
+    if not b.time > a.time:  # (an empty window: nothing to measure)
+        return math.nan
+    return 1.0 + (b.virial - a.virial) / ((b.time - a.time) *
+                                          (a.kinetic_energy + b.kinetic_energy))
+
+
+def compression_eos(n=1000, start=0.30, end=0.65, rate=1e-4, points=8, window=0.01, blocks=4,
+                    seed=1, kT=1.0, rescale_every=1.0):
+    """Slow compression of an elastic monodisperse gas from packing fraction ``start`` to
+    ``end`` at relative rate ``rate`` (per time, lengths in radii, kT and mass 1), rescaled
+    to kT every ``rescale_every`` collisions per disc: the compressibility factor Z from the
+    collision virial over ``blocks`` sub-windows spanning ``window`` in packing fraction
+    centred on each of ``points`` fractions up to ``end``. Returns {'phi': [...],
+    'z_blocks': [[...], ...], 'phi_blocks': the sub-windows' middles, 'collisions': total}."""
+    gas = growth_gas(n, start, seed, 1.0, kT)
+    gas.run(mean_collisions=2.0)  # random placement: a few collisions to lose its memory
+    gas.growth_rate = rate
+    gas.set_rescale(kT, rescale_every)
+    centres = np.linspace(start, end - window / 2, points + 1)[1:]
+    zs, phis = [], []
+    for c in centres:
+        gas.run(packing_fraction=c - window / 2)
+        edges = np.linspace(c - window / 2, c + window / 2, blocks + 1)
+        zs.append([_z_window(gas, e) for e in edges[1:]])
+        phis.append((0.5 * (edges[1:] + edges[:-1])).tolist())
+    return {"phi": centres.tolist(), "z_blocks": zs, "phi_blocks": phis,
+            "collisions": gas.n_collisions, "rate": rate, "n": n,
+            "max_overlap": gas.max_overlap}
+
+
+def compress_to_jamming(n=1000, rate=1e-2, seed=1, ratio=1.4, start=0.5, pressure=1000.0,
+                        fraction=None, kT=1.0, rescale_every=1.0):
+    """Compress a gas (:func:`growth_gas`, ``ratio`` 1.4: the 50:50 mixture of O'Hern et al.,
+    PRE 68, 011306 (2003)) from ``start`` at relative rate ``rate`` until its reduced
+    pressure beta P A / N reaches ``pressure`` (or the packing fraction ``fraction``),
+    rescaled to kT. Returns the packing fraction reached, the global bond order |psi6|
+    (:func:`pyedmd.analysis.psi6`), the stop reason and the largest overlap."""
+    from . import analysis
+
+    gas = growth_gas(n, start, seed, ratio, kT)
+    res = gas.compress(fraction=fraction, rate=rate, kT=kT, reduced_pressure=pressure,
+                       rescale_every=rescale_every)
+    return {"phi": gas.packing_fraction, "psi6": float(analysis.psi6(gas)[1]),
+            "reason": res.reason, "max_overlap": gas.max_overlap, "n": n, "rate": rate}
+
+
+def compress(save, n=1000, fraction=None, pressure=None, rate=1e-2, ratio=1.0, start=0.3,
+             seed=1, kT=1.0):
+    """Make a dense (``fraction``) or jammed (``pressure``: reduced pressure) configuration
+    from :func:`growth_gas` and save it as a snapshot at ``save`` (an existing file is never
+    replaced: FileExistsError). Returns the gas."""
+    if os.path.exists(save):
+        raise FileExistsError(f"{save} exists; choose another name")
+    gas = growth_gas(n, start, seed, ratio, kT)
+    gas.compress(fraction=fraction, rate=rate, kT=kT, reduced_pressure=pressure)
+    with open(save, "xb") as f:  # (exclusive: a file made meanwhile is not overwritten)
+        f.write(gas.to_bytes())
+    return gas

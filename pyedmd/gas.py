@@ -595,6 +595,15 @@ class Gas:
         """Coverage sum pi r_i^2 / (Lx Ly) at the current time (dimensionless)."""
         return float(lib.edmd_packing_fraction(self._sim))
 
+    def set_rescale(self, kT, collisions_per_disc=1.0) -> None:
+        """Rescale every velocity by one factor to the temperature ``kT`` (energy; the kinetic
+        energy becomes N kT) every ``collisions_per_disc`` collisions per disc, booked as
+        injected energy; ``kT = 0`` switches it off. Keeps a growing gas (LS compression)
+        from heating up."""
+        check_sim(lib.edmd_set_rescale(self._sim, cv.number("kT", kT),
+                                       cv.number("collisions_per_disc", collisions_per_disc)),
+                  self._sim)
+
     def compress(self, fraction=None, rate=1e-3, kT=None, reduced_pressure=None,
                  rescale_every=1.0) -> RunResult:
         """Grow the discs at relative rate ``rate`` (1/time) until the packing fraction
@@ -613,12 +622,10 @@ class Gas:
         self.growth_rate = rate
         try:
             if kT is not None:
-                check_sim(lib.edmd_set_rescale(self._sim, cv.number("kT", kT),
-                                               cv.number("rescale_every", rescale_every)),
-                          self._sim)
+                self.set_rescale(kT, rescale_every)
             return self.run(packing_fraction=fraction, reduced_pressure=reduced_pressure)
         finally:
-            lib.edmd_set_rescale(self._sim, 0.0, 0.0)
+            self.set_rescale(0.0)
             self.growth_rate = 0.0
 
     @property

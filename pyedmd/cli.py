@@ -8,6 +8,7 @@ Commands::
     mixture       experiment 2: a two-mass mixture reaches equipartition
     dissipation   experiment 3: energy decay at restitution 1, 0.9, 0.8
     crater        experiment 4: a projectile makes a crater in a bed of discs
+    compress      grow the discs (Lubachevsky-Stillinger) to a dense or jammed state; save it
     run           a custom simulation from a TOML file (``run --example`` prints one)
     view          open an extxyz trajectory in ASE's GUI, discs at their true radius
     plot          draw one frame of a trajectory into an image file
@@ -395,6 +396,22 @@ def cmd_crater(args) -> int:
         lines.append(f"  mass {row['mass']:>6g}: size {row['mean']:8.1f} ± {row['std']:.1f} "
                      f"({row['count']} beds)")
     return _finish_experiment(script, s, args, lines)
+
+
+def cmd_compress(args) -> int:
+    if args.fraction is None and args.pressure is None:
+        raise _UsageError("compress needs --fraction or --pressure (or both)")
+    if os.path.exists(args.save):
+        raise _Failure(f"--save {args.save} exists; choose another name")
+    from . import experiments as ex
+
+    gas = ex.compress(args.save, n=args.n, fraction=args.fraction, pressure=args.pressure,
+                      rate=args.rate, ratio=args.ratio, start=args.start, seed=args.seed,
+                      kT=args.kT)
+    print(f"{args.save}: {len(gas)} discs at packing fraction {gas.packing_fraction:.6f} "
+          f"(time {gas.time:.6g}, {gas.n_collisions} collisions, max overlap "
+          f"{gas.max_overlap:.2e}); load it with pyedmd.Gas.load")
+    return 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -785,6 +802,34 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_pos_int, default=None,
                    help="processes for the scan (default: all cores; 1: serial)")
     p.set_defaults(func=cmd_crater)
+
+    p = sub.add_parser(
+        "compress", formatter_class=fmt,
+        help="grow the discs to a dense or jammed state and save it as a snapshot",
+        description="Lubachevsky-Stillinger compression: N discs (radius 1 and, with --ratio, "
+        "half of radius --ratio; mass 1) at random in a periodic square box at packing "
+        "fraction --start, Maxwell velocities at kT, grow at the relative --rate (velocities "
+        "rescaled to kT every collision per disc) until the packing fraction --fraction or "
+        "the reduced pressure beta P A / N --pressure (jamming); the state is saved to "
+        "--save (never over an existing file), for pyedmd.Gas.load.")
+    p.add_argument("--n", type=_pos_int, default=_default(ex.compress, "n"),
+                   help=f"number of discs (default {_default(ex.compress, 'n')})")
+    p.add_argument("--seed", type=_seed_int, default=_default(ex.compress, "seed"),
+                   help=f"random seed (default {_default(ex.compress, 'seed')})")
+    p.add_argument("--fraction", type=_below_close_packing, default=None,
+                   help="target packing fraction, dimensionless (default: none)")
+    p.add_argument("--pressure", type=_pos_float, default=None,
+                   help="target reduced pressure beta P A / N, dimensionless (default: none; "
+                        "e.g. 1000 for a jammed state)")
+    _arg(p, "--rate", ex.compress, "rate", _pos_float, "relative growth rate (1/time)")
+    _arg(p, "--ratio", ex.compress, "ratio", _pos_float,
+         "radius of the second half of the discs (1: all equal; 1.4: O'Hern's mixture)")
+    _arg(p, "--start", ex.compress, "start", _below_close_packing,
+         "packing fraction of the random start (at most about 0.5)")
+    _arg(p, "--kT", ex.compress, "kT", _pos_float, "temperature (energy)")
+    p.add_argument("--save", metavar="PATH", required=True,
+                   help="snapshot file to write (.edmd); must not exist")
+    p.set_defaults(func=cmd_compress)
 
     p = sub.add_parser(
         "run", formatter_class=fmt, help="a custom simulation from a TOML configuration",

@@ -97,6 +97,11 @@ def calls(gas, tmp):
         check_whole(gas, pyedmd.Gas.load(path))
     out["save"] = save
     out["to_atoms"] = lambda: gas.to_atoms()
+    prop("growth_rate", lambda g: g == 0.0)
+    prop("packing_fraction", lambda f: abs(f - 0.4) < 1e-9)
+    prop("injected_energy", lambda e: e == 0.0)
+    out["set_rescale"] = lambda: gas.set_rescale(0.0)  # (off: the gas stays as it was)
+    out["compress"] = lambda: gas.compress(fraction=0.1)  # reached already: no growth
     out["run"] = lambda: gas.run(events=200)
     out["sample"] = lambda: list(gas.sample([]))
     sweeps = [0]

@@ -1,0 +1,136 @@
+"""Growth (Lubachevsky-Stillinger compression) from Python: the properties, run() and
+compress() criteria, the energy identity, snapshots and copies, bad values, the TOML [growth]
+section and the compress command; a fast variant of validation/10_compression.py's checks."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pyedmd
+from pyedmd import config, experiments as ex
+
+
+def test_compress_to_a_fraction_books_the_energy():
+    gas = ex.growth_gas(300, 0.4, seed=3)
+    r0 = gas.radii.copy()
+    assert gas.growth_rate == 0.0 and gas.injected_energy == 0.0
+    res = gas.compress(fraction=0.7, rate=2e-2)
+    assert res.reason == "packing_fraction"
+    assert gas.packing_fraction == pytest.approx(0.7, rel=1e-12)
+    # radii scaled by one factor, sqrt(0.7 / 0.4)
+    assert np.allclose(gas.radii / r0, math.sqrt(0.7 / 0.4), rtol=1e-12)
+    assert gas.growth_rate == 0.0  # off again
+    st = gas.stats()
+    assert st.injected_energy > 0
+    assert st.kinetic_energy + st.dissipated_energy - st.injected_energy == pytest.approx(
+        st.initial_kinetic_energy, rel=1e-12)
+    assert gas.max_overlap < 1e-9
+
+
+def test_run_with_growth_stops_at_the_fraction_or_pressure():
+    gas = ex.growth_gas(300, 0.5, seed=4, ratio=1.4)
+    gas.growth_rate = 1e-2
+    assert gas.growth_rate == 1e-2
+    gas.set_rescale(1.0, 1.0)
+    res = gas.run(packing_fraction=0.6, until=1e6)
+    assert res.reason == "packing_fraction"
+    res = gas.run(reduced_pressure=500.0)
+    assert res.reason == "reduced_pressure"
+    assert 0.8 < gas.packing_fraction < 0.86  # near jamming (O'Hern et al. 2003: 0.84)
+    assert gas.max_overlap < 1e-9
+
+
+def test_slow_compression_tracks_the_eos():
+    eos = luding_z()
+    o = ex.compression_eos(n=200, start=0.3, end=0.5, rate=1e-3, points=2, window=0.02,
+                           blocks=4, seed=5)
+    for zb, pb in zip(o["z_blocks"], o["phi_blocks"]):
+        rel = np.array(zb) / eos(np.array(pb)) - 1
+        assert abs(rel.mean()) < 0.03
+
+
+def luding_z():
+    # Luding, PRE 63, 042201 (2001), as validation/06_eos.py has it
+    def z(eta):
+        g = (1 - 7 * eta / 16) / (1 - eta) ** 2 - eta ** 3 / (128 * (1 - eta) ** 4)
+        return 1 + 2 * eta * g
+    return z
+
+
+def test_monodisperse_compression_crystallises():
+    o = ex.compress_to_jamming(n=256, rate=3e-3, ratio=1.0, pressure=1e4, seed=2)
+    assert o["reason"] == "reduced_pressure"
+    assert o["phi"] > 0.86 and o["psi6"] > 0.7
+
+
+def test_snapshot_and_copy_carry_growth():
+    gas = ex.growth_gas(200, 0.45, seed=6)
+    gas.growth_rate = 5e-3
+    gas.run(until=3.0)
+    other, copy = pyedmd.Gas.from_bytes(gas.to_bytes()), gas.copy()
+    assert other.growth_rate == 5e-3 and copy.growth_rate == 5e-3
+    for g in (gas, other, copy):
+        g.run(until=8.0)
+    assert gas.state_hash() == other.state_hash() == copy.state_hash()
+    np.testing.assert_array_equal(gas.radii, other.radii)
+
+
+def test_bad_values_are_named():
+    gas = ex.growth_gas(50, 0.3, seed=7)
+    with pytest.raises(ValueError, match="growth rate"):
+        gas.growth_rate = -1.0
+    with pytest.raises(ValueError, match="collisions_per_disc"):
+        gas.set_rescale(1.0, 0.0)
+    with pytest.raises(pyedmd.errors.StopCriterionError, match="growth rate is 0"):
+        gas.run(packing_fraction=0.5)
+    with pytest.raises(pyedmd.errors.StopCriterionError, match="reduced_pressure"):
+        gas.run(reduced_pressure=-1.0)
+    with pytest.raises(pyedmd.errors.NoStopError):
+        gas.compress()
+
+
+def test_toml_growth_section(tmp_path):
+    text = """
+seed = 3
+[box]
+size = [40.0, 40.0]
+periodic = [true, true]
+[discs]
+n = 200
+radius = 1.0
+[velocities]
+distribution = "maxwell"
+[growth]
+rate = 0.02
+kT = 1.0
+[stop]
+packing_fraction = 0.6
+[output]
+trajectory = ""
+figure = ""
+checkpoint = ""
+"""
+    cfg = config.normalise(__import__("tomllib").loads(text))
+    assert cfg["growth"] == {"rate": 0.02, "kT": 1.0, "rescale_every": 1.0}
+    summary = config.run_config(cfg, out=str(tmp_path / "run"), progress=False, quiet=True,
+                                echo=lambda *a: None)
+    assert summary["reason"] == "packing_fraction"
+    with pytest.raises(config.ConfigError, match="rate"):
+        config.normalise(__import__("tomllib").loads(text.replace("rate = 0.02", "rate = -1")))
+
+
+def test_cli_compress_saves_and_never_overwrites(tmp_path):
+    path = tmp_path / "dense.edmd"
+    cmd = [sys.executable, "-m", "pyedmd", "compress", "--n", "200", "--fraction", "0.75",
+           "--rate", "0.02", "--save", str(path)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    gas = pyedmd.Gas.load(path)
+    assert gas.packing_fraction == pytest.approx(0.75, rel=1e-12) and gas.growth_rate == 0
+    before = path.read_bytes()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 1 and "exists" in r.stderr and len(r.stderr.splitlines()) == 1
+    assert path.read_bytes() == before

@@ -59,6 +59,7 @@ def _creation(gas):
     zero = np.zeros(2)
     return Stats(time=0.0, kinetic_energy=gas.initial_kinetic_energy,
                  initial_kinetic_energy=gas.initial_kinetic_energy, dissipated_energy=0.0,
+                 injected_energy=0.0,
                  momentum=zero, wall_impulse=np.zeros((4, 2)), virial=0.0, max_overlap=0.0,
                  n_collisions=0, n_wall_collisions=0, n_tc_elastic=0, n_cell_crossings=0,
                  n_invalid=0, n_events=0)

@@ -7,6 +7,7 @@
  *   --equil C    equilibration, in collisions per disc (default 10)
  *   --measure C  measured stretch, in collisions per disc (default: enough for 2e6 collisions)
  *   --big R      make disc 0 R times larger than the others (the crater's projectile is 5x)
+ *   --growth G   grow the radii at relative rate G (1/time) through the measured stretch
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
  * velocities at kT = 1, unit masses. Prints one line of results (or JSON with --json). */
 #define _POSIX_C_SOURCE 200112L
@@ -55,7 +56,7 @@ int main(int argc, char **argv)
     size_t n = 10000;
     double phi = 0.45, equil = 10.0, measure = -1.0;
     int walls = 0, json = 0;
-    double big = 1.0;
+    double big = 1.0, growth = 0.0;
     uint64_t seed = 1;
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--n") && k + 1 < argc)
@@ -72,11 +73,13 @@ int main(int argc, char **argv)
             seed = strtoull(argv[++k], NULL, 10);
         else if (!strcmp(argv[k], "--big") && k + 1 < argc)
             big = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--growth") && k + 1 < argc)
+            growth = atof(argv[++k]);
         else if (!strcmp(argv[k], "--json"))
             json = 1;
         else {
             fprintf(stderr, "usage: %s [--n N] [--phi F] [--walls] [--equil C] [--measure C] "
-                            "[--seed S] [--big R] [--json]\n", argv[0]);
+                            "[--seed S] [--big R] [--growth G] [--json]\n", argv[0]);
             return 2;
         }
     }
@@ -125,6 +128,10 @@ int main(int argc, char **argv)
     stop.mean_collisions = equil;
     if ((status = edmd_run(sim, &stop, NULL)))
         die("equilibration", status, edmd_last_error(sim));
+    /* growth from the end of the equilibration on, so that both share it */
+    if (growth > 0.0 && (status = edmd_set_growth_rate(sim, growth)))
+        die("growth", status, edmd_last_error(sim));
+    double phi_start = edmd_packing_fraction(sim);
     edmd_stats a, b;
     edmd_get_stats(sim, &a);
     stop.mean_collisions = equil + measure;
@@ -161,6 +168,10 @@ int main(int argc, char **argv)
                ev / seconds / 1e6, cross / seconds / 1e6, inval / seconds / 1e6,
                wall / seconds / 1e6, bytes, peak / (double)n, t_place, t_create, drift, b.max_overlap,
                (unsigned long long)edmd_state_hash(sim));
+    if (growth > 0.0)
+        fprintf(stderr, "growth %g: packing fraction %.4f -> %.4f, injected %.3g of the initial "
+                        "kinetic energy\n", growth, phi_start, edmd_packing_fraction(sim),
+                b.injected_energy / b.initial_kinetic_energy);
     edmd_free(sim);
     return 0;
 }

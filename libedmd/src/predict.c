@@ -398,14 +398,29 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
     double best = boundary_grow(sim, di, s, &kind, &sub);
     int32_t partner = -1;
     int big = g->is_big[i];
-    edmd__cell_block block = edmd__grid_block(di->cell.cx, di->cell.cy, big ? g->reach_small : 1);
+    const int32_t cx = di->cell.cx, cy = di->cell.cy, nx = g->nx;
     size_t c;
     double sx, sy;
-    while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
-        edmd__cell_walk w = edmd__grid_walk(g, c);
-        for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
-            if (j != i)
-                test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+    if (!big && g->nchained == 0 && cx >= 1 && cx + 1 < nx && cy >= 1 && cy + 1 < g->ny) {
+        /* inside the grid, no chains: the candidates gathered as scan_cells gathers them */
+        int32_t cand[MAX_GATHER];
+        int n = 0;
+        size_t first = (size_t)(cy - 1) * (size_t)nx + (size_t)(cx - 1);
+        n = gather_run(g, first, 3, cand, n);
+        n = gather_run(g, first + (size_t)nx, 1, cand, n);
+        n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
+        n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
+        n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
+        for (int k = 0; k < n; ++k)
+            test_pair_grow(di, &sim->disc[cand[k]], cand[k], 0.0, 0.0, s, rate, &best, &partner);
+    } else {
+        edmd__cell_block block = edmd__grid_block(cx, cy, big ? g->reach_small : 1);
+        while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+            edmd__cell_walk w = edmd__grid_walk(g, c);
+            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+                if (j != i)
+                    test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+        }
     }
     int32_t reach_big = big ? g->reach_big : g->reach_small;
     for (int32_t k = 0; k < g->nbig; ++k) {

@@ -47,19 +47,19 @@ static inline double edmd__pair_dt_grow(double dx, double dy, double dvx, double
     double B = dx * dvx + dy * dvy - R * Rd;
     double c = dx * dx + dy * dy - R * R;
     double a = dvx * dvx + dvy * dvy - Rd * Rd;
+    /* the common outcome, one jump: the contact grows slower than the pair moves (a >= 0)
+     * and the pair recedes from it or cannot beat t_best */
+    if ((a >= 0.0) & !((B < 0.0) & (c < t_best * (-2.0 * B))))
+        return INFINITY;
     double disc = B * B - a * c;
     if (B < 0.0) {
         if (c <= 0.0)
             return 0.0; /* touching by round-off and closing in: now */
-        if (a >= 0.0 && !(c < t_best * (-2.0 * B)))
-            return INFINITY;
         if (!(disc > 0.0))
             return INFINITY;
         return c / (sqrt(disc) - B);
     }
-    if (!(a < 0.0))
-        return INFINITY;
-    return (B + sqrt(disc > 0.0 ? disc : 0.0)) / (-a);
+    return (B + sqrt(disc > 0.0 ? disc : 0.0)) / (-a); /* (a < 0 here) */
 }
 
 /* Decide whether predictions must cap how far ahead they look (only when a cell's diagonal

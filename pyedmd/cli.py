@@ -828,7 +828,7 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
          "packing fraction of the random start (at most about 0.5)")
     _arg(p, "--kT", ex.compress, "kT", _pos_float, "temperature (energy)")
     p.add_argument("--save", metavar="PATH", required=True,
-                   help="snapshot file to write (.edmd); must not exist")
+                   help="snapshot file to write (.edmd); must not exist (no default: required)")
     p.set_defaults(func=cmd_compress)
 
     p = sub.add_parser(

@@ -976,7 +976,8 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "n_events": s.n_events, "mean_collisions": 2.0 * s.n_collisions / len(gas),
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
         s.initial_kinetic_energy, "dissipated_energy": s.dissipated_energy,
-        "energy_balance": (s.kinetic_energy + s.dissipated_energy) /
+        "injected_energy": s.injected_energy,
+        "energy_balance": (s.kinetic_energy + s.dissipated_energy - s.injected_energy) /
         s.initial_kinetic_energy - 1.0 if s.initial_kinetic_energy > 0 else 0.0,
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
         "max_overlap": s.max_overlap,

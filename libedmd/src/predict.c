@@ -271,6 +271,39 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
     return best;
 }
 
+/* The event a search found, into *ev: the pair with `partner` (>= 0) at dt, else the
+ * boundary event `kind`, `sub`; its time from now returned. Nothing is scheduled further
+ * ahead than the disc's travel of FAR_RADII radii: found from much further (only in a grid
+ * whose cells the memory cap made far larger than the discs) a contact is off by round-off
+ * growing with the square of the distance, or missed; the disc looks again on the way. (A
+ * faster partner looks as often by its own travel.) */
+static inline double settle(const edmd_sim *sim, const edmd__disc *di, double dt, uint8_t kind,
+                            uint8_t sub, int32_t partner, edmd__event *ev)
+{
+    if (partner >= 0) {
+        kind = EDMD__EV_PAIR;
+        sub = 0;
+        ev->pair_partner = partner;
+        ev->pair_version = sim->disc[partner].version;
+    } else {
+        ev->pair_partner = -1;
+        ev->pair_version = 0;
+    }
+    if (sim->recheck) {
+        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
+        if (dt * speed > FAR_RADII * di->r) {
+            dt = FAR_RADII * di->r / speed;
+            kind = EDMD__EV_RECHECK;
+            sub = 0;
+            ev->pair_partner = -1;
+            ev->pair_version = 0;
+        }
+    }
+    ev->kind = kind;
+    ev->sub = sub;
+    return dt;
+}
+
 /* The search: the wall or cell edge first, then only the pairs that touch before it. A pair
  * that touches later is found by the scan after that crossing, so the scan can start with
  * the boundary time as the best: far more candidates fail the cheap rejections, and fewer
@@ -293,34 +326,9 @@ static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
         if (g->nbig)
             scan_big(sim, i, g->reach_small, &b);
     }
-    if (b.pair_partner >= 0) {
+    if (b.pair_partner >= 0)
         dt = b.pair_dt;
-        kind = EDMD__EV_PAIR;
-        sub = 0;
-        ev->pair_partner = b.pair_partner;
-        ev->pair_version = sim->disc[b.pair_partner].version;
-    } else {
-        ev->pair_partner = -1;
-        ev->pair_version = 0;
-    }
-    /* Nothing is scheduled further ahead than the disc's travel of FAR_RADII radii: found
-     * from much further (only in a grid whose cells the memory cap made far larger than the
-     * discs) a contact is off by round-off growing with the square of the distance, or missed;
-     * the disc looks again on the way. (A faster partner looks as often by its own travel.) */
-    if (sim->recheck) {
-        const edmd__disc *di = &sim->disc[i];
-        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
-        if (dt * speed > FAR_RADII * di->r) {
-            dt = FAR_RADII * di->r / speed;
-            kind = EDMD__EV_RECHECK;
-            sub = 0;
-            ev->pair_partner = -1;
-            ev->pair_version = 0;
-        }
-    }
-    ev->kind = kind;
-    ev->sub = sub;
-    return dt;
+    return settle(sim, &sim->disc[i], dt, kind, sub, b.pair_partner, ev);
 }
 
 void edmd__set_recheck(edmd_sim *sim)
@@ -428,25 +436,7 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
         if (j != i && edmd__grid_near(g, &di->cell, &sim->disc[j].cell, reach_big, &sx, &sy))
             test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
     }
-    ev->pair_partner = partner;
-    ev->pair_version = partner >= 0 ? sim->disc[partner].version : 0;
-    if (partner >= 0) {
-        kind = EDMD__EV_PAIR;
-        sub = 0;
-    }
-    if (sim->recheck) { /* as in find() */
-        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
-        if (best * speed > FAR_RADII * di->r) {
-            best = FAR_RADII * di->r / speed;
-            kind = EDMD__EV_RECHECK;
-            sub = 0;
-            ev->pair_partner = -1;
-            ev->pair_version = 0;
-        }
-    }
-    ev->kind = kind;
-    ev->sub = sub;
-    return best;
+    return settle(sim, di, best, kind, sub, partner, ev);
 }
 
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)

@@ -1,12 +1,17 @@
 /* Benchmark of libedmd: collisions per second after an equilibration.
  *
- * Usage: edmd_bench [--n N] [--phi F] [--walls] [--equil C] [--measure C] [--seed S] [--json]
+ * Usage: edmd_bench [--n N] [--phi F] [--walls] [--equil C] [--measure C] [--seed S]
+ *                   [--big R] [--andersen NU] [--json]
  *   --n N        number of discs (default 10000)
  *   --phi F      packing fraction (default 0.45); > 0.5 starts from a triangular lattice
  *   --walls      a closed box instead of a periodic one
  *   --equil C    equilibration, in collisions per disc (default 10)
  *   --measure C  measured stretch, in collisions per disc (default: enough for 2e6 collisions)
  *   --big R      make disc 0 R times larger than the others (the crater's projectile is 5x)
+ *   --gravity G  an acceleration (0, -G) (default 0; periodic: free fall, with --walls a gas
+ *                stratified with scale height kT / (m G))
+ *   --andersen NU  measure with the Andersen thermostat at kT = 1, NU kicks per disc per mean
+ *                free time (that of the second half of the equilibration; default: off)
  *   --growth G   grow the radii at relative rate G (1/time) through the measured stretch
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
  * velocities at kT = 1, unit masses. Prints one line of results (or JSON with --json). */
@@ -56,7 +61,7 @@ int main(int argc, char **argv)
     size_t n = 10000;
     double phi = 0.45, equil = 10.0, measure = -1.0;
     int walls = 0, json = 0;
-    double big = 1.0, growth = 0.0;
+    double big = 1.0, andersen = 0.0, gravity = 0.0, growth = 0.0;
     uint64_t seed = 1;
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--n") && k + 1 < argc)
@@ -73,13 +78,18 @@ int main(int argc, char **argv)
             seed = strtoull(argv[++k], NULL, 10);
         else if (!strcmp(argv[k], "--big") && k + 1 < argc)
             big = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--gravity") && k + 1 < argc)
+            gravity = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--andersen") && k + 1 < argc)
+            andersen = atof(argv[++k]);
         else if (!strcmp(argv[k], "--growth") && k + 1 < argc)
             growth = atof(argv[++k]);
         else if (!strcmp(argv[k], "--json"))
             json = 1;
         else {
             fprintf(stderr, "usage: %s [--n N] [--phi F] [--walls] [--equil C] [--measure C] "
-                            "[--seed S] [--big R] [--growth G] [--json]\n", argv[0]);
+                            "[--seed S] [--big R] [--gravity G] [--growth G] [--andersen NU] "
+                            "[--json]\n", argv[0]);
             return 2;
         }
     }
@@ -114,6 +124,7 @@ int main(int argc, char **argv)
     def.radii = radii;
     def.box[0] = def.box[1] = L;
     def.periodic = periodic;
+    def.gravity[1] = -gravity;
     edmd_sim *sim;
     t0 = now();
     if ((status = edmd_create(&def, &sim, msg, sizeof msg)))
@@ -125,15 +136,29 @@ int main(int argc, char **argv)
 
     edmd_stop stop = edmd_default_stop();
     stop.use_mean_collisions = 1;
-    stop.mean_collisions = equil;
+    edmd_stats a, b;
+    /* (with the thermostat, the mean free time is taken over the second half of the
+     * equilibration, past the start from a lattice; a run split by counts is the same run) */
+    stop.mean_collisions = andersen > 0.0 ? equil / 2.0 : equil;
     if ((status = edmd_run(sim, &stop, NULL)))
         die("equilibration", status, edmd_last_error(sim));
-    /* growth from the end of the equilibration on, so that both share it */
+    edmd_get_stats(sim, &a);
+    stop.mean_collisions = equil;
+    if (andersen > 0.0 && (status = edmd_run(sim, &stop, NULL)))
+        die("equilibration", status, edmd_last_error(sim));
+    edmd_get_stats(sim, &b);
+    double rate = 0.0; /* kicks per disc per unit time */
+    if (andersen > 0.0) {
+        rate = andersen * 2.0 * (double)(b.n_collisions - a.n_collisions) /
+               ((double)n * (b.time - a.time));
+        a = b;
+        if ((status = edmd_set_andersen(sim, 1.0, rate, seed + 2)))
+            die("thermostat", status, edmd_last_error(sim));
+    }
+    /* growth from the end of the equilibration on */
     if (growth > 0.0 && (status = edmd_set_growth_rate(sim, growth)))
         die("growth", status, edmd_last_error(sim));
     double phi_start = edmd_packing_fraction(sim);
-    edmd_stats a, b;
-    edmd_get_stats(sim, &a);
     stop.mean_collisions = equil + measure;
     t0 = now();
     if ((status = edmd_run(sim, &stop, NULL)))
@@ -147,7 +172,10 @@ int main(int argc, char **argv)
     double inval = (double)(b.n_invalid - a.n_invalid);
     double bytes = (double)edmd_memory_usage(sim) / (double)n;
     double peak = peak_rss();
-    double drift = (b.kinetic_energy - b.initial_kinetic_energy) / b.initial_kinetic_energy;
+    /* the energy identity over the measured stretch (edmd.h, edmd_stats) */
+    double drift = ((b.kinetic_energy + b.potential_energy + b.dissipated_energy - b.injected_energy) -
+                    (a.kinetic_energy + a.potential_energy + a.dissipated_energy - a.injected_energy)) /
+                   a.kinetic_energy;
     if (json)
         printf("{\"n\": %zu, \"phi\": %.4f, \"walls\": %d, \"seconds\": %.6f, "
                "\"collisions\": %.0f, \"collisions_per_s\": %.1f, \"events_per_s\": %.1f, "
@@ -155,10 +183,19 @@ int main(int argc, char **argv)
                "\"crossing_per_s\": %.1f, \"invalid_per_s\": %.1f, \"bytes_per_disc\": %.1f, "
                "\"placement_s\": %.6f, \"create_s\": %.6f, \"energy_drift\": %.3e, "
                "\"max_overlap\": %.3e, \"big\": %.3f, \"peak_rss_bytes\": %.0f, "
-               "\"state_hash\": \"%016llx\"}\n",
+               "\"andersen_rate\": %.6g, \"state_hash\": \"%016llx\"}\n",
                n, phi, walls, seconds, coll, coll / seconds, ev / seconds, 1e9 * seconds / coll,
                coll / seconds, wall / seconds, cross / seconds, inval / seconds, bytes, t_place,
-               t_create, drift, b.max_overlap, big, peak, (unsigned long long)edmd_state_hash(sim));
+               t_create, drift, b.max_overlap, big, peak, rate,
+               (unsigned long long)edmd_state_hash(sim));
+    else if (andersen > 0.0)
+        printf("N=%zu phi=%.3f %s, Andersen %g per mean free time (%.4g per time): %.3f M "
+               "collisions/s (%.1f ns each), %.3f M events/s [kicks %.3f M/s, crossings %.3f M/s, "
+               "discarded %.3f M/s], energy balance %.2e, max overlap %.2e, state %016llx\n",
+               n, phi, walls ? "walls" : "periodic", andersen, rate, coll / seconds / 1e6,
+               1e9 * seconds / coll, ev / seconds / 1e6,
+               (ev - coll - cross - inval - wall) / seconds / 1e6, cross / seconds / 1e6,
+               inval / seconds / 1e6, drift, b.max_overlap, (unsigned long long)edmd_state_hash(sim));
     else
         printf("N=%zu phi=%.3f %s: %.3f M collisions/s (%.1f ns each), %.3f M events/s "
                "[crossings %.3f M/s, discarded %.3f M/s, wall %.3f M/s], %.1f bytes/disc "

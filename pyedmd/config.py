@@ -88,12 +88,23 @@ wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
 wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
 tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
 
+[gravity]
+g = [0.0, 0.0]                    # uniform acceleration [gx, gy] (length/time^2); [0, 0]: none
+
 # Growth (Lubachevsky-Stillinger compression): every radius grows at a relative rate; with
 # [stop] packing_fraction or reduced_pressure this makes dense or jammed states.
 [growth]
 rate = 0.0                        # relative growth rate of the radii (1/time); 0: off
 # kT = 1.0                        # rescale the velocities to this temperature (energy) ...
 # rescale_every = 1.0             # ... every so many collisions per disc
+
+# The Andersen thermostat (omit the section: off): each disc, at Poisson times of `rate`,
+# gets a fresh Maxwell-Boltzmann velocity at `kT`; the energy it puts in is booked as
+# injected (run.json: injected_energy).
+# [thermostat]
+# kT = 1.0                        # energy, > 0 (default 1)
+# rate = 10.0                     # kicks per disc per unit time (1/time), > 0; required
+# seed = 7                        # of its generator (default: derived from the base seed)
 
 # Every criterion here counts since the start of the simulation (time 0), also after
 # --resume; the first reached wins. (pyedmd.Gas.run takes the same names with the same
@@ -124,8 +135,8 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 """
 
 _SCHEMA = {
-    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "growth",
-         "stop", "sampling", "output"},
+    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "gravity",
+         "growth", "thermostat", "stop", "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -133,7 +144,9 @@ _SCHEMA = {
     "placement": {"method", "region", "seed", "path", "frame"},
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
+    "gravity": {"g"},
     "growth": {"rate", "kT", "rescale_every"},
+    "thermostat": {"kT", "rate", "seed"},
     "stop": set(driver.names("creation")),
     "sampling": {"every"},
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
@@ -296,8 +309,8 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "growth", "stop",
-                    "sampling", "output"):
+    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
+                    "growth", "thermostat", "stop", "sampling", "output"):
         table = raw.get(section, {})
         if not isinstance(table, dict):
             raise ConfigError(f"{source}: [{section}] must be a table")
@@ -417,6 +430,19 @@ def normalise(raw, source="<config>") -> dict:
         co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
     co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
     _normalise_growth(cfg, source)
+
+    gr = cfg["gravity"]
+    g = gr.get("g", [0.0, 0.0])
+    if not (isinstance(g, list) and len(g) == 2):
+        raise ConfigError(f"{source} [gravity]: g must be [gx, gy], got {_show(g)}")
+    gr["g"] = [_num({"g": x}, "g", f"{source} [gravity]") for x in g]
+    th = cfg["thermostat"]
+    where = f"{source} [thermostat]"
+    if th:  # (the library checks the safe range when the gas is built)
+        th["kT"] = _num(th, "kT", where, 1.0, positive=True)
+        th["rate"] = _num(th, "rate", where, positive=True, required=True)
+        if "seed" in th:
+            th["seed"] = _seed_value(th["seed"], where)
 
     st = cfg["stop"]
     where = f"{source} [stop]"
@@ -538,10 +564,12 @@ def build_gas(cfg):
 
     co = cfg["collisions"]
     params = dict(restitution=co["restitution"], wall_restitution=co["wall_restitution"],
-                  wall_tangential=co["wall_tangential"], tc=co["tc"])
+                  wall_tangential=co["wall_tangential"], tc=co["tc"],
+                  gravity=tuple(cfg["gravity"]["g"]))
     pl = cfg["placement"]
     if pl["method"] == "file":
-        return pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]), **params)
+        return _thermostat(pyedmd.Gas.from_atoms(pyedmd.io.read(pl["path"], pl["frame"]),
+                                                 **params), cfg)
     radii, species, masses = _radii(cfg)
     n = len(radii)
     box = cfg["box"]
@@ -582,8 +610,19 @@ def build_gas(cfg):
                                         seed=_seed(cfg, "velocities", 2))
     else:
         vel = pyedmd.isotropic_velocities(n, ve["speed"], seed=_seed(cfg, "velocities", 2))
-    return pyedmd.Gas(pos, vel, radii, masses=masses, box=tuple(box["size"]), periodic=periodic,
-                      species=species, **params)
+    return _thermostat(pyedmd.Gas(pos, vel, radii, masses=masses, box=tuple(box["size"]),
+                                  periodic=periodic, species=species, **params), cfg)
+
+
+def _thermostat(gas, cfg):
+    """``gas`` with the configuration's [thermostat] switched on (when it has one)."""
+    import pyedmd
+
+    th = cfg.get("thermostat") or {}
+    if th:
+        gas.thermostat = pyedmd.Andersen(kT=th["kT"], rate=th["rate"],
+                                         seed=_seed(cfg, "thermostat", 5))
+    return gas
 
 
 # ---------------------------------------------------------------------------------------------
@@ -737,7 +776,8 @@ def _flat(cfg):
     """{'[section] key': value} of the settings that make the run what it is (everything but
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "growth",
+    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
+                    "growth", "thermostat",
                     "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
@@ -780,6 +820,10 @@ def gas_differences(gas, cfg):
             ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
     for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
         rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    rows.append(("[gravity] g", [float(x) for x in gas.gravity], cfg["gravity"]["g"]))
+    th, have = cfg.get("thermostat") or {}, gas.thermostat
+    for key in ("kT", "rate"):
+        rows.append((f"[thermostat] {key}", getattr(have, key, None), th.get(key)))
     if len(gas) == n:
         radii, species, masses = _radii(cfg)
         for name, have, want in (("radii", gas.radii, radii), ("masses", gas.masses, masses),
@@ -815,6 +859,15 @@ def _expected_end(gas, st):
             if rate > 0:
                 ends.append(gas.time + per_disc / rate)
     return min(ends) if ends else math.inf
+
+
+def _energy_balance(s, u0):
+    """kinetic + potential + dissipated - injected against its value at creation (kinetic
+    plus potential u0), relative; 0 for a system that started without energy."""
+    e0 = s.initial_kinetic_energy + u0
+    e = s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy
+    scale = s.initial_kinetic_energy + abs(u0)
+    return (e - e0) / scale if scale > 0 else 0.0
 
 
 def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=False,
@@ -886,6 +939,10 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         gas = build_gas(cfg)
         apply_growth(gas, cfg)
         resumed_from = None
+    # the potential energy at creation, the reference of the energy balance under gravity
+    # (a checkpoint does not keep it: a resumed run with gravity reports no balance)
+    u0 = gas.potential_energy if resumed_from is None else (0.0 if not gas.gravity.any()
+                                                            else math.nan)
     traj = None
     last = {"time": None}
     every = cfg["sampling"]["every"]
@@ -976,9 +1033,8 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "n_events": s.n_events, "mean_collisions": 2.0 * s.n_collisions / len(gas),
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
         s.initial_kinetic_energy, "dissipated_energy": s.dissipated_energy,
-        "injected_energy": s.injected_energy,
-        "energy_balance": (s.kinetic_energy + s.dissipated_energy - s.injected_energy) /
-        s.initial_kinetic_energy - 1.0 if s.initial_kinetic_energy > 0 else 0.0,
+        "potential_energy": s.potential_energy, "injected_energy": s.injected_energy,
+        "energy_balance": _energy_balance(s, u0),
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
         "max_overlap": s.max_overlap,
         # rates of this process only: a resumed run's totals include earlier processes

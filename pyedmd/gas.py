@@ -26,7 +26,23 @@ from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their o
 from . import errors
 from .errors import check, check_sim
 
-__all__ = ["Gas", "RunResult", "Stats"]
+__all__ = ["Andersen", "Gas", "RunResult", "Stats"]
+
+
+@dataclass(frozen=True)
+class Andersen:
+    """The Andersen thermostat (Andersen, J. Chem. Phys. 72, 2384 (1980)), for
+    :attr:`Gas.thermostat`: each disc, at the times of a Poisson process of ``rate`` of its
+    own (kicks per disc per unit time, 1/time), gets a fresh velocity from the
+    Maxwell-Boltzmann distribution at ``kT`` (energy): each component normal with variance
+    kT / m. The kicks draw from a generator seeded with ``seed`` (an integer in [0, 2**64);
+    None: a fresh seed from the operating system), which the gas owns and carries through
+    copies and snapshots, so that thermostatted runs stay bitwise reproducible. The values
+    are checked when the thermostat is set (``edmd_set_andersen``)."""
+
+    kT: float = 1.0
+    rate: float = 10.0
+    seed: int | None = 1
 
 
 @dataclass(frozen=True)
@@ -42,6 +58,7 @@ class Stats:
     initial_kinetic_energy: float
     dissipated_energy: float
     injected_energy: float
+    potential_energy: float
     momentum: np.ndarray
     wall_impulse: np.ndarray
     virial: float
@@ -175,6 +192,9 @@ class Gas:
         walls; None: all 0. A position given outside the box on a periodic axis is wrapped
         into it and the wrap is added to its count, so :attr:`unwrapped_positions` starts
         where the positions were given.
+    gravity : (float, float)
+        A uniform acceleration (gx, gy) (length/time^2) on every disc; (0, 0): none. Discs
+        fly on parabolas; see :attr:`gravity` and :attr:`potential_energy`.
 
     Notes
     -----
@@ -206,6 +226,7 @@ class Gas:
         tc=0.0,
         species=None,
         images=None,
+        gravity=(0.0, 0.0),
     ):
         pos = cv.float_array("positions", positions)
         if pos.ndim != 2 or pos.shape[1] != 2:
@@ -226,6 +247,7 @@ class Gas:
             ("tc", tc),
         ):
             params[name] = cv.number(name, value)
+        g = cv.pair("gravity", gravity)
 
         d = ffi.new("edmd_def *")
         d[0] = lib.edmd_default_def()
@@ -266,6 +288,7 @@ class Gas:
         d.wall_restitution = params["wall_restitution"]
         d.wall_tangential = params["wall_tangential"]
         d.tc = params["tc"]
+        d.gravity[0], d.gravity[1] = g
 
         out = ffi.new("edmd_sim **")
         msg = new_msg()
@@ -280,6 +303,7 @@ class Gas:
         self._sim = ffi.gc(ptr, lib.edmd_free, size=int(lib.edmd_memory_usage(ptr)))
         self._n = n
         self._guard = _Guard()
+        self._andersen = None  # the Andersen last set, for its seed (see `thermostat`)
 
     # -----------------------------------------------------------------------------------------
     # identity
@@ -306,7 +330,9 @@ class Gas:
         out = ffi.new("edmd_sim **")
         code = lib.edmd_clone(self._sim, out)
         check_sim(code, self._sim)
-        return type(self)._from_handle(out[0])
+        new = type(self)._from_handle(out[0])
+        new._andersen = self._andersen
+        return new
 
     def __copy__(self):
         return self.copy()
@@ -507,6 +533,57 @@ class Gas:
     def tc(self, value):
         check_sim(lib.edmd_set_tc(self._sim, cv.number("tc", value)), self._sim)
 
+    @property
+    def gravity(self) -> np.ndarray:
+        """The uniform acceleration (gx, gy) on every disc, shape (2,), float64
+        (length/time^2); (0, 0): none. A copy. Settable between runs: the change of the
+        potential energy of the discs where they are is booked as injected energy, so that
+        kinetic + potential + dissipated - injected keeps its value across the change."""
+        g = ffi.new("double[2]")
+        lib.edmd_get_gravity(self._sim, g)
+        return np.array([g[0], g[1]], dtype=np.float64)
+
+    @gravity.setter
+    def gravity(self, value):
+        g = ffi.new("double[2]", list(cv.pair("gravity", value)))
+        check_sim(lib.edmd_set_gravity(self._sim, g), self._sim)
+
+    @property
+    def thermostat(self) -> "Andersen | None":
+        """The thermostat: an :class:`Andersen`, or None when off (as at creation). Settable
+        between runs; each setting draws every disc's next kick afresh from now (the
+        process is memoryless) and seeds the generator again. Reading it gives the kT and
+        rate in force, with the seed they were set with on this gas (or the gas it was
+        copied from); a gas restored from a snapshot continues its generator's stream,
+        whose seed it does not know: None. Bad values raise
+        :class:`~pyedmd.errors.InvalidArgumentError` (negative, or kT 0),
+        :class:`~pyedmd.errors.NonFiniteError` or :class:`~pyedmd.errors.OutOfRangeError`
+        (outside the safe range), all ValueErrors naming the value."""
+        p = ffi.new("double[2]")
+        lib.edmd_get_andersen(self._sim, p + 0, p + 1)
+        kT, rate = float(p[0]), float(p[1])
+        if rate == 0.0:
+            return None
+        known = self._andersen
+        if known is not None and known.kT == kT and known.rate == rate:
+            return known
+        return Andersen(kT=kT, rate=rate, seed=None)
+
+    @thermostat.setter
+    def thermostat(self, value):
+        if value is None:
+            check_sim(lib.edmd_set_andersen(self._sim, 0.0, 0.0, 0), self._sim)
+            self._andersen = None
+            return
+        if not isinstance(value, Andersen):
+            raise TypeError(f"thermostat must be a pyedmd.Andersen or None, got {value!r}")
+        from .initial import _seed
+
+        seed = _seed(value.seed)
+        kT, rate = cv.number("thermostat kT", value.kT), cv.number("thermostat rate", value.rate)
+        check_sim(lib.edmd_set_andersen(self._sim, kT, rate, seed), self._sim)
+        self._andersen = Andersen(kT=kT, rate=rate, seed=seed) if rate > 0.0 else None
+
     # -----------------------------------------------------------------------------------------
     # bookkeeping: kinetic_energy, momentum, wall_impulse and stats() sum over the discs
     # (edmd_get_stats, O(N) per call: use stats() to read everything at once); the counters,
@@ -533,6 +610,7 @@ class Gas:
             initial_kinetic_energy=float(st.initial_kinetic_energy),
             dissipated_energy=float(st.dissipated_energy),
             injected_energy=float(st.injected_energy),
+            potential_energy=float(st.potential_energy),
             momentum=np.array([st.momentum[0], st.momentum[1]], dtype=np.float64),
             wall_impulse=np.array(
                 [[st.wall_impulse[w][0], st.wall_impulse[w][1]] for w in range(4)],
@@ -566,14 +644,23 @@ class Gas:
     @property
     def dissipated_energy(self) -> float:
         """Energy lost in inelastic disc-disc and disc-wall collisions since creation
-        (energy); kinetic + dissipated = initial."""
+        (energy); kinetic + dissipated - injected = initial."""
         return float(self._counters().dissipated_energy)
 
     @property
     def injected_energy(self) -> float:
-        """Energy put in (negative: taken out) since creation by growth (its collision rule)
-        and velocity rescaling (energy); kinetic + dissipated - injected = initial."""
+        """Energy put in (negative: taken out) from outside since creation (energy): by the
+        thermostat's kicks, growth (its collision rule) and velocity rescaling, and under
+        gravity the change of the potential energy at each change of :attr:`gravity`.
+        kinetic + potential + dissipated - injected = initial."""
         return float(self._counters().injected_energy)
+
+    @property
+    def potential_energy(self) -> float:
+        """Potential energy in the field of gravity, sum of -m g . x over the unwrapped
+        centres (energy); 0 without gravity. kinetic + potential + dissipated - injected is
+        the kinetic plus the potential energy at creation."""
+        return float(self._stats().potential_energy)
 
     # -----------------------------------------------------------------------------------------
     # growth (Lubachevsky-Stillinger compression)

@@ -201,6 +201,12 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
     int s = edmd__check_growth(rate, sim->err, sizeof sim->err);
     if (s != EDMD_OK || rate == sim->growth)
         return s;
+    /* (the pair and wall times of growth are for straight paths) */
+    if (rate != 0.0 && sim->falling)
+        return edmd__fail(sim, EDMD_EINVAL,
+                          "edmd_set_growth_rate: growth (rate %.17g) together with gravity "
+                          "(%.17g, %.17g) is not supported: switch gravity off first", rate,
+                          sim->gravity[0], sim->gravity[1]);
     /* the radii reached at the old rate become the reference of the new one */
     double old = sim->growth, scale = edmd__grow_scale(sim, sim->time);
     for (size_t i = 0; i < sim->n; ++i)

@@ -7,6 +7,7 @@
 #include "ledger.h"
 #include "message.h"
 #include "queue.h"
+#include "thermostat.h"
 
 #include <signal.h>
 #include <stdint.h>
@@ -45,7 +46,8 @@ enum {
     EDMD__EV_PAIR,     /* collision with `partner` */
     EDMD__EV_WALL,     /* collision with wall `sub` (0 left, 1 right, 2 bottom, 3 top) */
     EDMD__EV_CROSS,    /* crossing into the neighbouring cell `sub` (0 -x, 1 +x, 2 -y, 3 +y) */
-    EDMD__EV_RECHECK   /* predict again, nearer a collision that was found from far away */
+    EDMD__EV_RECHECK,  /* predict again, nearer a collision that was found from far away */
+    EDMD__EV_KICK      /* the thermostat gives the disc a fresh velocity (thermostat.h) */
 };
 
 /* A disc's scheduled event (its time is its key in the queue). 12 bytes. */
@@ -77,6 +79,7 @@ typedef struct edmd__event {
     ARRAY(image, int64_t, 2, PLAIN, BYTES)      /* periodic image counts of the centre */   \
     FIELD(tally, t_last)                                                                    \
     FIELD(tally, tiny_streak)                                                               \
+    ARRAY(kick, double, 1, PLAIN, BYTES)        /* next thermostat kick, internal time */   \
     ARRAY(event, edmd__event, 1, HOT, EVENTS)   /* the scheduled event */
 
 /* Expansions of the table used by more than one module: the handle's members, and the FIELD
@@ -97,6 +100,9 @@ struct edmd_sim {
     double box[2];
     unsigned periodic;
     double restitution, wall_restitution, wall_tangential, tc;
+    /* gravity */
+    double gravity[2];    /* acceleration (edmd_set_gravity) */
+    int falling;          /* gravity is not 0: discs fly on parabolas (set with it) */
 
     /* Growth (grow.c). A disc record's `r` is its radius at the internal time grow_t0; at
      * internal time t it is r (1 + growth (t - grow_t0)) (edmd__grow_scale). The radii are
@@ -130,6 +136,9 @@ struct edmd_sim {
 
     volatile sig_atomic_t interrupt;
     char err[EDMD__MSG];
+    /* the thermostat (thermostat.h), last: the members above keep the places they had
+     * before it, which the engine's speed was measured with */
+    edmd__andersen andersen;
 };
 
 /* Write a formatted message into the handle's error buffer and return `code`. */
@@ -159,6 +168,12 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
 /* The smallest length x speed (and the smallest dimensionless factor) the safe range admits:
  * the pair test squares lengths times speeds, and products below this stay normal doubles. */
 #define EDMD__RANGE_MIN 1e-100
+
+/* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
+ * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
+gsl_rng *edmd__rng_make(uint64_t seed);
+/* Whether such a generator's state (restored from a snapshot) is one MT19937 can be in. */
+int edmd__rng_state_valid(const gsl_rng *rng);
 
 /* Allocate a handle and every per-disc array for n discs (not the queue or the grid);
  * NULL when memory runs out. */
@@ -192,5 +207,34 @@ static inline void edmd__advance(edmd__disc *d, double t)
     d->y += d->vy * dt;
     d->t = t;
 }
+
+/* The same along its parabola under the acceleration g: x += (v + g dt / 2) dt, v += g dt. */
+static inline void edmd__advance_falling(edmd__disc *d, double t, const double g[2])
+{
+    double dt = t - d->t;
+    d->x += (d->vx + 0.5 * g[0] * dt) * dt;
+    d->y += (d->vy + 0.5 * g[1] * dt) * dt;
+    d->vx += g[0] * dt;
+    d->vy += g[1] * dt;
+    d->t = t;
+}
+
+/* Move disc d of `sim` to time t on its path: the straight line without gravity (the same
+ * bits as edmd__advance), the parabola with it. */
+static inline void edmd__move(const edmd_sim *sim, edmd__disc *d, double t)
+{
+    if (sim->falling)
+        edmd__advance_falling(d, t, sim->gravity);
+    else
+        edmd__advance(d, t);
+}
+
+/* The checks of edmd_set_gravity, shared with edmd_create and edmd_load (sim.c): g finite,
+ * and 0 or inside the safe range edmd.h states for the box and the radii of `sim`. */
+int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_t msg_size);
+/* The potential energy sum of -m g.x over the unwrapped centres at the current time (state.c). */
+double edmd__potential(const edmd_sim *sim, const double g[2]);
+/* Store g in `sim` with its flag (checked already). */
+void edmd__put_gravity(edmd_sim *sim, const double g[2]);
 
 #endif

@@ -39,8 +39,16 @@
 #ifndef STALL_FRACTION
 #define STALL_FRACTION 1e-8
 #endif
+/* (Thermostat kicks do not count: they come at times of their own, which always advance, and
+ * a fast thermostat would otherwise make a window of a legitimate gas short in time.) */
 #define STALL_MIN_EVENTS 131072u
 #define STALL_EVENTS_PER_DISC 64u
+/* The events that count for the no-progress guard: all but the thermostat's kicks. */
+static inline uint64_t stall_count(const edmd_sim *sim)
+{
+    return sim->ledger.n_events - sim->andersen.n_kicks;
+}
+
 /* How many of the discs of a stuck window a message names. */
 #define STALL_NAMED 8
 /* How often (in events) a run looks at edmd_interrupt(). */
@@ -109,7 +117,9 @@ static motion motion_scales(const edmd_sim *sim)
 {
     double r_min = INFINITY, r_sum = 0.0, v_max = 0.0, m_sum = 0.0, mv2 = 0.0;
     for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
+        edmd__disc now = sim->disc[i]; /* (under gravity its speed at the current time) */
+        const edmd__disc *d = &now;
+        edmd__move(sim, &now, sim->time);
         double m = sim->tally[i].mass, ax = fabs(d->vx), ay = fabs(d->vy);
         r_min = d->r < r_min ? d->r : r_min;
         r_sum += d->r;
@@ -122,6 +132,13 @@ static motion motion_scales(const edmd_sim *sim)
     out.crossing = v_max > 0.0 ? r_min / v_max : INFINITY;
     out.reach = r_min * v_max;
     out.kinetic = mv2 > 0.0 ? r_sum / (double)sim->n * sqrt(m_sum / mv2) : INFINITY;
+    if (sim->falling) {
+        /* speeds change under gravity: the time of a fall from rest through a radius bounds
+         * both times (a disc at rest now moves that far within it) */
+        double G = fmax(fabs(sim->gravity[0]), fabs(sim->gravity[1]));
+        out.crossing = fmin(out.crossing, sqrt(r_min / G));
+        out.kinetic = fmin(out.kinetic, sqrt(r_sum / (double)sim->n / G));
+    }
     return out;
 }
 
@@ -292,16 +309,20 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                       "a chain along which collisions repeat without end, or a light disc is "
                       "squeezed between a wall and a heavy one (a Zeno sequence); leave gaps "
                       "between the discs and the walls (e.g. a radius a little below the "
-                      "touching one) and avoid such mass ratios",
+                      "touching one) and avoid such mass ratios%s",
                       edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION, scale,
-                      involved, list);
+                      involved, list,
+                      sim->falling ? "; under gravity a disc at rest on a wall it is pressed "
+                                     "against collides there without end: start it a little "
+                                     "above, or moving"
+                                   : "");
 }
 
 static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
 {
     edmd__disc *di = &sim->disc[i], *dj = &sim->disc[j];
-    edmd__advance(di, sim->time);
-    edmd__advance(dj, sim->time);
+    edmd__move(sim, di, sim->time);
+    edmd__move(sim, dj, sim->time);
     double dx[2] = {dj->x - di->x, dj->y - di->y};
     /* The image of j that i hits: the one its cell offset says (see predict.c). */
     for (int axis = 0; axis < 2; ++axis) {
@@ -353,7 +374,7 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
 static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
 {
     edmd__disc *d = &sim->disc[i];
-    edmd__advance(d, sim->time);
+    edmd__move(sim, d, sim->time);
     int axis = wall / 2;
     double xi = sim->wall_restitution, tangential = sim->wall_tangential;
     if (edmd__tc_elastic(xi != 1.0 || tangential != 1.0, sim->time - sim->tally[i].t_last,
@@ -387,7 +408,7 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
 static void cross_event(edmd_sim *sim, int32_t i, int side)
 {
     edmd__disc *d = &sim->disc[i];
-    edmd__advance(d, sim->time);
+    edmd__move(sim, d, sim->time);
     int axis = side / 2;
     int wrap = edmd__grid_cross(&sim->grid, i, side);
     /* across a periodic edge the centre moves to the image on the far side */
@@ -493,7 +514,9 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = %.17g must be a fraction in [0, 1]",
                               stop->dissipated);
-        if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0)
+        /* (a thermostat puts energy back: then the dissipated energy grows without bound) */
+        if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0 &&
+            !sim->andersen.on)
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = 1 is never reached with restitution > 0");
         /* Discs dissipate only with a partner, walls only where the box has some. */
@@ -570,15 +593,15 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             if ((status = slowed_error(sim, &scales, now0)) != EDMD_OK)
                 goto done;
             double dissipated = edmd__sum_value(&sim->ledger.dissipated);
-            if (!stall_open || sim->ledger.n_events - stall_events >= stall_window) {
+            if (!stall_open || stall_count(sim) - stall_events >= stall_window) {
                 if (stall_open && sim->time - stall_t0 < STALL_FRACTION * stall_scale) {
-                    status = stall_error(sim, stall_t0, sim->ledger.n_events - stall_events,
+                    status = stall_error(sim, stall_t0, stall_count(sim) - stall_events,
                                          stall_scale, dissipated > stall_dissipated);
                     goto done;
                 }
                 /* the scale at the window's start: dissipation only lengthens it later */
                 stall_open = isfinite(scales.kinetic);
-                stall_events = sim->ledger.n_events;
+                stall_events = stall_count(sim);
                 stall_t0 = sim->time;
                 stall_scale = scales.kinetic;
                 stall_dissipated = dissipated;
@@ -637,7 +660,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         case EDMD__EV_PAIR:
             if (sim->disc[ev.pair_partner].version != ev.pair_version) {
                 sim->ledger.n_invalid++;
-                edmd__advance(&sim->disc[i], t);
+                edmd__move(sim, &sim->disc[i], t);
                 edmd__predict(sim, i);
                 continue;
             }
@@ -661,8 +684,11 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
             cross_event(sim, i, ev.sub);
             break;
         case EDMD__EV_RECHECK:
-            edmd__advance(&sim->disc[i], t);
+            edmd__move(sim, &sim->disc[i], t);
             edmd__predict(sim, i);
+            break;
+        case EDMD__EV_KICK:
+            edmd__andersen_kick(sim, i);
             break;
         default: /* EDMD__EV_NONE has time +inf and is handled above */
             break;

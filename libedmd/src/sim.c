@@ -31,6 +31,7 @@ edmd_def edmd_default_def(void)
     d.wall_restitution = 1.0;
     d.wall_tangential = 1.0;
     d.tc = 0.0;
+    d.gravity[0] = d.gravity[1] = 0.0;
     return d;
 }
 
@@ -79,6 +80,7 @@ void edmd_free(edmd_sim *sim)
     if (!sim)
         return;
     EDMD__PER_DISC(FREE_ARRAY, EDMD__SKIP_FIELD)
+    edmd__andersen_free(&sim->andersen);
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
     free(sim);
@@ -364,12 +366,16 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         sim->tally[i].n_coll = sim->n_wall[i] = 0;
         sim->tally[i].t_last = -INFINITY;
         sim->tally[i].tiny_streak = 0;
+        sim->kick[i] = INFINITY; /* the thermostat is off */
         edmd__sum_add(&energy, 0.5 * sim->tally[i].mass * (d->vx * d->vx + d->vy * d->vy));
     }
     sim->ledger.initial_kinetic_energy = edmd__sum_value(&energy);
     status = edmd__check_range(sim, msg, msg_size);
+    if (status == EDMD_OK)
+        status = edmd__check_gravity(sim, def->gravity, msg, msg_size);
     if (status != EDMD_OK)
         goto fail;
+    edmd__put_gravity(sim, def->gravity);
 
     int g = edmd__grid_init(&sim->grid, n, radii, sim->box, sim->periodic, &sim->disc[0].cell,
                             sizeof *sim->disc, msg, msg_size);
@@ -427,6 +433,12 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
         return EDMD_ENOMEM;
     edmd_sim keep = *sim;
     *sim = *src; /* scalars, parameters, ledger */
+    if (edmd__andersen_copy(&sim->andersen, &src->andersen) != EDMD_OK) {
+        sim->andersen.rng = NULL;
+        *sim = keep;
+        edmd_free(sim);
+        return EDMD_ENOMEM;
+    }
 #define KEEP_PLAIN(name)
 #define KEEP_HOT(name)
 #define KEEP_LINE(name) sim->name##_block = keep.name##_block;
@@ -450,7 +462,7 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
 void edmd__sync_all(edmd_sim *sim, double t)
 {
     for (size_t i = 0; i < sim->n; ++i)
-        edmd__advance(&sim->disc[i], t);
+        edmd__move(sim, &sim->disc[i], t);
     sim->time = t;
 }
 
@@ -469,6 +481,7 @@ void edmd__rebase(edmd_sim *sim)
     for (size_t i = 0; i < sim->n; ++i) {
         sim->disc[i].t -= shift;
         sim->tally[i].t_last -= shift;
+        sim->kick[i] -= shift; /* (as the queue's keys: a kick's key stays its kick time) */
     }
     sim->time -= shift;
     sim->grow_t0 -= shift;
@@ -508,6 +521,79 @@ int edmd_set_tc(edmd_sim *sim, double tc)
     return s;
 }
 
+/* The range rule of edmd.h for g: with G its largest component, G L^3 <= 1e200 and
+ * G r_min^3 >= 1e-200, i.e. sqrt(G L) L and sqrt(G r) r (the speed of a fall through the
+ * length, times the length) inside the speed x length rule. */
+int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_t msg_size)
+{
+    static const char axis_name[2] = {'x', 'y'};
+    for (int a = 0; a < 2; ++a)
+        if (!isfinite(g[a]))
+            return edmd__message(msg, msg_size, EDMD_ENONFINITE,
+                                 "gravity g%c = %g is not finite", axis_name[a], g[a]);
+    double G = fabs(g[0]) > fabs(g[1]) ? fabs(g[0]) : fabs(g[1]);
+    if (G == 0.0)
+        return EDMD_OK;
+    double length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
+    double r_min = INFINITY;
+    for (size_t i = 0; i < sim->n; ++i)
+        r_min = sim->disc[i].r < r_min ? sim->disc[i].r : r_min;
+    if (!(G * length * length * length <= RANGE_MAX * RANGE_MAX))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "gravity (%.17g, %.17g) times the cube of the box side %.17g is above "
+                             "the safe %g (a fall across the box would be too fast for the "
+                             "collision test); choose a time unit nearer the time of that fall",
+                             g[0], g[1], length, RANGE_MAX * RANGE_MAX);
+    if (!(G * r_min * r_min * r_min >= RANGE_MIN * RANGE_MIN))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "gravity (%.17g, %.17g) times the cube of the smallest radius %.17g "
+                             "is below the safe %g (a fall through one radius would be too slow "
+                             "for the collision test); choose a time unit nearer the time of "
+                             "that fall, or gravity 0",
+                             g[0], g[1], r_min, RANGE_MIN * RANGE_MIN);
+    return EDMD_OK;
+}
+
+void edmd__put_gravity(edmd_sim *sim, const double g[2])
+{
+    sim->gravity[0] = g[0];
+    sim->gravity[1] = g[1];
+    sim->falling = g[0] != 0.0 || g[1] != 0.0;
+}
+
+int edmd_set_gravity(edmd_sim *sim, const double g[2])
+{
+    if (!sim)
+        return EDMD_EINVAL;
+    if (!g)
+        return edmd__fail(sim, EDMD_EINVAL, "edmd_set_gravity: g is NULL");
+    int s = edmd__check_gravity(sim, g, sim->err, sizeof sim->err);
+    if (s != EDMD_OK || (g[0] == sim->gravity[0] && g[1] == sim->gravity[1]))
+        return s;
+    if (sim->growth != 0.0 && (g[0] != 0.0 || g[1] != 0.0))
+        return edmd__fail(sim, EDMD_EINVAL,
+                          "edmd_set_gravity: gravity (%.17g, %.17g) together with growth (rate "
+                          "%.17g) is not supported: switch the growth off first", g[0], g[1],
+                          sim->growth);
+    /* every disc to now on its old path, whose predictions then no longer hold */
+    edmd__sync_all(sim, sim->time);
+    double before = edmd__potential(sim, sim->gravity);
+    edmd__put_gravity(sim, g);
+    /* the potential of the discs where they are changes with the field: its work */
+    edmd__ledger_inject(&sim->ledger, edmd__potential(sim, sim->gravity) - before);
+    for (size_t i = 0; i < sim->n; ++i)
+        edmd__predict(sim, (int32_t)i);
+    return EDMD_OK;
+}
+
+void edmd_get_gravity(const edmd_sim *sim, double g[2])
+{
+    if (!sim || !g)
+        return;
+    g[0] = sim->gravity[0];
+    g[1] = sim->gravity[1];
+}
+
 size_t edmd_memory_usage(const edmd_sim *sim)
 {
     if (!sim)
@@ -519,5 +605,6 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */
     size_t cells = (size_t)sim->grid.nx * (size_t)sim->grid.ny * (EDMD__CELL_SLOTS * sizeof(int32_t) + 1);
-    return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + 63;
+    size_t rng = sim->andersen.rng ? gsl_rng_size(sim->andersen.rng) + sizeof(gsl_rng) : 0;
+    return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + rng + 63;
 }

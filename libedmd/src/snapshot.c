@@ -7,7 +7,10 @@
  *
  * Layout (native byte order and sizes, checked on load):
  *   "EDMDSNAP" | u32 format version | u32 byte-order mark 0x01020304 | u64 payload bytes |
- *   u64 FNV-1a checksum of the payload | payload. */
+ *   u64 FNV-1a checksum of the payload | payload.
+ * Payload: u64 N | u64 ring slots | the parameters (PARAMETERS) | the thermostat block
+ * (put_andersen) | the other scalars (SCALARS) | the per-disc arrays (internal.h) | cell
+ * slots | big flags | queue nodes | queue ring. */
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
 #include "fnv.h"
@@ -28,8 +31,8 @@
 #include <unistd.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 4u /* 4: growth, injected energy (3: periodic image counts; 2: cells as
-                          * slots; 1: linked lists) */
+#define SNAP_VERSION 4u /* 4: gravity, growth, thermostat, injected energy (3: periodic
+                          * image counts; 2: cells as slots; 1: linked lists) */
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
@@ -59,16 +62,82 @@ static void get(cursor *c, void *p, size_t size)
     c->pos += size;
 }
 
-/* Every scalar, in one order for writing and reading: the handle's, then the grid's and the
- * queue's (each module lists its own, grid.h and queue.h). */
-#define SCALARS(X)                                                                          \
+/* Every scalar, in one order for writing and reading: the handle's parameters, (then the
+ * thermostat's block,) the handle's clocks and accounts, the grid's and the queue's (each
+ * module lists its own, grid.h and queue.h). */
+#define PARAMETERS(X)                                                                       \
     X(sim->box) X(sim->periodic) X(sim->restitution) X(sim->wall_restitution)                \
-    X(sim->wall_tangential) X(sim->tc)                                                       \
+    X(sim->wall_tangential) X(sim->tc)                                                      \
+    /* gravity */ X(sim->gravity)                                                            \
     /* growth */                                                                            \
     X(sim->growth) X(sim->grow_t0) X(sim->grow_margin) X(sim->rescale_kT)                    \
-    X(sim->rescale_every) X(sim->next_rescale)                                              \
+    X(sim->rescale_every) X(sim->next_rescale)
+#define SCALARS(X)                                                                          \
     X(sim->origin) X(sim->time) X(sim->next_reorder)                                         \
     X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)
+
+/* thermostat: f64 kT | f64 rate | u64 kicks | u64 generator bytes g (0 when off) | g bytes of
+ * the generator's state (gsl_rng_state). */
+static void put_andersen(cursor *c, const edmd_sim *sim)
+{
+    const edmd__andersen *a = &sim->andersen;
+    uint64_t g = a->rng ? gsl_rng_size(a->rng) : 0;
+    put(c, &a->kT, sizeof a->kT);
+    put(c, &a->rate, sizeof a->rate);
+    put(c, &a->n_kicks, sizeof a->n_kicks);
+    put(c, &g, sizeof g);
+    if (g)
+        put(c, gsl_rng_state(a->rng), (size_t)g);
+}
+
+/* The block into sim->andersen, with a generator of its own when the block has one (of the
+ * size of this GSL's MT19937 state); the values are checked by check_andersen. */
+static int get_andersen(cursor *c, edmd_sim *sim, char *msg, size_t msg_size)
+{
+    edmd__andersen *a = &sim->andersen;
+    uint64_t g = 0;
+    get(c, &a->kT, sizeof a->kT);
+    get(c, &a->rate, sizeof a->rate);
+    get(c, &a->n_kicks, sizeof a->n_kicks);
+    get(c, &g, sizeof g);
+    if (c->bad || g == 0)
+        return EDMD_OK;
+    if (!(a->rng = edmd__rng_make(1)))
+        return edmd__message(msg, msg_size, EDMD_ENOMEM,
+                             "out of memory for the thermostat's generator");
+    if (g != gsl_rng_size(a->rng))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat generator state of %llu bytes, where MT19937's has %zu",
+                             (unsigned long long)g, gsl_rng_size(a->rng));
+    get(c, gsl_rng_state(a->rng), (size_t)g);
+    return EDMD_OK;
+}
+
+/* The restored thermostat as edmd_set_andersen would accept it, on exactly when it has a
+ * generator, whose state MT19937 can be in; every kick time not in the past (+inf when off). */
+static int check_andersen(edmd_sim *sim, char *msg, size_t msg_size)
+{
+    edmd__andersen *a = &sim->andersen;
+    if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    a->on = a->rate > 0.0;
+    if (a->on != (a->rng != NULL) || (!a->on && a->kT != 0.0))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat kT = %.17g, rate = %.17g %s a generator", a->kT, a->rate,
+                             a->rng ? "with" : "without");
+    if (a->rng && !edmd__rng_state_valid(a->rng))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat generator state is not one MT19937 can be in");
+    for (size_t i = 0; i < sim->n; ++i) {
+        double kick = sim->kick[i];
+        if (a->on ? !(kick >= sim->time) : kick != INFINITY)
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
+                                 a->on ? "before the time or not a number"
+                                       : "while the thermostat is off");
+    }
+    return EDMD_OK;
+}
 
 static void put_event(cursor *c, const edmd__event *e)
 {
@@ -124,6 +193,8 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, &n, sizeof n);
     put(c, &nslot, sizeof nslot);
 #define PUT(f) put(c, &(f), sizeof(f));
+    PARAMETERS(PUT)
+    put_andersen(c, sim);
     SCALARS(PUT)
 #undef PUT
     EDMD__PER_DISC(PUT_ARRAY, PUT_FIELD)
@@ -190,10 +261,13 @@ static int read_header(const unsigned char *in, size_t size, uint64_t *payload, 
 #define LOAD_OVERLAP_TOLERANCE 1e-6
 
 /* How far the centre of disc d moved to time t may be off: the round-off of the times
- * (t and the disc's clock, each to about an ulp) times its speed. */
-static double drift(const edmd__disc *d, double t)
+ * (t and the disc's clock, each to about an ulp) times its speed (under gravity its largest
+ * on the way). */
+static double drift(const edmd_sim *sim, const edmd__disc *d, double t)
 {
-    return 4.0 * DBL_EPSILON * (fabs(t) + fabs(d->t)) * (fabs(d->vx) + fabs(d->vy));
+    double speed = fabs(d->vx) + fabs(d->vy) +
+                   (fabs(sim->gravity[0]) + fabs(sim->gravity[1])) * fabs(t - d->t);
+    return 4.0 * DBL_EPSILON * (fabs(t) + fabs(d->t)) * speed;
 }
 
 /* Disc d's centre between the walls, up to round-off of a restored state's coordinates and
@@ -232,11 +306,11 @@ static int check_discs(const edmd_sim *sim, char *msg, size_t msg_size)
                                  "disc %zu: last collision at %.17g, after the time %.17g", who,
                                  t_last, sim->time);
         edmd__disc now = *d;
-        edmd__advance(&now, sim->time);
+        edmd__move(sim, &now, sim->time);
         now.r *= edmd__grow_scale(sim, sim->time);
         /* a restored centre touches a wall within the round-off of a long run (sim.c's input
          * tolerance is for exact input), so one that close is judged on the wall itself */
-        inside(sim, &now, drift(d, sim->time), 1);
+        inside(sim, &now, drift(sim, d, sim->time), 1);
         int64_t image[2] = {sim->image[2 * i], sim->image[2 * i + 1]};
         int status = edmd__check_disc(sim->box, sim->periodic, who, &now, sim->tally[i].mass,
                                       image, msg, msg_size);
@@ -258,8 +332,8 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         const edmd__cell_member *cell = edmd__grid_member(&sim->grid, (int32_t)i);
         size_t who = (size_t)sim->id[i];
         edmd__disc now = *d;
-        edmd__advance(&now, sim->time);
-        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(d, sim->time)))
+        edmd__move(sim, &now, sim->time);
+        if (!edmd__grid_holds(&sim->grid, (int32_t)i, now.x, now.y, drift(sim, d, sim->time)))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: centre (%.17g, %.17g) lies outside its cell (%d, %d)",
                                  who, now.x, now.y, (int)cell->cx, (int)cell->cy);
@@ -276,9 +350,9 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         double then = key < INFINITY ? key : (speed > 0.0 ? sim->time + 2.0 * wide / speed : key);
         if (then < INFINITY) {
             edmd__disc at = *d;
-            edmd__advance(&at, then);
+            edmd__move(sim, &at, then);
             at.r *= edmd__grow_scale(sim, then);
-            double err = drift(d, then);
+            double err = drift(sim, d, then);
             if (!edmd__grid_holds(&sim->grid, (int32_t)i, at.x, at.y, err) ||
                 !inside(sim, &at, err, 0))
                 return edmd__message(msg, msg_size, EDMD_ECORRUPT,
@@ -286,6 +360,11 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
                                      "cell (%d, %d) or the box: centre (%.17g, %.17g)", who, then,
                                      (int)cell->cx, (int)cell->cy, at.x, at.y);
         }
+        /* the event is the disc's earliest, its next kick included */
+        if (!(key <= sim->kick[i]))
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %zu: event at %.17g after its thermostat kick at %.17g",
+                                 who, key, sim->kick[i]);
         int fine;
         switch (e->kind) {
         case EDMD__EV_NONE:
@@ -301,6 +380,9 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
             break;
         case EDMD__EV_RECHECK: /* a prediction made again from nearer (no partner, no side) */
             fine = e->sub == 0 && e->pair_partner == -1;
+            break;
+        case EDMD__EV_KICK: /* the thermostat's, at the disc's kick time */
+            fine = e->sub == 0 && e->pair_partner == -1 && key == sim->kick[i];
             break;
         case EDMD__EV_CROSS: { /* into a cell of the grid, or across a periodic side */
             int axis = e->sub / 2, outward = e->sub % 2;
@@ -344,7 +426,7 @@ static int check_overlaps(edmd_sim *sim, char *msg, size_t msg_size)
         const edmd__disc *d = &sim->disc[i];
         horizon[i] = edmd__queue_key(&sim->queue, (int32_t)i) - time;
         r_min = fmin(r_min, d->r);
-        err = fmax(err, drift(d, time));
+        err = fmax(err, drift(sim, d, time));
     }
     /* the drift of two centres, relative to the smallest contact distance (at 1 nothing is
      * an overlap: a state that imprecise cannot be judged) */
@@ -391,6 +473,7 @@ static int check_scalars(const edmd_sim *sim, char *msg, size_t msg_size)
         edmd__check_rescale(sim->rescale_kT, sim->rescale_every, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
     if (!(sim->grow_t0 <= sim->time && isfinite(sim->grow_t0)) ||
+        (sim->growth != 0.0 && (sim->gravity[0] != 0.0 || sim->gravity[1] != 0.0)) ||
         !(edmd__grow_scale(sim, sim->time) >= 1.0) ||
         !(sim->growth == 0.0 ? sim->grow_margin == 1.0
                              : sim->grow_margin >= 1.0 && sim->grow_margin <= 1e100) ||
@@ -450,8 +533,13 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     int status = check_ids(sim, msg, msg_size);
     if (status != EDMD_OK)
         return status;
+    /* gravity as edmd_set_gravity takes it (the discs' paths below depend on it) */
+    if (edmd__check_gravity(sim, sim->gravity, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    edmd__put_gravity(sim, sim->gravity);
     if (check_discs(sim, msg, msg_size) != EDMD_OK ||
-        edmd__check_range(sim, msg, msg_size) != EDMD_OK)
+        edmd__check_range(sim, msg, msg_size) != EDMD_OK ||
+        check_andersen(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
 
     /* the grid the radii and the box give, which the saved one must be */
@@ -560,11 +648,14 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
                              (unsigned long long)n);
 #define GET(f) get(&c, &(f), sizeof(f));
+    PARAMETERS(GET)
+    status = get_andersen(&c, sim, msg, msg_size);
     SCALARS(GET)
 #undef GET
-    status = c.bad ? edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                                   "snapshot payload does not match its header")
-                   : restore(sim, &c, nslot, msg, msg_size);
+    if (status == EDMD_OK)
+        status = c.bad ? edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                       "snapshot payload does not match its header")
+                       : restore(sim, &c, nslot, msg, msg_size);
     if (status != EDMD_OK) {
         char why[EDMD__MSG];
         snprintf(why, sizeof why, "%s", msg);

@@ -21,13 +21,16 @@
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, growth, grow_t0,
-        grow_margin, rescale_kT, rescale_every, next_rescale, origin, time,
+    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity, growth,
+        grow_t0, grow_margin, rescale_kT, rescale_every, next_rescale, andersen_kT,
+        andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown;
     /* arrays: element k of one at base + k * stride */
-    size_t disc, mass, species, id, n_coll, n_wall, image, t_last, tiny_streak, event, slot, is_big,
+    size_t andersen_size; /* bytes of the generator's state (0 when off) */
+    size_t disc, mass, species, id, n_coll, n_wall, image, t_last, tiny_streak, kick, event, slot,
+        is_big,
         node, ring, end;
 } forge_map;
 
@@ -50,10 +53,24 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
     FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
-    FORGE_STEP(tc, tc)
+    FORGE_STEP(tc, tc) FORGE_STEP(gravity, gravity)
     FORGE_STEP(growth, growth) FORGE_STEP(grow_t0, grow_t0) FORGE_STEP(grow_margin, grow_margin)
     FORGE_STEP(rescale_kT, rescale_kT) FORGE_STEP(rescale_every, rescale_every)
     FORGE_STEP(next_rescale, next_rescale)
+    /* the thermostat: kT, rate, kicks, generator bytes g, g bytes of state */
+    m->andersen_kT = at;
+    m->andersen_rate = at + 8;
+    m->andersen_kicks = at + 16;
+    m->andersen_bytes = at + 24;
+    m->andersen_state = at + 32;
+    if (at + 32 > size)
+        return -1;
+    uint64_t g;
+    memcpy(&g, buf + m->andersen_bytes, 8);
+    if (g > size)
+        return -1;
+    m->andersen_size = (size_t)g;
+    at += 32 + (size_t)g;
     FORGE_STEP(origin, origin) FORGE_STEP(time, time)
     FORGE_STEP(next_reorder, next_reorder) FORGE_STEP(ledger, ledger)
     FORGE_STEP(grid_nx, grid.nx) FORGE_STEP(grid_ny, grid.ny) FORGE_STEP(grid_wx, grid.wx)
@@ -90,6 +107,8 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += m->n * 8;
     m->tiny_streak = at;
     at += m->n * 4;
+    m->kick = at;
+    at += m->n * 8;
     m->event = at; /* kind u8 | sub u8 | partner i32 | partner version u32 */
     at += m->n * 10;
     m->slot = at;
@@ -257,7 +276,8 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     switch (pick) {
     case 0: { /* a scalar double */
         const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
-                            m->wall_tangential, m->tc, m->origin, m->time, m->grid_wx,
+                            m->wall_tangential, m->tc, m->gravity, m->gravity + 8,
+                            m->andersen_kT, m->andersen_rate, m->origin, m->time, m->grid_wx,
                             m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
                             m->q_inv_delta};
         at = f[below(state, sizeof f / sizeof f[0])];
@@ -274,8 +294,11 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     }
     case 2: {
         const size_t f[] = {m->q_to_spill, m->q_current, m->q_in_ring, m->q_countdown,
-                            m->next_reorder};
+                            m->next_reorder, m->andersen_kicks, m->andersen_bytes};
         at = f[below(state, sizeof f / sizeof f[0])];
+        /* (with the thermostat on, as often a word of its generator's state) */
+        if (m->andersen_size >= 8 && below(state, 2))
+            at = m->andersen_state + 8 * below(state, m->andersen_size / 8);
         kind = 2;
         break;
     }
@@ -299,8 +322,9 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
         kind = 1;
         break;
     }
-    case 7: { /* mass, t_last */
-        at = below(state, 2) ? m->mass : m->t_last;
+    case 7: { /* mass, t_last, thermostat kick time */
+        uint64_t which = below(state, 3);
+        at = which == 0 ? m->mass : which == 1 ? m->t_last : m->kick;
         at += 8 * below(state, n);
         kind = 0;
         break;

@@ -73,7 +73,12 @@ def calls(gas, tmp):
     prop("kinetic_energy", lambda k: abs(k / ke0 - 1) < 1e-9)
     prop("initial_kinetic_energy", lambda k: k == ke0)
     prop("dissipated_energy", lambda d: abs(d) < 1e-9 * ke0)
+    prop("injected_energy", lambda e: e == 0.0)
+    prop("thermostat", lambda t: t is None)  # (set back to None: off, the gas stays elastic)
     prop("momentum", finite)
+    prop("gravity", lambda g: not g.any())
+    prop("potential_energy", lambda u: u == 0.0)
+    prop("injected_energy", lambda e: e == 0.0)
     prop("virial", math.isfinite)
     prop("max_overlap", lambda m: m < 1e-9)
     for name in ("n_collisions", "n_wall_collisions", "n_events"):

@@ -408,6 +408,24 @@ static void check_outgrown(void)
     CHECK(r > 0.45 && r <= 0.5);
     edmd_free(sim);
 
+    /* growth and gravity together are refused, both named, whichever comes second */
+    edmd_sim *fall = mixture(50, 1.0, 0.2, 0, 0.0, 1.0, 4);
+    if (fall) {
+        const double g[2] = {0.0, -1.0}, none[2] = {0.0, 0.0};
+        CHECK_STATUS(edmd_set_growth_rate(fall, 0.1), EDMD_OK);
+        CHECK_STATUS(edmd_set_gravity(fall, g), EDMD_EINVAL);
+        CHECK_CONTAINS(edmd_last_error(fall), "gravity");
+        CHECK_CONTAINS(edmd_last_error(fall), "growth");
+        CHECK_STATUS(edmd_set_growth_rate(fall, 0.0), EDMD_OK);
+        CHECK_STATUS(edmd_set_gravity(fall, g), EDMD_OK);
+        CHECK_STATUS(edmd_set_growth_rate(fall, 0.1), EDMD_EINVAL);
+        CHECK_CONTAINS(edmd_last_error(fall), "gravity");
+        CHECK(edmd_growth_rate(fall) == 0.0);
+        CHECK_STATUS(edmd_set_gravity(fall, none), EDMD_OK);
+        CHECK_STATUS(edmd_set_growth_rate(fall, 0.1), EDMD_OK);
+        edmd_free(fall);
+    }
+
     /* a periodic box that can no longer hold three cells of the grown discs */
     edmd_sim *gas4 = mixture(4, 1.0, 0.05, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.0, 1.0, 2);
     if (gas4) {

@@ -134,3 +134,12 @@ def test_cli_compress_saves_and_never_overwrites(tmp_path):
     r = subprocess.run(cmd, capture_output=True, text=True)
     assert r.returncode == 1 and "exists" in r.stderr and len(r.stderr.splitlines()) == 1
     assert path.read_bytes() == before
+
+
+def test_growth_with_gravity_is_refused_naming_both():
+    gas = ex.growth_gas(50, 0.2, seed=8)
+    gas.gravity = (0.0, -1.0)
+    with pytest.raises(ValueError, match="gravity") as err:
+        gas.growth_rate = 1e-2
+    assert "growth" in str(err.value)
+    assert gas.growth_rate == 0.0

@@ -32,6 +32,33 @@ ex_mod = C.import_pyedmd().experiments
 z_luding = importlib.import_module("06_eos").z_luding  # the EOS of experiment 6
 
 
+def _guarded(fn, **kw):
+    """fn(**kw), or {'error': the engine's message} when the engine fails (a jam, an
+    overlap found on the way): a failed check of the report rather than a crash."""
+    from pyedmd.errors import EdmdError
+
+    try:
+        return fn(**kw)
+    except EdmdError as exc:
+        return {"error": f"{type(exc).__name__}: {exc}"}
+
+
+def eos_member(**kw):
+    return _guarded(ex_mod.compression_eos, **kw)
+
+
+def jam_member(**kw):
+    return _guarded(ex_mod.compress_to_jamming, **kw)
+
+
+def _errors(ex, what, results):
+    """Check that no run of `what` failed; the runs that did are dropped."""
+    bad = [o["error"] for o in results if "error" in o]
+    ex.check(f"{what}: every run completes", len(bad), 0, "0 engine errors", not bad,
+             bad[0][:200] if bad else "")
+    return [o for o in results if "error" not in o]
+
+
 def main(argv=None):
     args = C.parse_args(__doc__.splitlines()[0], argv)
     ex = C.Experiment("10_compression", "Lubachevsky-Stillinger compression: EOS, jamming, "
@@ -52,7 +79,7 @@ def main(argv=None):
     # Part A: the EOS along slow compressions
     jobs = [dict(n=n_eos, rate=r, points=points, window=window, blocks=5, seed=seeds[k])
             for k, r in enumerate(rates)]
-    eos = C.run_calls(ex_mod.compression_eos, jobs, args)
+    eos = _errors(ex, "EOS compressions", C.run_calls(eos_member, jobs, args))
     rows, dev = [], {}
     for o in eos:
         dev[o["rate"]] = []
@@ -65,6 +92,8 @@ def main(argv=None):
                          f"{float(z_luding(phi)):.4f}", f"{100 * d:+.2f} +- {100 * e:.2f} %"])
         ex.check_le(f"rate {o['rate']:g}: no overlap", o["max_overlap"], 1e-9)
     slow, fast = min(rates), max(rates)
+    if slow not in dev or fast not in dev:
+        return ex.finish()
     worst = max(abs(d) - 2.0 * e for d, e in dev[slow])
     ex.check(f"rate {slow:g}: Z tracks Luding's EOS at every point (max |dev| - 2 se)",
              worst, 0.0, "<= 1 %", worst <= 0.01)
@@ -77,7 +106,9 @@ def main(argv=None):
     # Part B: jamming of the bidisperse mixture
     jobs = [dict(n=n_jam, rate=r, seed=seeds[len(rates) + k * jam_seeds + s])
             for k, r in enumerate(jam_rates) for s in range(jam_seeds)]
-    jam = C.run_calls(ex_mod.compress_to_jamming, jobs, args)
+    jam = _errors(ex, "jamming compressions", C.run_calls(jam_member, jobs, args))
+    if not jam:
+        return ex.finish()
     phis = np.array([o["phi"] for o in jam])
     mean, spread = float(phis.mean()), float(phis.std(ddof=1))
     ex.check("jammed packing fraction of the 1:1.4 mixture (all rates and seeds)", mean, 0.84,
@@ -89,14 +120,19 @@ def main(argv=None):
     jrows = []
     for r in jam_rates:
         p = np.array([o["phi"] for o in jam if o["rate"] == r])
+        if not len(p):
+            continue
         jrows.append([f"{r:g}", f"{p.mean():.4f}", f"{p.std(ddof=1) if len(p) > 1 else 0:.4f}",
                       str(len(p))])
     ex.table(f"phi_J at beta P A / N = 1000 (mean {mean:.4f}, spread {spread:.4f}; O'Hern 0.84)",
              ["rate", "phi_J", "spread over seeds", "seeds"], jrows)
 
     # Part C: crystallisation
-    xt = ex_mod.compress_to_jamming(n=n_xtal, rate=xtal_rate, ratio=1.0, pressure=1e4,
-                                    seed=seeds[-1])
+    xt = _errors(ex, "crystallisation", [jam_member(n=n_xtal, rate=xtal_rate, ratio=1.0,
+                                                    pressure=1e4, seed=seeds[-1])])
+    if not xt:
+        return ex.finish()
+    xt = xt[0]
     ex.check("slow monodisperse compression reaches", xt["phi"], 0.88, ">= 0.88",
              xt["phi"] >= 0.88)
     ex.check("... and crystallises: global |psi6|", xt["psi6"], "high", ">= 0.7",

@@ -213,9 +213,12 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
         sim->disc[i].r *= scale;
     sim->grow_t0 = sim->time;
     sim->growth = rate;
+    sim->growing = rate != 0.0;
     s = edmd__grow_regrid(sim);
-    if (s != EDMD_OK)
+    if (s != EDMD_OK) {
         sim->growth = old;
+        sim->growing = old != 0.0;
+    }
     return s;
 }
 

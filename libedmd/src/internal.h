@@ -103,23 +103,8 @@ struct edmd_sim {
     /* gravity */
     double gravity[2];    /* acceleration (edmd_set_gravity) */
     int falling;          /* gravity is not 0: discs fly on parabolas (set with it) */
-
-    /* Growth (grow.c). A disc record's `r` is its radius at the internal time grow_t0; at
-     * internal time t it is r (1 + growth (t - grow_t0)) (edmd__grow_scale). The radii are
-     * folded (r scaled to the current time, grow_t0 moved there) only when the rate changes,
-     * the rate being relative to the radii at that time; a rebuild of the grid leaves them
-     * alone (the trajectory must not depend on when the grid is rebuilt) and records the
-     * factor on the records' radii that it planned for in grow_margin (1 without growth):
-     * the grid is always edmd__grid_plan of r * grow_margin. edmd__rebase shifts grow_t0
-     * with the other times. Rescaling: the velocities go to rescale_kT when the disc-disc
-     * collisions reach next_rescale (UINT64_MAX when off), every rescale_every collisions per
-     * disc. */
-    double growth;        /* relative rate, 1/time; 0: off */
-    double grow_t0;       /* reference time of the records' radii, internal */
-    double grow_margin;   /* the factor on the records' radii that the grid was planned for */
-    double rescale_kT;    /* 0: off */
-    double rescale_every; /* collisions per disc between rescales */
-    uint64_t next_rescale;
+    int growing;          /* growth is not 0 (set with it, grow.c; in the padding after
+                           * `falling`, beside what every prediction reads) */
 
     /* Times inside the engine (disc times, queue keys, t_last) count from `origin`, which is
      * moved up now and then (edmd__rebase) so that their precision does not erode as the
@@ -139,6 +124,23 @@ struct edmd_sim {
     /* the thermostat (thermostat.h), last: the members above keep the places they had
      * before it, which the engine's speed was measured with */
     edmd__andersen andersen;
+    /* Growth (grow.c), last as well (for the same reason). A disc record's `r` is its
+     * radius at the internal time grow_t0; at internal time t it is
+     * r (1 + growth (t - grow_t0)) (edmd__grow_scale). The radii are
+     * folded (r scaled to the current time, grow_t0 moved there) only when the rate changes,
+     * the rate being relative to the radii at that time; a rebuild of the grid leaves them
+     * alone (the trajectory must not depend on when the grid is rebuilt) and records the
+     * factor on the records' radii that it planned for in grow_margin (1 without growth):
+     * the grid is always edmd__grid_plan of r * grow_margin. edmd__rebase shifts grow_t0
+     * with the other times. Rescaling: the velocities go to rescale_kT when the disc-disc
+     * collisions reach next_rescale (UINT64_MAX when off), every rescale_every collisions per
+     * disc. */
+    double growth;        /* relative rate, 1/time; 0: off */
+    double grow_t0;       /* reference time of the records' radii, internal */
+    double grow_margin;   /* the factor on the records' radii that the grid was planned for */
+    double rescale_kT;    /* 0: off */
+    double rescale_every; /* collisions per disc between rescales */
+    uint64_t next_rescale;
 };
 
 /* Write a formatted message into the handle's error buffer and return `code`. */

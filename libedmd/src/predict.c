@@ -566,12 +566,12 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
 
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return sim->growth != 0.0 ? find_grow(sim, i, ev) : find(sim, i, ev);
+    return sim->growing ? find_grow(sim, i, ev) : find(sim, i, ev);
 }
 
 void edmd__predict(edmd_sim *sim, int32_t i)
 {
-    double t = sim->time + (sim->growth != 0.0 ? find_grow(sim, i, &sim->event[i])
+    double t = sim->time + (sim->growing ? find_grow(sim, i, &sim->event[i])
                                               : find(sim, i, &sim->event[i]));
     /* the thermostat's kick when it comes first (off, the flag is a branch that never goes) */
     if (sim->andersen.on && sim->kick[i] < t) {
@@ -602,7 +602,7 @@ static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double
     if (horizon) {
         double until = horizon[i] < horizon[j] ? horizon[i] : horizon[j];
         double grows = (di->r + dj->r) * sim->growth * (1.0 - tolerance);
-        double dt = sim->growth != 0.0
+        double dt = sim->growing
                         ? edmd__pair_dt_grow(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep,
                                              grows, until)
                         : edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until);

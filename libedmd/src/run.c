@@ -350,7 +350,7 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     }
     edmd__pair_outcome out;
     double R = di->r + dj->r;
-    if (sim->growth != 0.0) {
+    if (sim->growing) {
         edmd__ledger_inject(&sim->ledger,
                             edmd__collide_pair_grow(dx, dv, sim->tally[i].mass,
                                                     sim->tally[j].mass, xi, R * sim->growth, &out));
@@ -394,7 +394,7 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
         sim->ledger.n_tc_elastic++;
     }
     double v[2] = {d->vx, d->vy}, v_new[2], impulse[2], r = d->r, lost;
-    if (sim->growth != 0.0) {
+    if (sim->growing) {
         double injected;
         lost = edmd__collide_wall_grow(axis, wall & 1, v, sim->tally[i].mass, xi, tangential,
                                        r * sim->growth, v_new, impulse, &injected);

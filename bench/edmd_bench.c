@@ -12,6 +12,7 @@
  *                stratified with scale height kT / (m G))
  *   --andersen NU  measure with the Andersen thermostat at kT = 1, NU kicks per disc per mean
  *                free time (that of the second half of the equilibration; default: off)
+ *   --growth G   grow the radii at relative rate G (1/time) through the measured stretch
  * Elastic discs of radius from the packing fraction in a square box of side sqrt(N), Maxwell
  * velocities at kT = 1, unit masses. Prints one line of results (or JSON with --json). */
 #define _POSIX_C_SOURCE 200112L
@@ -60,7 +61,7 @@ int main(int argc, char **argv)
     size_t n = 10000;
     double phi = 0.45, equil = 10.0, measure = -1.0;
     int walls = 0, json = 0;
-    double big = 1.0, andersen = 0.0, gravity = 0.0;
+    double big = 1.0, andersen = 0.0, gravity = 0.0, growth = 0.0;
     uint64_t seed = 1;
     for (int k = 1; k < argc; ++k) {
         if (!strcmp(argv[k], "--n") && k + 1 < argc)
@@ -81,11 +82,14 @@ int main(int argc, char **argv)
             gravity = atof(argv[++k]);
         else if (!strcmp(argv[k], "--andersen") && k + 1 < argc)
             andersen = atof(argv[++k]);
+        else if (!strcmp(argv[k], "--growth") && k + 1 < argc)
+            growth = atof(argv[++k]);
         else if (!strcmp(argv[k], "--json"))
             json = 1;
         else {
             fprintf(stderr, "usage: %s [--n N] [--phi F] [--walls] [--equil C] [--measure C] "
-                            "[--seed S] [--big R] [--gravity G] [--andersen NU] [--json]\n", argv[0]);
+                            "[--seed S] [--big R] [--gravity G] [--growth G] [--andersen NU] "
+                            "[--json]\n", argv[0]);
             return 2;
         }
     }
@@ -151,6 +155,10 @@ int main(int argc, char **argv)
         if ((status = edmd_set_andersen(sim, 1.0, rate, seed + 2)))
             die("thermostat", status, edmd_last_error(sim));
     }
+    /* growth from the end of the equilibration on */
+    if (growth > 0.0 && (status = edmd_set_growth_rate(sim, growth)))
+        die("growth", status, edmd_last_error(sim));
+    double phi_start = edmd_packing_fraction(sim);
     stop.mean_collisions = equil + measure;
     t0 = now();
     if ((status = edmd_run(sim, &stop, NULL)))
@@ -197,6 +205,10 @@ int main(int argc, char **argv)
                ev / seconds / 1e6, cross / seconds / 1e6, inval / seconds / 1e6,
                wall / seconds / 1e6, bytes, peak / (double)n, t_place, t_create, drift, b.max_overlap,
                (unsigned long long)edmd_state_hash(sim));
+    if (growth > 0.0)
+        fprintf(stderr, "growth %g: packing fraction %.4f -> %.4f, injected %.3g of the initial "
+                        "kinetic energy\n", growth, phi_start, edmd_packing_fraction(sim),
+                b.injected_energy / b.initial_kinetic_energy);
     edmd_free(sim);
     return 0;
 }

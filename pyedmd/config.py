@@ -90,6 +90,14 @@ tc = 0.0                          # TC-model time (time); > 0 prevents inelastic
 
 [gravity]
 g = [0.0, 0.0]                    # uniform acceleration [gx, gy] (length/time^2); [0, 0]: none
+
+# Growth (Lubachevsky-Stillinger compression): every radius grows at a relative rate; with
+# [stop] packing_fraction or reduced_pressure this makes dense or jammed states.
+[growth]
+rate = 0.0                        # relative growth rate of the radii (1/time); 0: off
+# kT = 1.0                        # rescale the velocities to this temperature (energy) ...
+# rescale_every = 1.0             # ... every so many collisions per disc
+
 # The Andersen thermostat (omit the section: off): each disc, at Poisson times of `rate`,
 # gets a fresh Maxwell-Boltzmann velocity at `kT`; the energy it puts in is booked as
 # injected (run.json: injected_energy).
@@ -107,6 +115,8 @@ mean_collisions = 20.0            # 2 x disc-disc collisions / N
 # total_collisions = 1000000      # disc-disc collisions
 # total_events = 10000000         # events of any kind
 # dissipated = 0.9                # fraction of the initial kinetic energy, [0, 1]
+# packing_fraction = 0.8          # coverage reached by growth ([growth] rate > 0)
+# reduced_pressure = 1000.0       # beta P A / N of the last collisions (jamming)
 
 [sampling]
 every = 0.05                      # time between trajectory frames (omit: first and last only)
@@ -126,7 +136,7 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 
 _SCHEMA = {
     "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "gravity",
-         "thermostat", "stop", "sampling", "output"},
+         "growth", "thermostat", "stop", "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -135,6 +145,7 @@ _SCHEMA = {
     "velocities": {"distribution", "speed", "kT", "seed"},
     "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
     "gravity": {"g"},
+    "growth": {"rate", "kT", "rescale_every"},
     "thermostat": {"kT", "rate", "seed"},
     "stop": set(driver.names("creation")),
     "sampling": {"every"},
@@ -299,7 +310,7 @@ def normalise(raw, source="<config>") -> dict:
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
     for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
-                    "thermostat", "stop", "sampling", "output"):
+                    "growth", "thermostat", "stop", "sampling", "output"):
         table = raw.get(section, {})
         if not isinstance(table, dict):
             raise ConfigError(f"{source}: [{section}] must be a table")
@@ -418,6 +429,7 @@ def normalise(raw, source="<config>") -> dict:
     for key in ("restitution", "wall_restitution", "wall_tangential"):
         co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
     co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
+    _normalise_growth(cfg, source)
 
     gr = cfg["gravity"]
     g = gr.get("g", [0.0, 0.0])
@@ -526,6 +538,23 @@ def _typed_fraction(cfg):
     if d["wall_margin_fraction"] is not None:
         return f"[discs] wall_margin_fraction = {d['wall_margin_fraction']!r}"
     return None
+
+
+def _normalise_growth(cfg, source):
+    gr = cfg.setdefault("growth", {})
+    where = f"{source} [growth]"
+    gr["rate"] = _num(gr, "rate", where, 0.0, minimum=0.0)
+    gr["kT"] = _num(gr, "kT", where, 0.0, minimum=0.0)
+    gr["rescale_every"] = _num(gr, "rescale_every", where, 1.0, positive=True)
+
+
+def apply_growth(gas, cfg):
+    """Switch on the growth and rescaling of a normalised configuration's [growth]."""
+    gr = cfg.get("growth", {})
+    if gr.get("rate", 0.0):
+        gas.growth_rate = gr["rate"]
+    if gr.get("kT", 0.0):
+        gas.set_rescale(gr["kT"], gr["rescale_every"])
 
 
 def build_gas(cfg):
@@ -748,7 +777,7 @@ def _flat(cfg):
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
     for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
-                    "thermostat",
+                    "growth", "thermostat",
                     "sampling"):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
@@ -908,6 +937,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
                                       "checkpoint; it is left as it is: choose another name")
             os.remove(ckpt)
         gas = build_gas(cfg)
+        apply_growth(gas, cfg)
         resumed_from = None
     # the potential energy at creation, the reference of the energy balance under gravity
     # (a checkpoint does not keep it: a resumed run with gravity reports no balance)

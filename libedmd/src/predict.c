@@ -368,6 +368,39 @@ static double boundary_falling(const edmd_sim *sim, const edmd__disc *di, const 
     return best;
 }
 
+/* The event a search found, into *ev: the pair with `partner` (>= 0) at dt, else the
+ * boundary event `kind`, `sub`; its time from now returned. Nothing is scheduled further
+ * ahead than the disc's travel of FAR_RADII radii: found from much further (only in a grid
+ * whose cells the memory cap made far larger than the discs) a contact is off by round-off
+ * growing with the square of the distance, or missed; the disc looks again on the way. (A
+ * faster partner looks as often by its own travel.) */
+static inline double settle(const edmd_sim *sim, const edmd__disc *di, double dt, uint8_t kind,
+                            uint8_t sub, int32_t partner, edmd__event *ev)
+{
+    if (partner >= 0) {
+        kind = EDMD__EV_PAIR;
+        sub = 0;
+        ev->pair_partner = partner;
+        ev->pair_version = sim->disc[partner].version;
+    } else {
+        ev->pair_partner = -1;
+        ev->pair_version = 0;
+    }
+    if (sim->recheck) {
+        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
+        if (dt * speed > FAR_RADII * di->r) {
+            dt = FAR_RADII * di->r / speed;
+            kind = EDMD__EV_RECHECK;
+            sub = 0;
+            ev->pair_partner = -1;
+            ev->pair_version = 0;
+        }
+    }
+    ev->kind = kind;
+    ev->sub = sub;
+    return dt;
+}
+
 /* The search: the wall or cell edge first, then only the pairs that touch before it. A pair
  * that touches later is found by the scan after that crossing, so the scan can start with
  * the boundary time as the best: far more candidates fail the cheap rejections, and fewer
@@ -402,34 +435,9 @@ double find_on(const edmd_sim *sim, int32_t i, edmd__event *ev, const double *gr
         if (g->nbig)
             scan_big(sim, i, g->reach_small, grav, &b);
     }
-    if (b.pair_partner >= 0) {
+    if (b.pair_partner >= 0)
         dt = b.pair_dt;
-        kind = EDMD__EV_PAIR;
-        sub = 0;
-        ev->pair_partner = b.pair_partner;
-        ev->pair_version = sim->disc[b.pair_partner].version;
-    } else {
-        ev->pair_partner = -1;
-        ev->pair_version = 0;
-    }
-    /* Nothing is scheduled further ahead than the disc's travel of FAR_RADII radii: found
-     * from much further (only in a grid whose cells the memory cap made far larger than the
-     * discs) a contact is off by round-off growing with the square of the distance, or missed;
-     * the disc looks again on the way. (A faster partner looks as often by its own travel.) */
-    if (sim->recheck) {
-        const edmd__disc *di = &sim->disc[i];
-        double speed = fabs(di->vx) > fabs(di->vy) ? fabs(di->vx) : fabs(di->vy);
-        if (dt * speed > FAR_RADII * di->r) {
-            dt = FAR_RADII * di->r / speed;
-            kind = EDMD__EV_RECHECK;
-            sub = 0;
-            ev->pair_partner = -1;
-            ev->pair_version = 0;
-        }
-    }
-    ev->kind = kind;
-    ev->sub = sub;
-    return dt;
+    return settle(sim, &sim->disc[i], dt, kind, sub, b.pair_partner, ev);
 }
 
 /* The copy under gravity, kept out of line so that the plain find() stays as compact as it
@@ -458,14 +466,113 @@ void edmd__set_recheck(edmd_sim *sim)
     sim->recheck = !(sqrt(g->wx * g->wx + g->wy * g->wy) <= FAR_RADII * r_min);
 }
 
+/* ---- Growth (see edmd__pair_dt_grow): the same search with growing radii, by the plain
+ * cell walk (the fast gathered scan above is the fixed-radius kernel's). */
+
+/* One candidate j (image shift sx, sy) against disc i at time ti; Rd is dR/dt per unit of
+ * the records' radii, s the scale of the radii at ti. */
+static inline void test_pair_grow(const edmd__disc *di, const edmd__disc *dj, int32_t j,
+                                  double sx, double sy, double s, double rate, double *best,
+                                  int32_t *partner)
+{
+    double tj = di->t - dj->t;
+    double dx = dj->x + dj->vx * tj + sx - di->x, dy = dj->y + dj->vy * tj + sy - di->y;
+    double R0 = di->r + dj->r;
+    double t = edmd__pair_dt_grow(dx, dy, dj->vx - di->vx, dj->vy - di->vy, R0 * s, R0 * rate,
+                                  *best);
+    if (t < *best) {
+        *best = t;
+        *partner = j;
+    }
+}
+
+/* Walls with the growing radius (a disc at rest reaches both), then the cell edge ahead. */
+static double boundary_grow(const edmd_sim *sim, const edmd__disc *di, double s, uint8_t *kind,
+                            uint8_t *sub)
+{
+    const edmd__grid *g = &sim->grid;
+    const double pos[2] = {di->x, di->y}, vel[2] = {di->vx, di->vy};
+    const int32_t cell[2] = {di->cell.cx, di->cell.cy}, ncell[2] = {g->nx, g->ny};
+    const double width[2] = {g->wx, g->wy};
+    const double r = di->r * s, rd = di->r * sim->growth;
+    double best = INFINITY;
+    int code = EDMD__EV_NONE * 4;
+    for (int axis = 0; axis < 2; ++axis) {
+        double v = vel[axis], x = pos[axis], L = sim->box[axis];
+        int periodic = (sim->periodic & (1u << axis)) != 0;
+        if (!periodic) {
+            if (rd - v > 0.0)
+                earlier((x - r) / (rd - v), EDMD__EV_WALL * 4 + 2 * axis, &best, &code);
+            if (rd + v > 0.0)
+                earlier((L - r - x) / (rd + v), EDMD__EV_WALL * 4 + 2 * axis + 1, &best, &code);
+        }
+        if (v == 0.0)
+            continue;
+        int up = v > 0.0;
+        int32_t edge_cell = cell[axis] + up;
+        if (!periodic && (edge_cell == 0 || edge_cell == ncell[axis]))
+            continue; /* the wall is the edge */
+        double edge = edge_cell == ncell[axis] ? L : (double)edge_cell * width[axis];
+        earlier((edge - x) / v, EDMD__EV_CROSS * 4 + 2 * axis + up, &best, &code);
+    }
+    *kind = (uint8_t)(code / 4);
+    *sub = (uint8_t)(code % 4);
+    return best;
+}
+
+/* find() with growing radii: the cells within reach (edmd__grid_growth_limit keeps every
+ * contact inside them until the grid is rebuilt) and the big discs. */
+static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
+{
+    const edmd__grid *g = &sim->grid;
+    const edmd__disc *di = &sim->disc[i];
+    const double s = edmd__grow_scale(sim, di->t), rate = sim->growth;
+    uint8_t kind, sub;
+    double best = boundary_grow(sim, di, s, &kind, &sub);
+    int32_t partner = -1;
+    int big = g->is_big[i];
+    const int32_t cx = di->cell.cx, cy = di->cell.cy, nx = g->nx;
+    size_t c;
+    double sx, sy;
+    if (!big && g->nchained == 0 && cx >= 1 && cx + 1 < nx && cy >= 1 && cy + 1 < g->ny) {
+        /* inside the grid, no chains: the candidates gathered as scan_cells gathers them */
+        int32_t cand[MAX_GATHER];
+        int n = 0;
+        size_t first = (size_t)(cy - 1) * (size_t)nx + (size_t)(cx - 1);
+        n = gather_run(g, first, 3, cand, n);
+        n = gather_run(g, first + (size_t)nx, 1, cand, n);
+        n = gather_own(g, first + (size_t)nx + 1, i, cand, n);
+        n = gather_run(g, first + (size_t)nx + 2, 1, cand, n);
+        n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
+        for (int k = 0; k < n; ++k)
+            test_pair_grow(di, &sim->disc[cand[k]], cand[k], 0.0, 0.0, s, rate, &best, &partner);
+    } else {
+        edmd__cell_block block = edmd__grid_block(cx, cy, big ? g->reach_small : 1);
+        while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+            edmd__cell_walk w = edmd__grid_walk(g, c);
+            for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
+                if (j != i)
+                    test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+        }
+    }
+    int32_t reach_big = big ? g->reach_big : g->reach_small;
+    for (int32_t k = 0; k < g->nbig; ++k) {
+        int32_t j = g->big[k];
+        if (j != i && edmd__grid_near(g, &di->cell, &sim->disc[j].cell, reach_big, &sx, &sy))
+            test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
+    }
+    return settle(sim, di, best, kind, sub, partner, ev);
+}
+
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return find(sim, i, ev);
+    return sim->growing ? find_grow(sim, i, ev) : find(sim, i, ev);
 }
 
 void edmd__predict(edmd_sim *sim, int32_t i)
 {
-    double t = sim->time + find(sim, i, &sim->event[i]);
+    double t = sim->time + (sim->growing ? find_grow(sim, i, &sim->event[i])
+                                              : find(sim, i, &sim->event[i]));
     /* the thermostat's kick when it comes first (off, the flag is a branch that never goes) */
     if (sim->andersen.on && sim->kick[i] < t) {
         t = sim->kick[i];
@@ -485,7 +592,7 @@ static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double
 {
     const edmd__disc *di = &sim->disc[i], *dj = &sim->disc[j];
     double dx = dj->x + sx - di->x, dy = dj->y + sy - di->y;
-    double R = di->r + dj->r;
+    double R = (di->r + dj->r) * edmd__grow_scale(sim, sim->time);
     double d2 = dx * dx + dy * dy;
     double deep = R * (1.0 - tolerance);
     if (d2 < deep * deep) {
@@ -494,7 +601,12 @@ static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double
     }
     if (horizon) {
         double until = horizon[i] < horizon[j] ? horizon[i] : horizon[j];
-        if (edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until) < until) {
+        double grows = (di->r + dj->r) * sim->growth * (1.0 - tolerance);
+        double dt = sim->growing
+                        ? edmd__pair_dt_grow(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep,
+                                             grows, until)
+                        : edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until);
+        if (dt < until) {
             *dist = sqrt(d2);
             return 1;
         }

@@ -303,8 +303,7 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size)
     return EDMD_OK;
 }
 
-/* Put every disc into the cell of its centre. */
-static void fill_grid(edmd_sim *sim)
+void edmd__fill_grid(edmd_sim *sim)
 {
     edmd__grid *g = &sim->grid;
     for (size_t i = 0; i < sim->n; ++i) {
@@ -355,6 +354,8 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     sim->tc = def->tc;
     sim->time = 0.0;
     sim->origin = 0.0;
+    sim->grow_margin = 1.0;
+    sim->next_rescale = UINT64_MAX;
 
     edmd__sum energy = {0.0, 0.0};
     for (size_t i = 0; i < n; ++i) {
@@ -403,7 +404,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
         status = edmd__message(msg, msg_size, EDMD_ENOMEM, "edmd_create: out of memory for N = %zu discs", n);
         goto fail;
     }
-    fill_grid(sim);
+    edmd__fill_grid(sim);
     for (size_t i = 0; i < n; ++i) {
         double dist;
         int32_t j = edmd__find_overlap(sim, (int32_t)i, INPUT_TOLERANCE, &dist);
@@ -500,6 +501,7 @@ void edmd__rebase(edmd_sim *sim)
         sim->kick[i] -= shift; /* (as the queue's keys: a kick's key stays its kick time) */
     }
     sim->time -= shift;
+    sim->grow_t0 -= shift;
     sim->origin = origin;
     edmd__queue_shift_keys(&sim->queue, shift);
 }
@@ -585,6 +587,11 @@ int edmd_set_gravity(edmd_sim *sim, const double g[2])
     int s = edmd__check_gravity(sim, g, sim->err, sizeof sim->err);
     if (s != EDMD_OK || (g[0] == sim->gravity[0] && g[1] == sim->gravity[1]))
         return s;
+    if (sim->growth != 0.0 && (g[0] != 0.0 || g[1] != 0.0))
+        return edmd__fail(sim, EDMD_EINVAL,
+                          "edmd_set_gravity: gravity (%.17g, %.17g) together with growth (rate "
+                          "%.17g) is not supported: switch the growth off first", g[0], g[1],
+                          sim->growth);
     /* every disc to now on its old path, whose predictions then no longer hold */
     edmd__sync_all(sim, sim->time);
     double before = edmd__potential(sim, sim->gravity);

@@ -93,8 +93,9 @@ void edmd_get_radii(const edmd_sim *sim, double *out)
 {
     if (!sim || !out)
         return;
+    const double scale = edmd__grow_scale(sim, sim->time);
     for (size_t i = 0; i < sim->n; ++i)
-        out[sim->id[i]] = sim->disc[i].r;
+        out[sim->id[i]] = sim->disc[i].r * scale;
 }
 
 void edmd_get_masses(const edmd_sim *sim, double *out)
@@ -213,6 +214,8 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     /* Each disc hashed with its caller index, combined by addition, so the result does not
      * depend on the internal (spatial) order of the discs. */
     uint64_t discs = 0;
+    /* growth and rescaling enter only when on, so that runs without them keep their hashes */
+    const int growing = sim->growth != 0.0 || sim->rescale_kT != 0.0;
     for (size_t i = 0; i < sim->n; ++i) {
         edmd__disc d = sim->disc[i];
         edmd__move(sim, &d, sim->time);
@@ -222,6 +225,10 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
         h = edmd__fnv1a(h, s, sizeof s);
         h = edmd__fnv1a(h, &sim->tally[i].n_coll, sizeof sim->tally[i].n_coll);
         h = edmd__fnv1a(h, &sim->n_wall[i], sizeof sim->n_wall[i]);
+        if (growing) {
+            double r = d.r * edmd__grow_scale(sim, sim->time);
+            h = edmd__fnv1a(h, &r, sizeof r);
+        }
         discs += h;
     }
     uint64_t h = EDMD__FNV_OFFSET;
@@ -238,6 +245,11 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
         h = edmd__fnv1a(h, &a->rate, sizeof a->rate);
         h = edmd__fnv1a(h, &a->n_kicks, sizeof a->n_kicks);
         h = edmd__fnv1a(h, gsl_rng_state(a->rng), gsl_rng_size(a->rng));
+    }
+    if (growing) {
+        const double p[3] = {sim->growth, sim->rescale_kT, sim->rescale_every};
+        h = edmd__fnv1a(h, p, sizeof p);
+        h = edmd__fnv1a(h, &sim->next_rescale, sizeof sim->next_rescale);
     }
     return h;
 }

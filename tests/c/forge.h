@@ -21,8 +21,9 @@
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity,
-        andersen_kT, andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
+    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity, growth,
+        grow_t0, grow_margin, rescale_kT, rescale_every, next_rescale, andersen_kT,
+        andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown;
@@ -53,6 +54,9 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
     FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
     FORGE_STEP(tc, tc) FORGE_STEP(gravity, gravity)
+    FORGE_STEP(growth, growth) FORGE_STEP(grow_t0, grow_t0) FORGE_STEP(grow_margin, grow_margin)
+    FORGE_STEP(rescale_kT, rescale_kT) FORGE_STEP(rescale_every, rescale_every)
+    FORGE_STEP(next_rescale, next_rescale)
     /* the thermostat: kT, rate, kicks, generator bytes g, g bytes of state */
     m->andersen_kT = at;
     m->andersen_rate = at + 8;

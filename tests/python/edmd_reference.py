@@ -5,7 +5,7 @@ periodic images) and every wall time is recomputed from scratch with numpy, ever
 advanced to the event, and the one earliest event is applied. Slow (O(N^2) per event) and
 plainly right, which is the point. By default it computes in extended precision
 (numpy.longdouble, 80-bit on x86), so its own round-off is far below the engine's and a
-comparison measures the engine. Conventions as in edmd.h and the issue:
+comparison measures the engine. Conventions as in edmd.h:
 
 * pair collision, dx = x_j - x_i (the image in contact), dv = v_j - v_i, R = r_i + r_j:
       v_i' = v_i + (1+xi) m_j/(m_i+m_j) (dv.dx/R^2) dx,

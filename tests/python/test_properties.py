@@ -235,7 +235,7 @@ def test_repr_and_hash(walled_gas):
 
 def test_memory_usage_is_reported(bigger_gas):
     per_disc = bigger_gas.memory_usage / bigger_gas.n
-    assert 16 < per_disc < 2000  # at least the positions; the budget is 200 B/disc
+    assert 16 < per_disc < 2000  # at least the positions; far above the engine's ~200 B/disc
 
 
 def test_strided_and_fortran_inputs(spec):

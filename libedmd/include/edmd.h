@@ -149,10 +149,12 @@ typedef struct edmd_stop {
     double reduced_pressure;  /* > 0, dimensionless */
 } edmd_stop;
 
-/* Bookkeeping, accumulated since creation. The energy identity: kinetic_energy +
- * potential_energy + dissipated_energy - injected_energy = initial_kinetic_energy + P0 (the
- * kinetic energy at creation, and P0 the potential energy then: see edmd_set_gravity), to the
- * round-off of the sums. */
+/* Bookkeeping, accumulated since creation. The energy identity (the one statement of it):
+ *   kinetic_energy + potential_energy + dissipated_energy - injected_energy
+ *     = initial_kinetic_energy + P0,
+ * P0 the potential_energy edmd_get_stats gives right after edmd_create (0 without gravity),
+ * to the round-off of the sums; growth, rescaling, the thermostat and changes of gravity book
+ * what they put in or take out as injected_energy, so it holds across them. */
 typedef struct edmd_stats {
     double time;                   /* current time */
     double kinetic_energy;         /* sum of m v^2 / 2, recomputed from the velocities */
@@ -302,20 +304,20 @@ EDMD_API void edmd_get_params(const edmd_sim *sim, double *restitution, double *
  * rule) and
  * G * (smallest radius)^3 >= 1e-200 (a fall through one radius is fast enough for it).
  * Energy: the stats' potential_energy is the sum of -m g.x over the unwrapped centres
- * (position + image * L on periodic axes), and
- *   kinetic + potential + dissipated - injected = initial_kinetic_energy + P0,
- * P0 the potential energy edmd_get_stats gives right after edmd_create. Changing g between
- * runs changes the potential of the discs where they are: that change, P(g_new) - P(g_old),
- * is booked as injected energy (the work of whoever switched the field), so the identity holds
- * across the change with the same reference. Momentum: the total momentum changes by minus
+ * (position + image * L on periodic axes), part of the energy identity of edmd_stats.
+ * Changing g between runs changes the potential of the discs where they are: that change,
+ * P(g_new) - P(g_old), is booked as injected energy (the work of whoever switched the field),
+ * so the identity holds across the change with the same reference P0. Momentum: the total momentum changes by minus
  * the wall impulses plus the impulse of gravity, M g t (M the total mass) summed over the
  * spans of time run at each g. */
 
-/* Set the acceleration g[2] (finite, 0 or inside the safe range above) between runs;
- * EDMD_ENONFINITE or EDMD_ERANGE (message naming the component) leaves it unchanged. */
+/* Set the acceleration g[2] (length/time^2; finite, 0 or inside the safe range above)
+ * between runs. Refused, leaving it unchanged (message naming the component): a NULL g
+ * (EDMD_EINVAL), a component not finite (EDMD_ENONFINITE), outside the safe range
+ * (EDMD_ERANGE), g != 0 while growth is on (EDMD_EINVAL, naming both). */
 EDMD_API int edmd_set_gravity(edmd_sim *sim, const double g[2]);
 
-/* The current acceleration into g[2]. */
+/* The current acceleration (length/time^2) into g[2]; nothing for a NULL handle or g. */
 EDMD_API void edmd_get_gravity(const edmd_sim *sim, double g[2]);
 
 /* ---- Growth (Lubachevsky-Stillinger compression; Lubachevsky & Stillinger, J. Stat. Phys. 60,
@@ -324,14 +326,16 @@ EDMD_API void edmd_get_gravity(const edmd_sim *sim, double g[2]);
  * collision then makes the pair separate at least as fast as its contact distance grows: the
  * normal relative velocity is reflected (times the restitution) in the frame of the growing
  * contact; a wall the same with the growing radius. The kinetic energy this adds is booked as
- * injected energy: kinetic + dissipated - injected = initial kinetic energy (at creation). The
+ * injected energy (the energy identity of edmd_stats, with P0 = 0: no gravity). The
  * cell grid is rebuilt whenever the largest disc would outgrow its cells; a box that can no
  * longer hold the grid stops the run with EDMD_EGRID, one that the discs no longer fit with
  * EDMD_EBOX. */
 
 /* Set the relative growth rate g (1/time, finite, >= 0; 0: off) between runs. The radii
- * reached so far are kept (edmd_get_radii). Refused with gravity on (EDMD_EINVAL, naming
- * both; edmd_set_gravity likewise refuses gravity while growth is on). */
+ * reached so far are kept (edmd_get_radii). Refused, the rate unchanged: not finite
+ * (EDMD_ENONFINITE), negative (EDMD_EINVAL), g > 0 with gravity on (EDMD_EINVAL, naming both;
+ * edmd_set_gravity likewise refuses gravity while growth is on), and the grid for the radii
+ * at the current time not buildable (EDMD_EGRID, EDMD_ENOMEM). */
 EDMD_API int edmd_set_growth_rate(edmd_sim *sim, double rate);
 
 /* The relative growth rate (1/time); 0 when off (and for a NULL handle). */
@@ -343,7 +347,9 @@ EDMD_API double edmd_packing_fraction(const edmd_sim *sim);
 /* Rescale every velocity by one factor to the temperature kT (energy: the kinetic energy
  * becomes N kT) each time the disc-disc collisions grow by collisions_per_disc * N / 2 (each
  * disc colliding that often on average); the energy change is booked as injected. kT 0: off
- * (collisions_per_disc then ignored); else kT finite > 0 and collisions_per_disc finite > 0. */
+ * (collisions_per_disc then ignored); else kT finite > 0 and collisions_per_disc in
+ * (0, 1e15]. Refused, unchanged: kT not finite (EDMD_ENONFINITE), kT negative or
+ * collisions_per_disc outside that range (EDMD_EINVAL), each message naming the argument. */
 EDMD_API int edmd_set_rescale(edmd_sim *sim, double kT, double collisions_per_disc);
 
 /* ---- Thermostat (Andersen, J. Chem. Phys. 72, 2384 (1980)). Each disc, at the times of a

@@ -37,6 +37,7 @@ from ._ffi import lib
 from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
 from .errors import InputError, PackingError
 from .initial import CLOSE_PACKING
+from .thermo import energy_residual
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
 
@@ -861,15 +862,6 @@ def _expected_end(gas, st):
     return min(ends) if ends else math.inf
 
 
-def _energy_balance(s, u0):
-    """kinetic + potential + dissipated - injected against its value at creation (kinetic
-    plus potential u0), relative; 0 for a system that started without energy."""
-    e0 = s.initial_kinetic_energy + u0
-    e = s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy
-    scale = s.initial_kinetic_energy + abs(u0)
-    return (e - e0) / scale if scale > 0 else 0.0
-
-
 def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=False,
                checkpoint_every=None, echo=print, force=False) -> dict:
     """Run a normalised configuration; return the summary dict (also written as
@@ -1034,7 +1026,7 @@ def run_config(cfg, out=None, seed=None, progress="auto", resume=None, quiet=Fal
         "kinetic_energy": s.kinetic_energy, "initial_kinetic_energy":
         s.initial_kinetic_energy, "dissipated_energy": s.dissipated_energy,
         "potential_energy": s.potential_energy, "injected_energy": s.injected_energy,
-        "energy_balance": _energy_balance(s, u0),
+        "energy_balance": energy_residual(s, u0),
         "momentum_plus_wall_impulse": (s.momentum + s.wall_impulse.sum(axis=0)).tolist(),
         "max_overlap": s.max_overlap,
         # rates of this process only: a resumed run's totals include earlier processes

@@ -41,7 +41,7 @@ from . import progress as _progress
 from ._ffi import lib
 from .errors import PackingError
 from .io import Output, OutputError, name_problem  # noqa: F401  (experiments.Output, as before)
-from .thermo import collision_rate as _collision_rate
+from .thermo import collision_rate as _collision_rate, energy_residual as _energy_residual
 
 __all__ = [
     "maxwell",
@@ -1046,10 +1046,8 @@ def _series(gas, times, speeds_at=()):
     rows, speeds, want = [], [], set(speeds_at)
     for k, g in enumerate(gas.sample(times)):
         s = g.stats()
-        ident = (s.kinetic_energy + s.dissipated_energy - s.injected_energy -
-                 s.initial_kinetic_energy) / s.initial_kinetic_energy
         rows.append((s.time, s.kinetic_energy, s.dissipated_energy, s.injected_energy,
-                     s.virial, ident))
+                     s.virial, _energy_residual(s)))
         if k in want:
             speeds.append(np.hypot(*g.velocities.T))
     a = np.array(rows)
@@ -1089,8 +1087,7 @@ def andersen_relaxation(n=2000, fraction=0.5, kT0=4.0, kT=1.0, rate=0.2, relax=3
         st = gas.stats()
         z.append(1.0 + (st.virial - prev.virial) / (2.0 * (st.time - prev.time) * n * kT))
         speeds.append(np.hypot(*gas.velocities.T))
-        worst = max(worst, abs((st.kinetic_energy + st.dissipated_energy - st.injected_energy)
-                               / st.initial_kinetic_energy - 1.0))
+        worst = max(worst, abs(_energy_residual(st)))
         prev = st
     return {"relax_t": early["t"], "relax_K": early["K"], "z_blocks": np.array(z),
             "speeds": np.array(speeds), "identity": worst, "nu": nu, "omega": omega, "n": n,

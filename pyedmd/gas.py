@@ -50,7 +50,10 @@ class Stats:
     """All the bookkeeping of a gas at one time, read in one C call (:meth:`Gas.stats`).
 
     Same meaning and units as the :class:`Gas` properties of the same names. Arrays are
-    copies.
+    copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic + potential +
+    dissipated - injected = initial kinetic + P0, P0 the potential energy right after
+    creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual` gives
+    its relative residual.
     """
 
     time: float
@@ -549,7 +552,7 @@ class Gas:
         """The uniform acceleration (gx, gy) on every disc, shape (2,), float64
         (length/time^2); (0, 0): none. A copy. Settable between runs: the change of the
         potential energy of the discs where they are is booked as injected energy, so that
-        kinetic + potential + dissipated - injected keeps its value across the change."""
+        the energy identity (:class:`Stats`) holds across the change."""
         g = ffi.new("double[2]")
         lib.edmd_get_gravity(self._sim, g)
         return np.array([g[0], g[1]], dtype=np.float64)
@@ -654,21 +657,20 @@ class Gas:
     dissipated_energy = _counter(
         "dissipated_energy", float,
         "Energy lost in inelastic disc-disc and disc-wall collisions since creation "
-        "(energy); kinetic + potential + dissipated - injected = initial.")
+        "(energy); see the energy identity (:class:`Stats`).")
 
     @property
     def injected_energy(self) -> float:
         """Energy put in (negative: taken out) from outside since creation (energy): by the
         thermostat's kicks, growth (its collision rule) and velocity rescaling, and under
-        gravity the change of the potential energy at each change of :attr:`gravity`.
-        kinetic + potential + dissipated - injected = initial."""
+        gravity the change of the potential energy at each change of :attr:`gravity`; see
+        the energy identity (:class:`Stats`)."""
         return float(self._counters().injected_energy)
 
     @property
     def potential_energy(self) -> float:
         """Potential energy in the field of gravity, sum of -m g . x over the unwrapped
-        centres (energy); 0 without gravity. kinetic + potential + dissipated - injected is
-        the kinetic plus the potential energy at creation."""
+        centres (energy); 0 without gravity. A term of the energy identity (:class:`Stats`)."""
         return float(self._stats().potential_energy)
 
     # -----------------------------------------------------------------------------------------

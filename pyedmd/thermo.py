@@ -30,8 +30,8 @@ import numpy as np
 
 from ._closing import Closing
 
-__all__ = ["Thermo", "measure", "temperature", "pressure", "collision_rate", "ThermoLog",
-           "read_log"]
+__all__ = ["Thermo", "measure", "temperature", "pressure", "collision_rate", "energy_residual",
+           "ThermoLog", "read_log"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +115,19 @@ def collision_rate(gas, per_disc=1.0) -> float:
     c0, t0 = probe.n_collisions, probe.time
     probe.run(mean_collisions=2.0 * c0 / len(probe) + per_disc)
     return 2.0 * (probe.n_collisions - c0) / (len(probe) * max(probe.time - t0, 1e-300))
+
+
+def energy_residual(stats, initial_potential=0.0) -> float:
+    """The relative residual of the energy identity (``edmd_stats`` in edmd.h) in the
+    bookkeeping ``stats`` (a :class:`pyedmd.Stats`): kinetic + potential + dissipated -
+    injected less its value at creation, initial kinetic + ``initial_potential`` (the
+    potential energy right after creation; 0 without gravity), over initial kinetic +
+    |initial_potential|; 0 for a system created without energy."""
+    s = stats
+    e0 = s.initial_kinetic_energy + initial_potential
+    e = s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy
+    scale = s.initial_kinetic_energy + abs(initial_potential)
+    return (e - e0) / scale if scale > 0 else 0.0
 
 
 def pressure(gas, since=None) -> float:

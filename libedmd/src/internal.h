@@ -175,9 +175,11 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
  * the safe range edmd.h states for edmd_create; EDMD_ERANGE with a message naming the
  * quantity (and the disc) otherwise. Lengths, masses and velocities must be finite. */
 int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
-/* The smallest length x speed (and the smallest dimensionless factor) the safe range admits:
- * the pair test squares lengths times speeds, and products below this stay normal doubles. */
+/* The smallest length x speed (and the smallest dimensionless factor) the safe range admits,
+ * and the largest: the pair test squares lengths times speeds, and products between these
+ * stay normal doubles. */
 #define EDMD__RANGE_MIN 1e-100
+#define EDMD__RANGE_MAX 1e100
 
 /* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
  * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */

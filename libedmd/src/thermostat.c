@@ -56,7 +56,7 @@ int edmd__andersen_check(const edmd_sim *sim, double kT, double rate, char *msg,
     double length = fmax(sim->box[0], sim->box[1]);
     double fast = sqrt(kT / m_min), slow = sqrt(kT / m_max);
     /* (the same bounds as edmd__check_range's, sim.c, with the margin) */
-    if (!(SPEED_MARGIN * fast * length <= 1.0 / EDMD__RANGE_MIN) ||
+    if (!(SPEED_MARGIN * fast * length <= EDMD__RANGE_MAX) ||
         !(slow * r_min >= SPEED_MARGIN * EDMD__RANGE_MIN))
         return edmd__message(msg, msg_size, EDMD_ERANGE,
                              "thermostat kT = %.17g gives thermal speeds %.3g to %.3g, outside "

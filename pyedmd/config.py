@@ -136,8 +136,6 @@ checkpoint_every = 0              # wall-clock seconds; 0: only on an interrupti
 """
 
 _SCHEMA = {
-    "": {"seed", "box", "species", "discs", "placement", "velocities", "collisions", "gravity",
-         "growth", "thermostat", "stop", "sampling", "output"},
     "box": {"size", "periodic"},
     "species": {"count", "radius", "mass", "radius_spread", "name"},
     "discs": {"n", "radius", "mass", "radius_spread", "packing_fraction",
@@ -153,6 +151,10 @@ _SCHEMA = {
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
                "checkpoint_every", "thermo"},
 }
+#: The [section] tables, in the order of a configuration file; a new section is one entry of
+#: _SCHEMA (and its normalisation).
+_TABLES = tuple(name for name in _SCHEMA if name != "species")
+_SCHEMA[""] = {"seed", "species", *_TABLES}
 
 #: [stop] names that count from the call in Python, so mean something else than a total:
 #: the name of the total.
@@ -310,8 +312,7 @@ def normalise(raw, source="<config>") -> dict:
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
     cfg = {"seed": _seed_value(raw.get("seed", 1), source)}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
-                    "growth", "thermostat", "stop", "sampling", "output"):
+    for section in _TABLES:
         table = raw.get(section, {})
         if not isinstance(table, dict):
             raise ConfigError(f"{source}: [{section}] must be a table")
@@ -777,9 +778,7 @@ def _flat(cfg):
     """{'[section] key': value} of the settings that make the run what it is (everything but
     the stop criteria and the outputs that do not shape the files appended to)."""
     out = {"seed": cfg["seed"]}
-    for section in ("box", "discs", "placement", "velocities", "collisions", "gravity",
-                    "growth", "thermostat",
-                    "sampling"):
+    for section in (t for t in _TABLES if t not in ("stop", "output")):
         for key, value in cfg.get(section, {}).items():
             out[f"[{section}] {key}"] = value
     from_discs = cfg.get("species_table") == "discs"

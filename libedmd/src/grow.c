@@ -194,6 +194,12 @@ void edmd__grow_rescale(edmd_sim *sim)
         edmd__predict(sim, (int32_t)i);
 }
 
+void edmd__grow_put_rate(edmd_sim *sim, double rate)
+{
+    sim->growth = rate;
+    sim->growing = rate != 0.0;
+}
+
 int edmd_set_growth_rate(edmd_sim *sim, double rate)
 {
     if (!sim)
@@ -212,13 +218,10 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
     for (size_t i = 0; i < sim->n; ++i)
         sim->disc[i].r *= scale;
     sim->grow_t0 = sim->time;
-    sim->growth = rate;
-    sim->growing = rate != 0.0;
+    edmd__grow_put_rate(sim, rate);
     s = edmd__grow_regrid(sim);
-    if (s != EDMD_OK) {
-        sim->growth = old;
-        sim->growing = old != 0.0;
-    }
+    if (s != EDMD_OK)
+        edmd__grow_put_rate(sim, old);
     return s;
 }
 

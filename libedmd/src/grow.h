@@ -11,6 +11,10 @@
 int edmd__check_growth(double rate, char *msg, size_t msg_size);
 int edmd__check_rescale(double kT, double collisions_per_disc, char *msg, size_t msg_size);
 
+/* The growth rate into the handle with the flag the hot paths test (sim->growing), which is
+ * derived from it and not stored. */
+void edmd__grow_put_rate(edmd_sim *sim, double rate);
+
 /* The internal time at which the grid must be rebuilt before a disc outgrows its cells or
  * the box (+inf without growth); O(N). */
 double edmd__grow_regrid_time(const edmd_sim *sim);

@@ -20,8 +20,7 @@
  * J. Stat. Phys. 44, 793 (1986)); mixtures of sizes get somewhat further. */
 #define RSA_JAMMING_EQUAL 0.547
 #define RSA_LIMIT_MIXED 0.70
-/* Densest packing of equal discs, pi / (2 sqrt 3). */
-#define CLOSE_PACKING 0.90689968211710892
+#define CLOSE_PACKING EDMD__CLOSE_PACKING
 
 /* GSL's default error handler aborts the process; switch it off unless the host installed
  * a handler of its own (then keep that one). */

@@ -181,6 +181,9 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
 #define EDMD__RANGE_MIN 1e-100
 #define EDMD__RANGE_MAX 1e100
 
+/* The densest packing of discs, the triangular one, pi / sqrt(12) (Thue; Fejes Toth 1940). */
+#define EDMD__CLOSE_PACKING 0.90689968211710892
+
 /* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
  * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
 gsl_rng *edmd__rng_make(uint64_t seed);

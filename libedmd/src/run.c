@@ -504,8 +504,7 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
                           "mean_collisions, dissipated, events, packing_fraction or "
                           "reduced_pressure)");
     if (stop->use_packing_fraction) {
-        /* the densest packing of discs, the triangular one (Thue; Fejes Toth 1940) */
-        const double densest = 0.90689968211710892; /* pi / sqrt(12) */
+        const double densest = EDMD__CLOSE_PACKING;
         double now = edmd_packing_fraction(sim);
         if (!(stop->packing_fraction > 0.0 && stop->packing_fraction <= densest))
             return edmd__fail(sim, EDMD_ESTOP,

@@ -866,10 +866,8 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
         "rescaled to kT every collision per disc) until the packing fraction --fraction or "
         "the reduced pressure beta P A / N --pressure (jamming); the state is saved to "
         "--save (never over an existing file), for pyedmd.Gas.load.")
-    p.add_argument("--n", type=_pos_int, default=_default(ex.compress, "n"),
-                   help=f"number of discs (default {_default(ex.compress, 'n')})")
-    p.add_argument("--seed", type=_seed_int, default=_default(ex.compress, "seed"),
-                   help=f"random seed (default {_default(ex.compress, 'seed')})")
+    _arg(p, "--n", ex.compress, "n", _pos_int, "number of discs")
+    _arg(p, "--seed", ex.compress, "seed", _seed_int, "random seed")
     p.add_argument("--fraction", type=_below_close_packing, default=None,
                    help="target packing fraction, dimensionless (default: none)")
     p.add_argument("--pressure", type=_pos_float, default=None,

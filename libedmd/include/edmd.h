@@ -271,8 +271,9 @@ EDMD_API void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
 /* Fill *out with the bookkeeping at the current time (O(N): energy and momentum are summed). */
 EDMD_API void edmd_get_stats(const edmd_sim *sim, edmd_stats *out);
 
-/* The same in O(1), for polling between runs of a large system: kinetic_energy and momentum,
- * which need a sum over the discs, are NaN; everything else is as edmd_get_stats gives it. */
+/* The same in O(1), for polling between runs of a large system: kinetic_energy,
+ * potential_energy and momentum, which need a sum over the discs, are NaN; everything else is
+ * as edmd_get_stats gives it. */
 EDMD_API void edmd_get_counters(const edmd_sim *sim, edmd_stats *out);
 
 /* Change the disc-disc restitution (in [0, 1]) between runs. */

@@ -138,6 +138,7 @@ void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
     memset(out, 0, sizeof *out);
     out->time = edmd__now(sim);
     out->kinetic_energy = NAN;
+    out->potential_energy = NAN;
     out->momentum[0] = out->momentum[1] = NAN;
     out->initial_kinetic_energy = l->initial_kinetic_energy;
     out->dissipated_energy = edmd__sum_value(&l->dissipated);

@@ -31,14 +31,16 @@ static edmd_stats stats(const edmd_sim *sim)
 }
 
 /* edmd_get_counters is edmd_get_stats without the sums over the discs: every other field
- * the same bits, kinetic energy and momentum NaN. */
+ * the same bits, kinetic and potential energy and momentum NaN. */
 static void same_counters(const edmd_sim *sim)
 {
     edmd_stats s, c;
     edmd_get_stats(sim, &s);
     edmd_get_counters(sim, &c);
     CHECK(isnan(c.kinetic_energy) && isnan(c.momentum[0]) && isnan(c.momentum[1]));
+    CHECK_MSG(isnan(c.potential_energy), "edmd_get_counters: potential energy not NaN");
     c.kinetic_energy = s.kinetic_energy;
+    c.potential_energy = s.potential_energy;
     c.momentum[0] = s.momentum[0];
     c.momentum[1] = s.momentum[1];
     CHECK_MSG(memcmp(&s, &c, sizeof s) == 0, "edmd_get_counters differs from edmd_get_stats");
@@ -68,6 +70,15 @@ static void counts(void)
         CHECK_U64_EQ(stats(sim).n_events - a.n_events, ks[k]);
         same_counters(sim);
     }
+    /* under gravity the potential energy is a sum over the discs as well */
+    const double g[2] = {0.0, -1.0};
+    CHECK_STATUS(edmd_set_gravity(sim, g), EDMD_OK);
+    edmd_stop s = edmd_default_stop();
+    s.use_events = 1;
+    s.events = 1000;
+    CHECK_STATUS(edmd_run(sim, &s, NULL), EDMD_OK);
+    CHECK(stats(sim).potential_energy != 0.0);
+    same_counters(sim);
     edmd_free(sim);
 }
 

@@ -217,11 +217,16 @@ EDMD_API const char *edmd_last_error(const edmd_sim *sim);
  * e.g. collisions or mean_collisions above the current count for a single disc, dissipated
  * > 0 when nothing can dissipate (elastic discs, or a single disc, and elastic walls or a
  * fully periodic box) or when the initial kinetic energy is 0 (met at once), dissipated = 1
- * with restitution > 0 unless a thermostat or gravity feeds energy in. A run that cannot progress ends with an error naming the discs
- * involved: EDMD_ECOLLAPSE for inelastic collapse (collisions at vanishing intervals while
- * dissipating), EDMD_EJAMMED when a window of max(131072, 64 N) events advances the time by
- * less than 1e-8 of the kinetic time scale (mean radius over rms speed) without dissipating:
- * discs touching in a closed chain, a Zeno squeeze. */
+ * with restitution > 0 unless a thermostat or gravity feeds energy in, packing_fraction
+ * outside (0, pi / sqrt(12)] or above the current one without growth, reduced_pressure not
+ * finite > 0 or for a single disc. A run that cannot progress ends with an error naming the
+ * discs involved: EDMD_ECOLLAPSE for inelastic collapse (collisions at vanishing intervals
+ * while dissipating), EDMD_EJAMMED when a window of max(131072, 64 N) events advances the time
+ * by less than 1e-8 of the kinetic time scale (mean radius over rms speed) without
+ * dissipating: discs touching in a closed chain, a Zeno squeeze, under gravity a disc at rest
+ * on a wall it is pressed against. With growth, discs that outgrow the grid or the box stop
+ * the run with EDMD_EGRID or EDMD_EBOX; free fall along a periodic axis that leaves the safe
+ * range of speeds, with EDMD_ERANGE (see the gravity and growth sections). */
 EDMD_API int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why);
 
 /* Ask a running edmd_run() on this handle to stop at its next check (every few thousand

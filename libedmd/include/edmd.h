@@ -355,7 +355,9 @@ EDMD_API double edmd_packing_fraction(const edmd_sim *sim);
  * disc colliding that often on average); the energy change is booked as injected. kT 0: off
  * (collisions_per_disc then ignored); else kT finite > 0 and collisions_per_disc in
  * (0, 1e15]. Refused, unchanged: kT not finite (EDMD_ENONFINITE), kT negative or
- * collisions_per_disc outside that range (EDMD_EINVAL), each message naming the argument. */
+ * collisions_per_disc outside that range (EDMD_EINVAL), thermal speeds sqrt(kT / m) whose
+ * 1e3-fold margins leave the safe range (EDMD_ERANGE, as edmd_set_andersen), each message
+ * naming the argument. */
 EDMD_API int edmd_set_rescale(edmd_sim *sim, double kT, double collisions_per_disc);
 
 /* ---- Thermostat (Andersen, J. Chem. Phys. 72, 2384 (1980)). Each disc, at the times of a

@@ -237,6 +237,8 @@ int edmd_set_rescale(edmd_sim *sim, double kT, double collisions_per_disc)
     if (!sim)
         return EDMD_EINVAL;
     int s = edmd__check_rescale(kT, collisions_per_disc, sim->err, sizeof sim->err);
+    if (s == EDMD_OK && kT > 0.0)
+        s = edmd__check_thermal(sim, kT, "rescale kT", sim->err, sizeof sim->err);
     if (s != EDMD_OK)
         return s;
     sim->rescale_kT = kT;

@@ -175,6 +175,11 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
  * the safe range edmd.h states for edmd_create; EDMD_ERANGE with a message naming the
  * quantity (and the disc) otherwise. Lengths, masses and velocities must be finite. */
 int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
+/* Whether the thermal speeds sqrt(kT / m) at temperature kT (> 0, finite) of every disc stay
+ * inside that range with a margin of 1e3 (a thermostat or a rescaling draws or sets speeds of
+ * that size); EDMD_ERANGE with a message naming `what` otherwise. */
+int edmd__check_thermal(const edmd_sim *sim, double kT, const char *what, char *msg,
+                        size_t msg_size);
 /* The smallest length x speed (and the smallest dimensionless factor) the safe range admits,
  * and the largest: the pair test squares lengths times speeds, and products between these
  * stay normal doubles. */

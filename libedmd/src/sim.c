@@ -303,6 +303,32 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size)
     return EDMD_OK;
 }
 
+/* The thermal speeds sqrt(kT / m) (a normal component's standard deviation) keep this
+ * margin inside the safe range of speeds: a Maxwell draw beyond 1000 of them, or the
+ * largest of many below 1/1000 of them, does not happen. */
+#define SPEED_MARGIN 1e3
+
+int edmd__check_thermal(const edmd_sim *sim, double kT, const char *what, char *msg,
+                        size_t msg_size)
+{
+    double r_min = INFINITY, m_min = INFINITY, m_max = 0.0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        r_min = fmin(r_min, sim->disc[i].r);
+        m_min = fmin(m_min, sim->tally[i].mass);
+        m_max = fmax(m_max, sim->tally[i].mass);
+    }
+    double length = fmax(sim->box[0], sim->box[1]);
+    double fast = sqrt(kT / m_min), slow = sqrt(kT / m_max);
+    /* (the bounds of edmd__check_range, with the margin) */
+    if (!(SPEED_MARGIN * fast * length <= RANGE_MAX) || !(slow * r_min >= SPEED_MARGIN * RANGE_MIN))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "%s = %.17g gives thermal speeds %.3g to %.3g, outside the safe "
+                             "range of speeds (with a margin of %g) for the box side %.17g and "
+                             "the smallest radius %.17g; choose units nearer the system's",
+                             what, kT, slow, fast, SPEED_MARGIN, length, r_min);
+    return EDMD_OK;
+}
+
 void edmd__fill_grid(edmd_sim *sim)
 {
     edmd__grid *g = &sim->grid;

@@ -540,7 +540,9 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     edmd__put_gravity(sim, sim->gravity);
     if (check_discs(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_range(sim, msg, msg_size) != EDMD_OK ||
-        check_andersen(sim, msg, msg_size) != EDMD_OK)
+        check_andersen(sim, msg, msg_size) != EDMD_OK ||
+        (sim->rescale_kT > 0.0 &&
+         edmd__check_thermal(sim, sim->rescale_kT, "rescale kT", msg, msg_size) != EDMD_OK))
         return EDMD_ECORRUPT;
 
     /* the grid the radii and the box give, which the saved one must be */

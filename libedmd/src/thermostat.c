@@ -7,11 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The thermal speeds sqrt(kT / m) (a normal component's standard deviation) keep this
- * margin inside the safe range of speeds (edmd.h): a Maxwell draw beyond 1000 of them, or
- * the largest of many below 1/1000 of them, does not happen. */
-#define SPEED_MARGIN 1e3
-
 /* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off;
  * a disc whose scheduled event was a kick, or that now has a kick before its event, is
  * predicted again. The discs are at their own times: each is moved to now first. */
@@ -47,24 +42,15 @@ int edmd__andersen_check(const edmd_sim *sim, double kT, double rate, char *msg,
     if (!(kT > 0.0))
         return edmd__message(msg, msg_size, EDMD_EINVAL,
                              "thermostat kT = %.17g is not positive", kT);
-    double r_min = INFINITY, m_min = INFINITY, m_max = 0.0;
+    int status = edmd__check_thermal(sim, kT, "thermostat kT", msg, msg_size);
+    if (status != EDMD_OK)
+        return status;
+    double r_min = INFINITY, m_min = INFINITY;
     for (size_t i = 0; i < sim->n; ++i) {
         r_min = fmin(r_min, sim->disc[i].r);
         m_min = fmin(m_min, sim->tally[i].mass);
-        m_max = fmax(m_max, sim->tally[i].mass);
     }
-    double length = fmax(sim->box[0], sim->box[1]);
-    double fast = sqrt(kT / m_min), slow = sqrt(kT / m_max);
-    /* (the same bounds as edmd__check_range's, sim.c, with the margin) */
-    if (!(SPEED_MARGIN * fast * length <= EDMD__RANGE_MAX) ||
-        !(slow * r_min >= SPEED_MARGIN * EDMD__RANGE_MIN))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "thermostat kT = %.17g gives thermal speeds %.3g to %.3g, outside "
-                             "the safe range of speeds (with a margin of %g) for the box side "
-                             "%.17g and the smallest radius %.17g; choose units nearer the "
-                             "system's",
-                             kT, slow, fast, SPEED_MARGIN, length, r_min);
-    double tau = r_min / fast;
+    double tau = r_min / sqrt(kT / m_min);
     if (!(rate * tau <= EDMD__ANDERSEN_MAX_RATE && rate * tau >= EDMD__RANGE_MIN))
         return edmd__message(msg, msg_size, EDMD_ERANGE,
                              "thermostat rate = %.17g per disc is %.3g kicks per time %.3g a "

@@ -339,6 +339,11 @@ static void check_stops(void)
     CHECK_STATUS(edmd_set_rescale(sim, 1.0, 0.0), EDMD_EINVAL);
     CHECK_CONTAINS(edmd_last_error(sim), "collisions_per_disc");
     CHECK_STATUS(edmd_set_rescale(sim, -1.0, 1.0), EDMD_EINVAL);
+    /* speeds of a rescaling to kT = 1e250 would leave the safe range, so that the run (and a
+     * snapshot of it) could not be trusted: refused as the thermostat refuses such a kT */
+    CHECK_STATUS(edmd_set_rescale(sim, 1e250, 1.0), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "rescale kT");
+    CHECK_STATUS(edmd_set_rescale(sim, 1e-250, 1.0), EDMD_ERANGE);
     CHECK(edmd_growth_rate(sim) == 1e-2);
 
     /* the packing fraction at its known time, every disc there */

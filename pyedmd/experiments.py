@@ -1087,7 +1087,10 @@ def andersen_relaxation(n=2000, fraction=0.5, kT0=4.0, kT=1.0, rate=0.2, relax=3
         st = gas.stats()
         z.append(1.0 + (st.virial - prev.virial) / (2.0 * (st.time - prev.time) * n * kT))
         speeds.append(np.hypot(*gas.velocities.T))
-        worst = max(worst, abs(_energy_residual(st)))
+        # (the quotient form of the residual, as this experiment's report has always shown
+        # it; energy_residual's difference form differs from it in the last bits)
+        worst = max(worst, abs((st.kinetic_energy + st.dissipated_energy - st.injected_energy)
+                               / st.initial_kinetic_energy - 1.0))
         prev = st
     return {"relax_t": early["t"], "relax_K": early["K"], "z_blocks": np.array(z),
             "speeds": np.array(speeds), "identity": worst, "nu": nu, "omega": omega, "n": n,

@@ -122,7 +122,7 @@ def energy_residual(stats, initial_potential=0.0) -> float:
     bookkeeping ``stats`` (a :class:`pyedmd.Stats`): kinetic + potential + dissipated -
     injected less its value at creation, initial kinetic + ``initial_potential`` (the
     potential energy right after creation; 0 without gravity), over initial kinetic +
-    |initial_potential|; 0 for a system created without energy."""
+    the magnitude of ``initial_potential``; 0 for a system created without energy."""
     s = stats
     e0 = s.initial_kinetic_energy + initial_potential
     e = s.kinetic_energy + s.potential_energy + s.dissipated_energy - s.injected_energy

@@ -331,7 +331,9 @@ EDMD_API void edmd_get_gravity(const edmd_sim *sim, double g[2]);
 
 /* Set the relative growth rate g (1/time, finite, >= 0; 0: off) between runs. The radii
  * reached so far are kept (edmd_get_radii). Refused with gravity on (EDMD_EINVAL, naming
- * both; edmd_set_gravity likewise refuses gravity while growth is on). */
+ * both; edmd_set_gravity likewise refuses gravity while growth is on), and with EDMD_ERANGE
+ * when the speed at which the largest contact grows, g (r_i + r_j) at the current radii,
+ * times the longer box side exceeds the safe 1e100 of edmd_create. */
 EDMD_API int edmd_set_growth_rate(edmd_sim *sim, double rate);
 
 /* The relative growth rate (1/time); 0 when off (and for a NULL handle). */

@@ -43,6 +43,24 @@ int edmd__check_rescale(double kT, double collisions_per_disc, char *msg, size_t
     return EDMD_OK;
 }
 
+int edmd__check_growth_speed(const edmd_sim *sim, double rate, double scale, char *msg,
+                             size_t msg_size)
+{
+    double r_max = 0.0, length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
+    for (size_t i = 0; i < sim->n; ++i)
+        r_max = sim->disc[i].r > r_max ? sim->disc[i].r : r_max;
+    /* the collision rule gives a pair at least the contact's speed; beyond the range the
+     * pair test's squares overflow and discs pass through each other */
+    double speed = rate * 2.0 * r_max * scale;
+    if (!(speed * length <= EDMD__RANGE_MAX))
+        return edmd__message(msg, msg_size, EDMD_ERANGE,
+                             "growth rate = %.17g: the contact speed g (r_i + r_j) = %.3g times "
+                             "the box side %.17g is %.3g, above the safe %g (the collision test "
+                             "squares length x speed); choose a smaller rate",
+                             rate, speed, length, speed * length, EDMD__RANGE_MAX);
+    return EDMD_OK;
+}
+
 /* The largest radius of a small disc and of all, from the records. */
 static void largest_radii(const edmd_sim *sim, double *r_small, double *r_max)
 {
@@ -209,6 +227,8 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
                           sim->gravity[0], sim->gravity[1]);
     /* the radii reached at the old rate become the reference of the new one */
     double old = sim->growth, scale = edmd__grow_scale(sim, sim->time);
+    if ((s = edmd__check_growth_speed(sim, rate, scale, sim->err, sizeof sim->err)) != EDMD_OK)
+        return s;
     for (size_t i = 0; i < sim->n; ++i)
         sim->disc[i].r *= scale;
     sim->grow_t0 = sim->time;

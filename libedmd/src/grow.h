@@ -11,6 +11,12 @@
 int edmd__check_growth(double rate, char *msg, size_t msg_size);
 int edmd__check_rescale(double kT, double collisions_per_disc, char *msg, size_t msg_size);
 
+/* The rate against the safe range (edmd__check_range): the speed g (r_i + r_j) at which a
+ * contact grows, the radii the records' times `scale`, times the longer box side, at most
+ * EDMD__RANGE_MAX; EDMD_OK or EDMD_ERANGE with a message naming the rate. */
+int edmd__check_growth_speed(const edmd_sim *sim, double rate, double scale, char *msg,
+                             size_t msg_size);
+
 /* The internal time at which the grid must be rebuilt before a disc outgrows its cells or
  * the box (+inf without growth); O(N). */
 double edmd__grow_regrid_time(const edmd_sim *sim);

@@ -178,6 +178,8 @@ int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size);
 /* The smallest length x speed (and the smallest dimensionless factor) the safe range admits:
  * the pair test squares lengths times speeds, and products below this stay normal doubles. */
 #define EDMD__RANGE_MIN 1e-100
+/* The largest length, speed, mass and length x speed it admits. */
+#define EDMD__RANGE_MAX 1e100
 
 /* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
  * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */

@@ -234,7 +234,7 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
  * wide margin, where floating point is exact up to scale and a run at any scale inside them
  * is the unit-scale run, rescaled. */
 #define RANGE_MIN EDMD__RANGE_MIN
-#define RANGE_MAX 1e100
+#define RANGE_MAX EDMD__RANGE_MAX
 #define RANGE_ENERGY_LOG10 250.0
 
 int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size)

@@ -540,6 +540,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     edmd__put_gravity(sim, sim->gravity);
     if (check_discs(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_range(sim, msg, msg_size) != EDMD_OK ||
+        edmd__check_growth_speed(sim, sim->growth, 1.0, msg, msg_size) != EDMD_OK ||
         check_andersen(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
 

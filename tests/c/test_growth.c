@@ -443,6 +443,35 @@ static void timed(const char *name, void (*f)(void))
     fprintf(stderr, "test_growth: %s %.2f s\n", name, (double)(clock() - t0) / CLOCKS_PER_SEC);
 }
 
+/* A rate whose growing contact speed, g (r_i + r_j) at the reference radii, times the box
+ * side leaves the safe range of edmd_create is refused, naming the rate and the remedy,
+ * and leaves the rate as it was; one just inside it runs without overlap. */
+static void check_range(void)
+{
+    edmd_sim *sim = mixture(200, 1.4, 0.5, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.0, 1.0, 23);
+    if (!sim)
+        return;
+    double box[2];
+    unsigned periodic;
+    edmd_get_box(sim, box, &periodic);
+    double top = 1e100 / (2.0 * 1.4 * box[0]);
+    CHECK_STATUS(edmd_set_growth_rate(sim, 1e300), EDMD_ERANGE);
+    CHECK_CONTAINS(edmd_last_error(sim), "growth rate");
+    CHECK_CONTAINS(edmd_last_error(sim), "safe");
+    CHECK_STATUS(edmd_set_growth_rate(sim, 1.01 * top), EDMD_ERANGE);
+    CHECK(edmd_growth_rate(sim) == 0.0);
+    CHECK_STATUS(edmd_set_growth_rate(sim, 0.5 * top), EDMD_OK);
+    edmd_stop stop = edmd_default_stop();
+    edmd_stop_reason why;
+    stop.use_events = 1;
+    stop.events = 2000;
+    int st = edmd_run(sim, &stop, &why);
+    CHECK_MSG(st == EDMD_OK || st == EDMD_ERANGE || st == EDMD_EJAMMED, "%s",
+              edmd_last_error(sim));
+    CHECK_MSG(min_gap(sim) > -1e-9, "gap %.3g", min_gap(sim));
+    edmd_free(sim);
+}
+
 static void compression_periodic(void) { check_compression(EDMD_PERIODIC_X | EDMD_PERIODIC_Y); }
 static void compression_walls(void) { check_compression(0); }
 
@@ -454,7 +483,7 @@ int main(int argc, char **argv)
     } parts[] = {{"pair_times", check_pair_times}, {"compression_periodic", compression_periodic},
                  {"compression_walls", compression_walls}, {"big_disc", check_big_disc},
                  {"energy", check_energy}, {"snapshot", check_snapshot}, {"stops", check_stops},
-                 {"outgrown", check_outgrown}};
+                 {"outgrown", check_outgrown}, {"range", check_range}};
     for (size_t k = 0; k < sizeof parts / sizeof parts[0]; ++k)
         if (argc < 2 || strcmp(argv[1], parts[k].name) == 0)
             timed(parts[k].name, parts[k].f);

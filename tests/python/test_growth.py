@@ -92,6 +92,21 @@ def test_bad_values_are_named():
         gas.compress()
 
 
+def test_rate_out_of_the_safe_range_is_refused():
+    # g (r_i + r_j) L above 1e100: the collision rule's speeds overflow the pair test (discs
+    # overlapped by 30 % of their contact distance within 1000 events at g = 1e300)
+    gas = ex.growth_gas(200, 0.3, seed=1)
+    top = 1e100 / (2.0 * gas.radii.max() * max(gas.box))
+    with pytest.raises(pyedmd.errors.OutOfRangeError, match="growth rate"):
+        gas.growth_rate = 1e300
+    with pytest.raises(pyedmd.errors.OutOfRangeError, match="smaller rate"):
+        gas.compress(fraction=0.6, rate=2.0 * top)
+    assert gas.growth_rate == 0.0
+    gas.growth_rate = 0.5 * top
+    gas.run(events=1000)
+    assert gas.max_overlap < 1e-9
+
+
 def test_toml_growth_section(tmp_path):
     text = """
 seed = 3

@@ -349,6 +349,16 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                           "jammed (a closed chain of touching discs, a Zeno squeeze): leave gaps",
                           edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION,
                           scale, involved, list);
+    /* growing discs that jam have simply reached their densest state: the remedy is a stop */
+    if (sim->growing)
+        return edmd__fail(sim, EDMD_EJAMMED,
+                          "no progress at t = %.17g: %llu events advanced the time by %.3g, "
+                          "less than %.3g of the time scale %.3g; %zu discs collided (discs %s): "
+                          "the growing discs have jammed at packing fraction %.6f; stop the "
+                          "growth before, at a reduced pressure (e.g. 1000) or a lower packing "
+                          "fraction",
+                          edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION,
+                          scale, involved, list, edmd__grow_packing(sim, sim->time));
     return edmd__fail(sim, EDMD_EJAMMED,
                       "no progress at t = %.17g: %llu events advanced the time by %.3g, less "
                       "than %.3g of the time scale %.3g (mean radius over rms speed); %zu discs "

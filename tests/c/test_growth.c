@@ -398,6 +398,7 @@ static void check_outgrown(void)
     edmd_sim *sim = NULL;
     CHECK_STATUS(edmd_create(&d, &sim, NULL, 0), EDMD_OK);
     CHECK_STATUS(edmd_set_growth_rate(sim, 1.0), EDMD_OK);
+    CHECK_STATUS(edmd_set_rescale(sim, 1.0, 1.0), EDMD_OK);
     edmd_stop stop = edmd_default_stop();
     stop.use_until = 1;
     stop.until = 10.0;
@@ -472,6 +473,26 @@ static void check_range(void)
     edmd_free(sim);
 }
 
+/* Growth (rescaled) into a jam with no pressure criterion ends in EDMD_EJAMMED, whose
+ * message names the packing fraction reached and the remedy, a reduced pressure stop. */
+static void check_jam(void)
+{
+    edmd_sim *sim = mixture(200, 1.0, 0.5, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.0, 1.0, 25);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_growth_rate(sim, 1.0), EDMD_OK);
+    CHECK_STATUS(edmd_set_rescale(sim, 1.0, 1.0), EDMD_OK);
+    edmd_stop stop = edmd_default_stop();
+    edmd_stop_reason why;
+    stop.use_packing_fraction = 1;
+    stop.packing_fraction = 0.9;
+    CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_EJAMMED);
+    CHECK_CONTAINS(edmd_last_error(sim), "reduced pressure");
+    CHECK_CONTAINS(edmd_last_error(sim), "packing fraction 0.");
+    CHECK(edmd_packing_fraction(sim) < 0.9);
+    edmd_free(sim);
+}
+
 static void compression_periodic(void) { check_compression(EDMD_PERIODIC_X | EDMD_PERIODIC_Y); }
 static void compression_walls(void) { check_compression(0); }
 
@@ -483,7 +504,8 @@ int main(int argc, char **argv)
     } parts[] = {{"pair_times", check_pair_times}, {"compression_periodic", compression_periodic},
                  {"compression_walls", compression_walls}, {"big_disc", check_big_disc},
                  {"energy", check_energy}, {"snapshot", check_snapshot}, {"stops", check_stops},
-                 {"outgrown", check_outgrown}, {"range", check_range}};
+                 {"outgrown", check_outgrown}, {"range", check_range},
+                 {"jam", check_jam}};
     for (size_t k = 0; k < sizeof parts / sizeof parts[0]; ++k)
         if (argc < 2 || strcmp(argv[1], parts[k].name) == 0)
             timed(parts[k].name, parts[k].f);

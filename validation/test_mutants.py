@@ -39,7 +39,7 @@ def _entry(**kw):
 
 @pytest.mark.parametrize("change, message", [
     (dict(find="no such text anywhere"), "occurs 0 times"),
-    (dict(find="mi + mj"), None),  # occurs once: fine
+    (dict(find="double mu = mi * (mj / msum);"), None),  # occurs once: fine
     (dict(find="dx[0]"), "occurs [0-9]+ times"),
     (dict(file="tests/c/test_run.c"), "not one of the library's sources"),
     (dict(file="libedmd/../tests/c/test_run.c"), "not one of the library's sources"),

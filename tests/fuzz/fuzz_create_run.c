@@ -15,12 +15,13 @@
  *     one big disc), velocities (sometimes absent, huge or tiny), restitution / wall
  *     restitution / tangential factor / t_c; one value in eight is a special one (NaN, +-inf,
  *     -0, 1e308, denormal, raw bits...), and one disc may be pushed onto a wall, across it or
- *     onto a special value.
+ *     onto a special value; sometimes gravity (edmd_def.gravity).
  *   After edmd_create (which must either succeed or fail with a code and a message): the
  *   documented NULL arguments (EDMD_EINVAL, state untouched); up to three runs, each bounded
  *   by the events criterion (at most 6000 events) plus optional until / collisions /
  *   mean_collisions / dissipated criteria (also absurd ones), with parameter changes between
- *   them; every getter; edmd_save (size query, too small a buffer, full) and edmd_load (round
+ *   them (gravity, growth with or without rescaling, the Andersen thermostat switched on, off
+ *   or changed; the packing-fraction and reduced-pressure criteria); every getter; edmd_save (size query, too small a buffer, full) and edmd_load (round
  *   trip, truncated, one byte flipped); edmd_clone; and a continuation of the original, the
  *   restored and the cloned handle, which must agree bit for bit (edmd_state_hash).
  *
@@ -171,6 +172,67 @@ static int finite_array(const double *a, size_t n)
     return 1;
 }
 
+/* The energy identity's left side, kinetic + potential + dissipated - injected, which stays
+ * initial kinetic + initial potential energy from creation on (edmd.h, edmd_stats); *scale
+ * gets the sum of the magnitudes of its terms, the size of its round-off. */
+static double energy_balance(const edmd_sim *sim, double *scale)
+{
+    edmd_stats st;
+    edmd_get_stats(sim, &st);
+    *scale = fabs(st.kinetic_energy) + fabs(st.potential_energy) + fabs(st.dissipated_energy) +
+             fabs(st.injected_energy);
+    return st.kinetic_energy + st.potential_energy + st.dissipated_energy - st.injected_energy;
+}
+
+/* The balance at creation and the largest term magnitude seen since (for the tolerance):
+ * checked after every run and every setter of the created system, when g_sane. */
+static double g_balance, g_balance_scale;
+
+static void check_balance(const edmd_sim *sim, const char *when)
+{
+    if (!g_sane || !g_consistent)
+        return;
+    double scale, e = energy_balance(sim, &scale);
+    g_balance_scale = scale > g_balance_scale ? scale : g_balance_scale;
+    double tol = 1e-9 * g_balance_scale + 1e-300;
+    ORACLE(fabs(e - g_balance) <= tol,
+           "%s: kinetic + potential + dissipated - injected = %.17g, at creation %.17g "
+           "(difference %.3g, tolerance %.3g)", when, e, g_balance, e - g_balance, tol);
+}
+
+/* After a successful run: no two discs (the radii of the current time, nearest periodic
+ * images) overlap, and none crosses a wall, beyond 1e-6 of the contact distance (the
+ * round-off of many parabolic or growing flights; edmd_create's own slack is 1e-9). */
+static void check_no_overlap(const edmd_sim *sim, size_t n)
+{
+    if (!g_sane || n > MAX_N)
+        return;
+    double pos[2 * MAX_N], rad[MAX_N], box[2];
+    unsigned periodic;
+    edmd_get_positions(sim, pos);
+    edmd_get_radii(sim, rad);
+    edmd_get_box(sim, box, &periodic);
+    for (size_t i = 0; i < n; ++i) {
+        for (int a = 0; a < 2; ++a)
+            if (!(periodic & (1u << a)))
+                ORACLE(pos[2 * i + a] - rad[i] >= -1e-6 * rad[i] &&
+                           pos[2 * i + a] + rad[i] <= box[a] + 1e-6 * rad[i],
+                       "disc %zu (r %.17g) at %c = %.17g crosses a wall of [0, %.17g]", i, rad[i],
+                       a ? 'y' : 'x', pos[2 * i + a], box[a]);
+        for (size_t j = 0; j < i; ++j) {
+            double d[2];
+            for (int a = 0; a < 2; ++a) {
+                d[a] = pos[2 * j + a] - pos[2 * i + a];
+                if (periodic & (1u << a))
+                    d[a] -= box[a] * floor(d[a] / box[a] + 0.5);
+            }
+            double R = rad[i] + rad[j], dist = hypot(d[0], d[1]);
+            ORACLE(dist >= R * (1.0 - 1e-6), "discs %zu and %zu overlap after a run: distance "
+                   "%.17g, contact %.17g (relative %.3g)", i, j, dist, R, 1.0 - dist / R);
+        }
+    }
+}
+
 static void check_message(int status, const char *msg, size_t msg_size, const char *what)
 {
     /* a code the library knows (its status table, not the highest code when this was written) */
@@ -210,6 +272,41 @@ static void read_state(const edmd_sim *sim, size_t n)
     edmd_get_params(sim, NULL, NULL, NULL, NULL);
     edmd_stats st;
     edmd_get_stats(sim, &st);
+    double g[2], akT = -1.0, arate = -1.0;
+    edmd_get_gravity(sim, g);
+    edmd_get_andersen(sim, &akT, &arate);
+    edmd_get_andersen(sim, NULL, NULL);
+    double growth = edmd_growth_rate(sim), phi = edmd_packing_fraction(sim);
+    ORACLE((akT == 0.0 && arate == 0.0) || (akT > 0.0 && arate > 0.0 && isfinite(akT) &&
+                                            isfinite(arate)),
+           "thermostat kT %.17g, rate %.17g: both 0 (off) or both > 0", akT, arate);
+    ORACLE(growth >= 0.0 && isfinite(growth), "growth rate %.17g", growth);
+    ORACLE(isfinite(g[0]) && isfinite(g[1]), "gravity (%.17g, %.17g)", g[0], g[1]);
+    ORACLE(growth == 0.0 || (g[0] == 0.0 && g[1] == 0.0),
+           "growth %.17g together with gravity (%.17g, %.17g)", growth, g[0], g[1]);
+    if (g_sane && g_consistent) {
+        /* phi = sum pi r^2 / (Lx Ly) at the current time; P = -sum m g.x over the unwrapped
+         * centres (edmd.h) */
+        int64_t *img = malloc(2 * n * sizeof *img);
+        if (!img)
+            abort();
+        edmd_get_images(sim, img);
+        double cover = 0.0, pot = 0.0, pot_scale = 0.0;
+        for (size_t k = 0; k < n; ++k) {
+            cover += 3.14159265358979323846 * rad[k] * rad[k];
+            for (int a = 0; a < 2; ++a) {
+                double x = pos[2 * k + a] + (double)img[2 * k + a] * box[a];
+                pot -= mas[k] * g[a] * x;
+                pot_scale += fabs(mas[k] * g[a] * x);
+            }
+        }
+        free(img);
+        cover /= box[0] * box[1];
+        ORACLE(fabs(phi - cover) <= 1e-12 * cover, "packing fraction %.17g, sum of the radii "
+               "gives %.17g", phi, cover);
+        ORACLE(fabs(st.potential_energy - pot) <= 1e-9 * pot_scale,
+               "potential energy %.17g, -sum m g.x gives %.17g", st.potential_energy, pot);
+    }
     ORACLE(st.time == edmd_time(sim) || (isnan(st.time) && isnan(edmd_time(sim))),
            "stats time %.17g != edmd_time %.17g", st.time, edmd_time(sim));
     uint64_t sum_c = 0, sum_w = 0;
@@ -266,10 +363,128 @@ static void make_stop(fsrc *s, const edmd_sim *sim, edmd_stop *st)
         st->use_dissipated = 1;
         st->dissipated = num(s, 0.0, 1.0);
     }
+    if (f & 0x10) {
+        unsigned g = u8(s);
+        if (g & 1) {
+            st->use_packing_fraction = 1;
+            st->packing_fraction = num(s, 0.0, 0.95);
+        }
+        if (g & 2) {
+            st->use_reduced_pressure = 1;
+            st->reduced_pressure = num(s, 0.0, 60.0);
+        }
+    }
     /* no events criterion: only when no other criterion is on either (ENOSTOP), so that
      * every run stays bounded */
-    if ((f & 0xC0) == 0xC0 && !(f & 0x0F))
+    if ((f & 0xC0) == 0xC0 && !(f & 0x1F))
         st->use_events = 0;
+}
+
+/* A gravity component: often 0, mostly in [-20, 20], sometimes special. */
+static double gravity_value(fsrc *s)
+{
+    unsigned sel = u8(s);
+    if (sel < 64)
+        return 0.0;
+    if (sel < 224)
+        return -20.0 + 40.0 * ((double)u16(s) / 65535.0);
+    if (sel < 240)
+        return specials[sel - 224];
+    return raw_double(s);
+}
+
+/* A change of gravity, growth, rescaling or the thermostat between runs, read once and made
+ * the same way on every handle it is given to. */
+typedef struct feature_change {
+    unsigned what; /* 1 gravity, 2 growth rate, 4 rescaling, 8 thermostat */
+    double g[2], growth, rescale_kT, rescale_every, kT, rate;
+    uint64_t seed;
+} feature_change;
+
+static void read_change(fsrc *s, unsigned what, feature_change *c)
+{
+    memset(c, 0, sizeof *c);
+    c->what = what;
+    if (what & 1) {
+        c->g[0] = gravity_value(s);
+        c->g[1] = gravity_value(s);
+    }
+    if (what & 2)
+        c->growth = u8(s) < 64 ? 0.0 : num(s, 0.0, 2.0);
+    if (what & 4) {
+        c->rescale_kT = u8(s) < 64 ? 0.0 : num(s, 0.0, 5.0);
+        c->rescale_every = num(s, 0.0, 10.0);
+    }
+    if (what & 8) {
+        c->rate = u8(s) < 64 ? 0.0 : num(s, 0.0, 50.0);
+        c->kT = num(s, 0.0, 5.0);
+        c->seed = u16(s);
+    }
+}
+
+static void check_refusal(const edmd_sim *sim, int status, const char *what)
+{
+    check_message(status, NULL, 0, what);
+    ORACLE(edmd_last_error(sim)[0] != '\0', "%s refused with %d but no message", what, status);
+}
+
+/* A refused setter left a message and its getter's value alone; an accepted one stored the
+ * value; neither breaks the energy identity (a change of gravity is booked as injected). */
+static int apply_change(edmd_sim *sim, const feature_change *c)
+{
+    int sum = 0;
+    if (c->what & 1) {
+        double before[2], after[2];
+        edmd_get_gravity(sim, before);
+        int st = edmd_set_gravity(sim, c->g);
+        edmd_get_gravity(sim, after);
+        const double *want = st == EDMD_OK ? c->g : before;
+        ORACLE(after[0] == want[0] && after[1] == want[1],
+               "set_gravity(%.17g, %.17g) -> %d: gravity now (%.17g, %.17g)", c->g[0], c->g[1],
+               st, after[0], after[1]);
+        if (st != EDMD_OK)
+            check_refusal(sim, st, "edmd_set_gravity");
+        if (st == EDMD_OK)
+            g_sane = g_sane && sane_value(c->g[0]) && sane_value(c->g[1]);
+        sum = 31 * sum + st;
+    }
+    if (c->what & 2) {
+        double before = edmd_growth_rate(sim);
+        int st = edmd_set_growth_rate(sim, c->growth);
+        double after = edmd_growth_rate(sim);
+        ORACLE(after == (st == EDMD_OK ? c->growth : before),
+               "set_growth_rate(%.17g) -> %d: rate now %.17g", c->growth, st, after);
+        if (st != EDMD_OK)
+            check_refusal(sim, st, "edmd_set_growth_rate");
+        sum = 31 * sum + st;
+    }
+    if (c->what & 4) {
+        int st = edmd_set_rescale(sim, c->rescale_kT, c->rescale_every);
+        if (st != EDMD_OK)
+            check_refusal(sim, st, "edmd_set_rescale");
+        else
+            g_sane = g_sane && sane_value(c->rescale_kT);
+        sum = 31 * sum + st;
+    }
+    if (c->what & 8) {
+        double kT0, rate0, kT1, rate1;
+        edmd_get_andersen(sim, &kT0, &rate0);
+        int st = edmd_set_andersen(sim, c->kT, c->rate, c->seed);
+        edmd_get_andersen(sim, &kT1, &rate1);
+        if (st != EDMD_OK) {
+            check_refusal(sim, st, "edmd_set_andersen");
+            ORACLE(kT1 == kT0 && rate1 == rate0, "a refused set_andersen changed it");
+        } else if (c->rate == 0.0) {
+            ORACLE(kT1 == 0.0 && rate1 == 0.0, "thermostat off reads (%.17g, %.17g)", kT1, rate1);
+        } else {
+            ORACLE(kT1 == c->kT && rate1 == c->rate, "set_andersen(%.17g, %.17g) reads (%.17g, "
+                   "%.17g)", c->kT, c->rate, kT1, rate1);
+            g_sane = g_sane && sane_value(c->kT);
+        }
+        sum = 31 * sum + st;
+    }
+    check_balance(sim, "after a setter");
+    return sum;
 }
 
 /* One bounded run with every guarantee checked. Returns the status. */
@@ -284,13 +499,18 @@ static int checked_run(edmd_sim *sim, const edmd_stop *st, size_t n)
     int status = edmd_run(sim, st, &why);
     edmd_get_stats(sim, &after);
     if (!st->use_events && !st->use_until && !st->use_collisions && !st->use_mean_collisions &&
-        !st->use_dissipated) {
+        !st->use_dissipated && !st->use_packing_fraction && !st->use_reduced_pressure) {
         ORACLE(status == EDMD_ENOSTOP, "run without criteria returned %d", status);
     }
+    /* growth: a box that can no longer hold the grid (EGRID) or the discs (EBOX) */
+    int growing = edmd_growth_rate(sim) > 0.0;
     ORACLE(status == EDMD_OK || status == EDMD_ESTOP || status == EDMD_ENOSTOP ||
-               status == EDMD_ECOLLAPSE || status == EDMD_EJAMMED || status == EDMD_ERANGE,
+               status == EDMD_ECOLLAPSE || status == EDMD_EJAMMED || status == EDMD_ERANGE ||
+               (growing && (status == EDMD_EGRID || status == EDMD_EBOX)),
            "edmd_run returned %d (%s): %s", status, edmd_strerror(status),
            edmd_last_error(sim));
+    if (status != EDMD_OK)
+        check_message(status, NULL, 0, "edmd_run");
     if (status != EDMD_OK) {
         ORACLE(edmd_last_error(sim)[0] != '\0', "edmd_run failed with %d but no message",
                status);
@@ -299,8 +519,15 @@ static int checked_run(edmd_sim *sim, const edmd_stop *st, size_t n)
     if (status == EDMD_ESTOP || status == EDMD_ENOSTOP)
         ORACLE(edmd_state_hash(sim) == h0, "a rejected run changed the state");
     if (status == EDMD_OK) {
-        ORACLE(why >= EDMD_STOP_UNTIL && why <= EDMD_STOP_INTERRUPTED, "stop reason %d",
+        ORACLE(why >= EDMD_STOP_UNTIL && why <= EDMD_STOP_REDUCED_PRESSURE, "stop reason %d",
                (int)why);
+        ORACLE(why != EDMD_STOP_PACKING_FRACTION || (st->use_packing_fraction &&
+               edmd_packing_fraction(sim) >= st->packing_fraction * (1.0 - 1e-12)),
+               "stopped by packing fraction %.17g at %.17g", st->packing_fraction,
+               edmd_packing_fraction(sim));
+        ORACLE(why != EDMD_STOP_REDUCED_PRESSURE || st->use_reduced_pressure,
+               "stopped by the reduced pressure, not asked for");
+        check_no_overlap(sim, n);
         if (st->use_events)
             ORACLE(after.n_events - before.n_events <= st->events,
                    "run did %llu events, limit %llu",
@@ -321,6 +548,7 @@ static int checked_run(edmd_sim *sim, const edmd_stop *st, size_t n)
                after.time);
     ORACLE(after.n_events >= before.n_events, "event count went back");
     read_state(sim, n);
+    check_balance(sim, "after a run");
     return status;
 }
 
@@ -385,6 +613,15 @@ static void check_snapshot_and_clone(fsrc *s, edmd_sim *sim, size_t n)
     ORACLE(edmd_clone(sim, &twin) == EDMD_OK && twin, "clone failed");
     ORACLE(edmd_state_hash(twin) == edmd_state_hash(sim), "clone hash differs");
 
+    /* sometimes gravity, growth, rescaling or the thermostat change on all three first */
+    unsigned what = u8(s);
+    if (what & 0xF0) {
+        feature_change fc;
+        read_change(s, what >> 4, &fc);
+        int sa = apply_change(sim, &fc), sb = apply_change(back, &fc), sc = apply_change(twin, &fc);
+        ORACLE(sa == sb && sa == sc, "the same change on the original, restored and clone: "
+               "%d, %d, %d", sa, sb, sc);
+    }
     edmd_stop st;
     make_stop(s, sim, &st);
     int a = edmd_run(sim, &st, NULL);
@@ -520,15 +757,18 @@ static void print_def(const edmd_def *d)
     print_double("def.wall_restitution", d->wall_restitution);
     print_double("def.wall_tangential", d->wall_tangential);
     print_double("def.tc", d->tc);
+    print_double("def.gravity[0]", d->gravity[0]);
+    print_double("def.gravity[1]", d->gravity[1]);
 }
 
 static void print_stop(const edmd_stop *st)
 {
     fprintf(stderr, "    /* run: events %d %llu, until %d %a (%.17g), collisions %d %llu, mean %d %.17g, "
-           "dissipated %d %.17g */\n",
+           "dissipated %d %.17g, packing fraction %d %.17g, reduced pressure %d %.17g */\n",
            st->use_events, (unsigned long long)st->events, st->use_until, st->until, st->until,
            st->use_collisions, (unsigned long long)st->collisions, st->use_mean_collisions,
-           st->mean_collisions, st->use_dissipated, st->dissipated);
+           st->mean_collisions, st->use_dissipated, st->dissipated, st->use_packing_fraction,
+           st->packing_fraction, st->use_reduced_pressure, st->reduced_pressure);
 }
 
 static void fuzz_create(fsrc *s)
@@ -645,6 +885,10 @@ static void fuzz_create(fsrc *s)
     def.wall_restitution = unit(s);
     def.wall_tangential = unit(s);
     def.tc = tc_value(s);
+    if ((flags2 >> 6) == 3) {
+        def.gravity[0] = gravity_value(s);
+        def.gravity[1] = gravity_value(s);
+    }
 
     /* message buffers: normal, none, one byte, a few bytes */
     static const size_t msg_sizes[4] = {sizeof msg, 0, 1, 7};
@@ -653,7 +897,8 @@ static void fuzz_create(fsrc *s)
     memset(msg, 'x', sizeof msg);
     if (getenv("EDMD_FUZZ_VERBOSE"))
         print_def(&def);
-    g_sane = sane_value(def.box[0]) && sane_value(def.box[1]) && sane_value(def.radius);
+    g_sane = sane_value(def.box[0]) && sane_value(def.box[1]) && sane_value(def.radius) &&
+             sane_value(def.gravity[0]) && sane_value(def.gravity[1]);
     for (size_t k = 0; k < n; ++k) {
         if (def.radii)
             g_sane = g_sane && sane_value(def.radii[k]);
@@ -672,6 +917,20 @@ static void fuzz_create(fsrc *s)
     }
     ORACLE(sim != NULL, "edmd_create returned OK and NULL");
     ORACLE(edmd_time(sim) == 0.0, "time at creation %.17g", edmd_time(sim));
+    {
+        double g[2];
+        edmd_get_gravity(sim, g);
+        ORACLE(g[0] == def.gravity[0] && g[1] == def.gravity[1], "gravity (%.17g, %.17g) at "
+               "creation reads (%.17g, %.17g)", def.gravity[0], def.gravity[1], g[0], g[1]);
+        edmd_stats st;
+        edmd_get_stats(sim, &st);
+        ORACLE(st.dissipated_energy == 0.0 && st.injected_energy == 0.0,
+               "dissipated %.17g, injected %.17g at creation", st.dissipated_energy,
+               st.injected_energy);
+        g_balance = st.initial_kinetic_energy + st.potential_energy;
+        g_balance_scale = 0.0;
+        check_balance(sim, "at creation");
+    }
     {
         /* the caller's values come back in the caller's order */
         double *r = malloc(n * sizeof *r), *ms = malloc(n * sizeof *ms), *p = malloc(2 * n * sizeof *p);
@@ -727,6 +986,11 @@ static void fuzz_create(fsrc *s)
         }
         if (change & 8)
             edmd_interrupt(sim); /* cleared when the run starts */
+        if (change & 0xF0) {
+            feature_change fc;
+            read_change(s, change >> 4, &fc);
+            apply_change(sim, &fc);
+        }
         edmd_stop st;
         make_stop(s, sim, &st);
         checked_run(sim, &st, n);

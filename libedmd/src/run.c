@@ -675,7 +675,9 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         double t = edmd__queue_key(&sim->queue, i);
         if (t > horizon) {
             double end = g.until < g.packing ? g.until : g.packing;
-            if (t > end) {
+            /* a rebuild due before the end comes first: a run must not end with the discs
+             * grown out of their cells (edmd_load refuses such a state) */
+            if (t > end && !(g.regrid < end)) {
                 edmd__sync_all(sim, end);
                 reason = end == g.until ? EDMD_STOP_UNTIL : EDMD_STOP_PACKING_FRACTION;
                 break;

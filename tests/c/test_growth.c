@@ -446,6 +446,64 @@ static void timed(const char *name, void (*f)(void))
 static void compression_periodic(void) { check_compression(EDMD_PERIODIC_X | EDMD_PERIODIC_Y); }
 static void compression_walls(void) { check_compression(0); }
 
+/* A run that ends (until, packing fraction) after the time the grid was due to be rebuilt
+ * rebuilds it first: its snapshot then loads (edmd_load refuses discs grown out of their
+ * cells), and the restored handle goes on as the original. Discs at rest on a square lattice
+ * have no event until they touch, so every end falls after any rebuild due before it. */
+static void check_end_after_regrid(void)
+{
+    double pos[32];
+    for (int k = 0; k < 16; ++k) {
+        pos[2 * k] = 1.0 + 2.0 * (k % 4);
+        pos[2 * k + 1] = 1.0 + 2.0 * (k / 4);
+    }
+    edmd_def d = edmd_default_def();
+    d.n = 16;
+    d.positions = pos;
+    d.radius = 0.5;
+    d.box[0] = d.box[1] = 8.0;
+    d.periodic = EDMD_PERIODIC_X | EDMD_PERIODIC_Y;
+    edmd_sim *sim = NULL;
+    if (!CHECK_STATUS(edmd_create(&d, &sim, NULL, 0), EDMD_OK))
+        return;
+    CHECK_STATUS(edmd_set_growth_rate(sim, 0.1), EDMD_OK);
+    int refused = 0, runs = 0;
+    for (int k = 1; edmd_packing_fraction(sim) < 0.7; ++k, ++runs) {
+        edmd_stop stop = edmd_default_stop();
+        if (k % 2) {
+            stop.use_until = 1;
+            stop.until = edmd_time(sim) + 0.05;
+        } else {
+            stop.use_packing_fraction = 1;
+            stop.packing_fraction = edmd_packing_fraction(sim) + 0.01;
+        }
+        edmd_stop_reason why = EDMD_STOP_NONE;
+        if (!CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_OK))
+            break;
+        CHECK(why == (k % 2 ? EDMD_STOP_UNTIL : EDMD_STOP_PACKING_FRACTION));
+        size_t size = 0;
+        CHECK_STATUS(edmd_save(sim, NULL, &size), EDMD_OK);
+        unsigned char *buf = malloc(size);
+        if (!CHECK(buf != NULL) || !CHECK_STATUS(edmd_save(sim, buf, &size), EDMD_OK)) {
+            free(buf);
+            break;
+        }
+        edmd_sim *back = NULL;
+        char msg[512] = "";
+        if (edmd_load(buf, size, &back, msg, sizeof msg) != EDMD_OK) {
+            if (!refused++)
+                CHECK_MSG(0, "run %d (t = %.17g, packing fraction %.6f): snapshot refused: %s",
+                          k, edmd_time(sim), edmd_packing_fraction(sim), msg);
+        } else {
+            CHECK(edmd_state_hash(back) == edmd_state_hash(sim));
+        }
+        edmd_free(back);
+        free(buf);
+    }
+    CHECK_MSG(refused == 0, "%d of %d snapshots refused", refused, runs);
+    edmd_free(sim);
+}
+
 int main(int argc, char **argv)
 {
     static const struct {
@@ -454,7 +512,7 @@ int main(int argc, char **argv)
     } parts[] = {{"pair_times", check_pair_times}, {"compression_periodic", compression_periodic},
                  {"compression_walls", compression_walls}, {"big_disc", check_big_disc},
                  {"energy", check_energy}, {"snapshot", check_snapshot}, {"stops", check_stops},
-                 {"outgrown", check_outgrown}};
+                 {"outgrown", check_outgrown}, {"end_after_regrid", check_end_after_regrid}};
     for (size_t k = 0; k < sizeof parts / sizeof parts[0]; ++k)
         if (argc < 2 || strcmp(argv[1], parts[k].name) == 0)
             timed(parts[k].name, parts[k].f);

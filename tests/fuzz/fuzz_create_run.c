@@ -433,6 +433,10 @@ static void check_refusal(const edmd_sim *sim, int status, const char *what)
 static int apply_change(edmd_sim *sim, const feature_change *c)
 {
     int sum = 0;
+    if (getenv("EDMD_FUZZ_VERBOSE"))
+        fprintf(stderr, "    /* change %u: gravity (%a, %a), growth %a, rescale %a every %a, "
+                "andersen kT %a rate %a seed %llu */\n", c->what, c->g[0], c->g[1], c->growth,
+                c->rescale_kT, c->rescale_every, c->kT, c->rate, (unsigned long long)c->seed);
     if (c->what & 1) {
         double before[2], after[2];
         edmd_get_gravity(sim, before);
@@ -498,6 +502,9 @@ static int checked_run(edmd_sim *sim, const edmd_stop *st, size_t n)
     edmd_stop_reason why = (edmd_stop_reason)99;
     int status = edmd_run(sim, st, &why);
     edmd_get_stats(sim, &after);
+    if (getenv("EDMD_FUZZ_VERBOSE"))
+        fprintf(stderr, "    /* run -> %d, why %d, time %.17g: %s */\n", status, (int)why,
+                after.time, edmd_last_error(sim));
     if (!st->use_events && !st->use_until && !st->use_collisions && !st->use_mean_collisions &&
         !st->use_dissipated && !st->use_packing_fraction && !st->use_reduced_pressure) {
         ORACLE(status == EDMD_ENOSTOP, "run without criteria returned %d", status);

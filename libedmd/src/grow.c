@@ -207,10 +207,17 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
                           "edmd_set_growth_rate: growth (rate %.17g) together with gravity "
                           "(%.17g, %.17g) is not supported: switch gravity off first", rate,
                           sim->gravity[0], sim->gravity[1]);
-    /* the radii reached at the old rate become the reference of the new one */
-    double old = sim->growth, scale = edmd__grow_scale(sim, sim->time);
-    for (size_t i = 0; i < sim->n; ++i)
+    /* the radii reached at the old rate become the reference of the new one; a refusal
+     * restores the old reference exactly, as the kept grid's margin is relative to it */
+    double old = sim->growth, old_t0 = sim->grow_t0, scale = edmd__grow_scale(sim, sim->time);
+    double *ref = malloc(sim->n * sizeof *ref);
+    if (!ref)
+        return edmd__fail(sim, EDMD_ENOMEM, "out of memory changing the growth rate of %zu "
+                          "discs", sim->n);
+    for (size_t i = 0; i < sim->n; ++i) {
+        ref[i] = sim->disc[i].r;
         sim->disc[i].r *= scale;
+    }
     sim->grow_t0 = sim->time;
     sim->growth = rate;
     sim->growing = rate != 0.0;
@@ -218,7 +225,11 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
     if (s != EDMD_OK) {
         sim->growth = old;
         sim->growing = old != 0.0;
+        sim->grow_t0 = old_t0;
+        for (size_t i = 0; i < sim->n; ++i)
+            sim->disc[i].r = ref[i];
     }
+    free(ref);
     return s;
 }
 

@@ -432,6 +432,27 @@ static void check_outgrown(void)
         CHECK_STATUS(edmd_set_growth_rate(gas4, 1.0), EDMD_OK);
         CHECK_STATUS(edmd_run(gas4, &stop, NULL), EDMD_EGRID);
         CHECK_CONTAINS(edmd_last_error(gas4), "grown too large");
+        /* a new rate refused there (the grid cannot be rebuilt) leaves the handle as it was:
+         * its snapshot loads (the radii and their reference time were once left rescaled
+         * against the old grid's margin, and edmd_load refused the snapshot) */
+        double before[4], after[4];
+        edmd_get_radii(gas4, before);
+        CHECK_STATUS(edmd_set_growth_rate(gas4, 2.0), EDMD_EGRID);
+        CHECK(edmd_growth_rate(gas4) == 1.0);
+        edmd_get_radii(gas4, after);
+        CHECK(memcmp(before, after, sizeof before) == 0);
+        size_t size = 0;
+        CHECK_STATUS(edmd_save(gas4, NULL, &size), EDMD_OK);
+        unsigned char *buf = malloc(size);
+        if (CHECK(buf != NULL) && CHECK_STATUS(edmd_save(gas4, buf, &size), EDMD_OK)) {
+            edmd_sim *back = NULL;
+            char msg[512] = "";
+            CHECK_MSG(edmd_load(buf, size, &back, msg, sizeof msg) == EDMD_OK,
+                      "the snapshot after a refused growth rate: %s", msg);
+            CHECK(back == NULL || edmd_state_hash(back) == edmd_state_hash(gas4));
+            edmd_free(back);
+        }
+        free(buf);
         edmd_free(gas4);
     }
 }

@@ -43,7 +43,10 @@ static void check_pair_times(void)
     test_rng rng;
     test_rng_seed(&rng, 17);
     int found = 0, receding_hits = 0;
-    for (int k = 0; k < 3000; ++k) {
+    /* a tenth under valgrind (tests/fuzz/valgrind.sh sets EDMD_TEST_LIGHT): the brute-force
+     * scan of 3000 pairs takes two minutes under memcheck */
+    const int pairs = getenv("EDMD_TEST_LIGHT") ? 300 : 3000;
+    for (int k = 0; k < pairs; ++k) {
         double R = 0.5 + test_rng_uniform(&rng);
         double dist = R * (1.0 + 2.0 * test_rng_uniform(&rng));
         double ang = 2.0 * CHECK_PI * test_rng_uniform(&rng);
@@ -70,8 +73,8 @@ static void check_pair_times(void)
                           (isinf(got) && isinf(edmd__pair_dt(dx, dy, dvx, dvy, R, INFINITY))),
                       "k %d", k);
     }
-    CHECK(found > 500);
-    CHECK(receding_hits > 50); /* receding centres caught by the growing contact */
+    CHECK(found > pairs / 6);
+    CHECK(receding_hits > pairs / 60); /* receding centres caught by the growing contact */
 }
 
 /* n discs, half of radius 1 and half `ratio`, at packing fraction phi in a square box, Maxwell

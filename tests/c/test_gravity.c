@@ -250,7 +250,10 @@ static int close_to(double a, double b, double scale)
 static void test_predictions(void)
 {
     long checked = 0, pairs = 0, kinds[5] = {0};
-    for (int cfg = 0; cfg < 24; ++cfg) {
+    /* a quarter under valgrind (tests/fuzz/valgrind.sh sets EDMD_TEST_LIGHT): the brute-force
+     * comparison dominates the test's minutes under memcheck; every periodic mask still */
+    const int configs = getenv("EDMD_TEST_LIGHT") ? 6 : 24;
+    for (int cfg = 0; cfg < configs; ++cfg) {
         unsigned periodic = (unsigned)(cfg % 4);
         size_t n = 150 + 20 * (size_t)cfg;
         edmd_sim *sim = gas(n, periodic, 1.0, 1.0, 100 + (uint64_t)cfg);

@@ -43,7 +43,10 @@ static void check_pair_times(void)
     test_rng rng;
     test_rng_seed(&rng, 17);
     int found = 0, receding_hits = 0;
-    for (int k = 0; k < 3000; ++k) {
+    /* a tenth under valgrind (tests/fuzz/valgrind.sh sets EDMD_TEST_LIGHT): the brute-force
+     * scan of 3000 pairs takes two minutes under memcheck */
+    const int pairs = getenv("EDMD_TEST_LIGHT") ? 300 : 3000;
+    for (int k = 0; k < pairs; ++k) {
         double R = 0.5 + test_rng_uniform(&rng);
         double dist = R * (1.0 + 2.0 * test_rng_uniform(&rng));
         double ang = 2.0 * CHECK_PI * test_rng_uniform(&rng);
@@ -70,8 +73,8 @@ static void check_pair_times(void)
                           (isinf(got) && isinf(edmd__pair_dt(dx, dy, dvx, dvy, R, INFINITY))),
                       "k %d", k);
     }
-    CHECK(found > 500);
-    CHECK(receding_hits > 50); /* receding centres caught by the growing contact */
+    CHECK(found > pairs / 6);
+    CHECK(receding_hits > pairs / 60); /* receding centres caught by the growing contact */
 }
 
 /* n discs, half of radius 1 and half `ratio`, at packing fraction phi in a square box, Maxwell
@@ -438,6 +441,27 @@ static void check_outgrown(void)
         CHECK_STATUS(edmd_set_growth_rate(gas4, 1.0), EDMD_OK);
         CHECK_STATUS(edmd_run(gas4, &stop, NULL), EDMD_EGRID);
         CHECK_CONTAINS(edmd_last_error(gas4), "grown too large");
+        /* a new rate refused there (the grid cannot be rebuilt) leaves the handle as it was:
+         * its snapshot loads (the radii and their reference time were once left rescaled
+         * against the old grid's margin, and edmd_load refused the snapshot) */
+        double before[4], after[4];
+        edmd_get_radii(gas4, before);
+        CHECK_STATUS(edmd_set_growth_rate(gas4, 2.0), EDMD_EGRID);
+        CHECK(edmd_growth_rate(gas4) == 1.0);
+        edmd_get_radii(gas4, after);
+        CHECK(memcmp(before, after, sizeof before) == 0);
+        size_t size = 0;
+        CHECK_STATUS(edmd_save(gas4, NULL, &size), EDMD_OK);
+        unsigned char *buf = malloc(size);
+        if (CHECK(buf != NULL) && CHECK_STATUS(edmd_save(gas4, buf, &size), EDMD_OK)) {
+            edmd_sim *back = NULL;
+            char msg[512] = "";
+            CHECK_MSG(edmd_load(buf, size, &back, msg, sizeof msg) == EDMD_OK,
+                      "the snapshot after a refused growth rate: %s", msg);
+            CHECK(back == NULL || edmd_state_hash(back) == edmd_state_hash(gas4));
+            edmd_free(back);
+        }
+        free(buf);
         edmd_free(gas4);
     }
 }
@@ -501,6 +525,64 @@ static void check_jam(void)
 static void compression_periodic(void) { check_compression(EDMD_PERIODIC_X | EDMD_PERIODIC_Y); }
 static void compression_walls(void) { check_compression(0); }
 
+/* A run that ends (until, packing fraction) after the time the grid was due to be rebuilt
+ * rebuilds it first: its snapshot then loads (edmd_load refuses discs grown out of their
+ * cells), and the restored handle goes on as the original. Discs at rest on a square lattice
+ * have no event until they touch, so every end falls after any rebuild due before it. */
+static void check_end_after_regrid(void)
+{
+    double pos[32];
+    for (int k = 0; k < 16; ++k) {
+        pos[2 * k] = 1.0 + 2.0 * (k % 4);
+        pos[2 * k + 1] = 1.0 + 2.0 * (k / 4);
+    }
+    edmd_def d = edmd_default_def();
+    d.n = 16;
+    d.positions = pos;
+    d.radius = 0.5;
+    d.box[0] = d.box[1] = 8.0;
+    d.periodic = EDMD_PERIODIC_X | EDMD_PERIODIC_Y;
+    edmd_sim *sim = NULL;
+    if (!CHECK_STATUS(edmd_create(&d, &sim, NULL, 0), EDMD_OK))
+        return;
+    CHECK_STATUS(edmd_set_growth_rate(sim, 0.1), EDMD_OK);
+    int refused = 0, runs = 0;
+    for (int k = 1; edmd_packing_fraction(sim) < 0.7; ++k, ++runs) {
+        edmd_stop stop = edmd_default_stop();
+        if (k % 2) {
+            stop.use_until = 1;
+            stop.until = edmd_time(sim) + 0.05;
+        } else {
+            stop.use_packing_fraction = 1;
+            stop.packing_fraction = edmd_packing_fraction(sim) + 0.01;
+        }
+        edmd_stop_reason why = EDMD_STOP_NONE;
+        if (!CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_OK))
+            break;
+        CHECK(why == (k % 2 ? EDMD_STOP_UNTIL : EDMD_STOP_PACKING_FRACTION));
+        size_t size = 0;
+        CHECK_STATUS(edmd_save(sim, NULL, &size), EDMD_OK);
+        unsigned char *buf = malloc(size);
+        if (!CHECK(buf != NULL) || !CHECK_STATUS(edmd_save(sim, buf, &size), EDMD_OK)) {
+            free(buf);
+            break;
+        }
+        edmd_sim *back = NULL;
+        char msg[512] = "";
+        if (edmd_load(buf, size, &back, msg, sizeof msg) != EDMD_OK) {
+            if (!refused++)
+                CHECK_MSG(0, "run %d (t = %.17g, packing fraction %.6f): snapshot refused: %s",
+                          k, edmd_time(sim), edmd_packing_fraction(sim), msg);
+        } else {
+            CHECK(edmd_state_hash(back) == edmd_state_hash(sim));
+        }
+        edmd_free(back);
+        free(buf);
+    }
+    CHECK_MSG(refused == 0, "%d of %d snapshots refused", refused, runs);
+    edmd_free(sim);
+}
+
 int main(int argc, char **argv)
 {
     static const struct {
@@ -510,7 +592,7 @@ int main(int argc, char **argv)
                  {"compression_walls", compression_walls}, {"big_disc", check_big_disc},
                  {"energy", check_energy}, {"snapshot", check_snapshot}, {"stops", check_stops},
                  {"outgrown", check_outgrown}, {"range", check_range},
-                 {"jam", check_jam}};
+                 {"jam", check_jam}, {"end_after_regrid", check_end_after_regrid}};
     for (size_t k = 0; k < sizeof parts / sizeof parts[0]; ++k)
         if (argc < 2 || strcmp(argv[1], parts[k].name) == 0)
             timed(parts[k].name, parts[k].f);

@@ -712,10 +712,10 @@ class Gas:
         whatever happened; the radii stay grown.
 
         Compressing beyond jamming without ``reduced_pressure`` ends in
-        :class:`~pyedmd.errors.JammedError` with ``kT``; without ``kT`` (no rescaling) the
-        jam heats up without bound and the run goes on ever more slowly towards the jamming
-        density (Ctrl-C stops it): give ``reduced_pressure`` whenever the target may lie
-        beyond jamming.
+        :class:`~pyedmd.errors.JammedError` naming the packing fraction reached: with ``kT``
+        once the time stalls, without ``kT`` (no rescaling: the jam heats up) once the reduced
+        pressure passes 1e4. Give ``reduced_pressure`` whenever the target may lie beyond
+        jamming.
         """
         if fraction is None and reduced_pressure is None:
             raise errors.NoStopError("compress() needs fraction= or reduced_pressure=",

@@ -337,11 +337,11 @@ EDMD_API void edmd_get_gravity(const edmd_sim *sim, double g[2]);
  * longer hold the grid stops the run with EDMD_EGRID, one that the discs no longer fit with
  * EDMD_EBOX. Growth into a jam with no reduced pressure stop: rescaled (edmd_set_rescale),
  * the run stops with EDMD_EJAMMED (naming the packing fraction reached) once the time stalls;
- * without rescaling every collision of the jam adds speed, the time scale shrinks as fast as
- * the time advances and the run goes on, ever more slowly, towards the jamming density
- * (200 discs at g = 1: 10^6 collisions per second of CPU, the kinetic energy up 10^10-fold)
- * until an event criterion, the end time or edmd_interrupt ends it: give a compression a
- * reduced pressure stop (or an events stop) besides its packing fraction. */
+ * without rescaling every collision of the jam adds speed, so the time never stalls: such a
+ * run stops with EDMD_EJAMMED once the reduced pressure beta P A / N over a window of
+ * max(N, 1000) collisions passes 1e4 (within about 1e-4 of the jamming density; 200 discs at
+ * g = 1 get there in about 10^6 collisions). Give a compression a reduced pressure stop of its
+ * own to end it there instead. */
 
 /* Set the relative growth rate g (1/time, finite, >= 0; 0: off) between runs. The radii
  * reached so far are kept (edmd_get_radii). Refused, the rate unchanged: not finite

@@ -235,6 +235,7 @@ typedef struct goal {
     /* the reduced pressure's window: it ends at collision count press_end */
     uint64_t press_end;
     double press_t0, press_virial0, press_k0;
+    double press_last; /* the reduced pressure of the last window (0 before one ends) */
 } goal;
 
 /* The end time in internal time: exact, as the origin has few significant bits (edmd__rebase). */
@@ -263,6 +264,14 @@ static double packing_time(const edmd_sim *sim, const edmd_stop *stop)
 
 /* The reduced pressure's window: max(N, PRESSURE_WINDOW_MIN) disc-disc collisions. */
 #define PRESSURE_WINDOW_MIN 1000u
+/* Growth into a jam without rescaling: every collision adds speed, so the no-progress guard's
+ * time scale shrinks with the time and it never fires, while the gaps h close only as 1 / (the
+ * collisions so far). Near jamming beta P A / N ~ d / h (Donev, Torquato & Stillinger, J.
+ * Comput. Phys. 202, 765 (2005)); past this value, within about 1e-4 of the jamming density,
+ * such a run (one without a reduced pressure stop of its own) ends with EDMD_EJAMMED. */
+#define JAM_PRESSURE 1e4
+/* stop_reason's answer for that jam: no edmd_stop_reason but an error (jam_error) */
+#define STOP_JAMMED ((edmd_stop_reason)100)
 
 static double kinetic_energy(const edmd_sim *sim)
 {
@@ -274,26 +283,49 @@ static double kinetic_energy(const edmd_sim *sim)
     return edmd__sum_value(&k);
 }
 
+/* Growth without rescaling and without a reduced pressure stop: JAM_PRESSURE watches it. */
+static int heating_jam(const edmd_sim *sim, const goal *g)
+{
+    return sim->growing && !(sim->rescale_kT > 0.0) && !g->stop->use_reduced_pressure;
+}
+
 static void open_pressure_window(const edmd_sim *sim, goal *g)
 {
     uint64_t window = sim->n > PRESSURE_WINDOW_MIN ? (uint64_t)sim->n : PRESSURE_WINDOW_MIN;
-    g->press_end = g->stop->use_reduced_pressure ? sim->ledger.n_collisions + window : UINT64_MAX;
+    int measured = g->stop->use_reduced_pressure || heating_jam(sim, g);
+    g->press_end = measured ? sim->ledger.n_collisions + window : UINT64_MAX;
     g->press_t0 = edmd__now(sim);
     g->press_virial0 = edmd__sum_value(&sim->ledger.virial);
-    g->press_k0 = g->stop->use_reduced_pressure ? kinetic_energy(sim) : 0.0;
+    g->press_k0 = measured ? kinetic_energy(sim) : 0.0;
 }
 
 /* At the end of a window: whether its reduced pressure beta P A / N = 1 + dW / (2 dt N kT),
  * with N kT = K (two dimensions) the mean of the kinetic energy at its ends (Allen &
- * Tildesley, Computer Simulation of Liquids, 2017, sec. 2.4), reaches the target; the next
- * window opens. */
-static int pressure_reached(const edmd_sim *sim, goal *g)
+ * Tildesley, Computer Simulation of Liquids, 2017, sec. 2.4), reaches the target
+ * (EDMD_STOP_REDUCED_PRESSURE) or, for a heating jam, JAM_PRESSURE (STOP_JAMMED, the value in
+ * g->press_last); the next window opens. */
+static edmd_stop_reason pressure_reached(const edmd_sim *sim, goal *g)
 {
     double dt = edmd__now(sim) - g->press_t0, k1 = kinetic_energy(sim);
     double dw = edmd__sum_value(&sim->ledger.virial) - g->press_virial0;
     double z = 1.0 + dw / (dt * (g->press_k0 + k1));
     open_pressure_window(sim, g);
-    return dt > 0.0 && z >= g->stop->reduced_pressure;
+    if (!(dt > 0.0))
+        return EDMD_STOP_NONE;
+    if (g->stop->use_reduced_pressure)
+        return z >= g->stop->reduced_pressure ? EDMD_STOP_REDUCED_PRESSURE : EDMD_STOP_NONE;
+    g->press_last = z;
+    return z >= JAM_PRESSURE ? STOP_JAMMED : EDMD_STOP_NONE;
+}
+
+static int jam_error(edmd_sim *sim, double z)
+{
+    return edmd__fail(sim, EDMD_EJAMMED,
+                      "the growing discs have jammed at t = %.17g, packing fraction %.6f: "
+                      "without rescaling the jam heats up without end (reduced pressure beta P "
+                      "A / N %.3g, above %g); stop the growth before, at a reduced pressure "
+                      "(e.g. 1000) or a lower packing fraction, or rescale the velocities to a kT",
+                      edmd__now(sim), edmd__grow_packing(sim, sim->time), z, JAM_PRESSURE);
 }
 
 /* edmd__rebase, keeping the internal time *t0 of the stall window where it was and the end
@@ -494,8 +526,11 @@ static inline edmd_stop_reason stop_reason(const edmd_sim *sim, goal *g)
         return EDMD_STOP_DISSIPATED;
     if (stop->use_events && l->n_events - g->events0 >= stop->events)
         return EDMD_STOP_EVENTS;
-    if (l->n_collisions >= g->press_end && pressure_reached(sim, g))
-        return EDMD_STOP_REDUCED_PRESSURE;
+    if (l->n_collisions >= g->press_end) {
+        edmd_stop_reason r = pressure_reached(sim, g);
+        if (r != EDMD_STOP_NONE)
+            return r;
+    }
     if (((l->n_events - g->events0) & (INTERRUPT_EVERY - 1)) == INTERRUPT_EVERY - 1 &&
         sim->interrupt)
         return EDMD_STOP_INTERRUPTED;
@@ -619,6 +654,7 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
     g.until = end_time(sim, stop);
     g.packing = packing_time(sim, stop);
     g.regrid = edmd__grow_regrid_time(sim);
+    g.press_last = 0.0;
     open_pressure_window(sim, &g);
     double tiny = collapse_threshold(sim);
     uint64_t next_refresh = sim->ledger.n_collisions + sim->n;
@@ -646,8 +682,13 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         goto done;
     }
     for (;;) {
-        if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE)
+        if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE) {
+            if (reason == STOP_JAMMED) {
+                reason = EDMD_STOP_NONE;
+                status = jam_error(sim, g.press_last);
+            }
             break;
+        }
         if (sim->ledger.n_events >= sim->next_reorder) {
             if (sim->n >= EDMD__REORDER_MIN_N)
                 edmd__reorder(sim);

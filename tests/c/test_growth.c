@@ -520,6 +520,34 @@ static void check_jam(void)
     CHECK_CONTAINS(edmd_last_error(sim), "packing fraction 0.");
     CHECK(edmd_packing_fraction(sim) < 0.9);
     edmd_free(sim);
+    /* without rescaling the jam heats up and the time never stalls: the reduced pressure
+     * ends it (it used to run without end); the 1:1.4 mixture, which jams sooner */
+    sim = mixture(200, 1.4, 0.5, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.0, 1.0, 25);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_growth_rate(sim, 1.0), EDMD_OK);
+    CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_EJAMMED);
+    CHECK_CONTAINS(edmd_last_error(sim), "without rescaling");
+    CHECK_CONTAINS(edmd_last_error(sim), "packing fraction 0.");
+    double phi = edmd_packing_fraction(sim);
+    CHECK_MSG(phi > 0.8 && phi < 0.9, "jammed at %.4f", phi);
+    edmd_stats st;
+    edmd_get_stats(sim, &st);
+    CHECK(st.max_overlap < 1e-9);
+    /* a reduced pressure stop of the caller's own is taken instead, above the guard's value
+     * (not under valgrind, tests/fuzz/valgrind.sh's EDMD_TEST_LIGHT: a million collisions) */
+    edmd_free(sim);
+    if (getenv("EDMD_TEST_LIGHT"))
+        return;
+    sim = mixture(200, 1.4, 0.5, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, 0.0, 1.0, 25);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_growth_rate(sim, 1.0), EDMD_OK);
+    stop.use_reduced_pressure = 1;
+    stop.reduced_pressure = 2e4;
+    CHECK_STATUS(edmd_run(sim, &stop, &why), EDMD_OK);
+    CHECK(why == EDMD_STOP_REDUCED_PRESSURE);
+    edmd_free(sim);
 }
 
 static void compression_periodic(void) { check_compression(EDMD_PERIODIC_X | EDMD_PERIODIC_Y); }

@@ -158,3 +158,12 @@ def test_growth_with_gravity_is_refused_naming_both():
         gas.growth_rate = 1e-2
     assert "growth" in str(err.value)
     assert gas.growth_rate == 0.0
+
+
+def test_compress_into_a_jam_without_rescaling_ends_with_a_jammed_error():
+    # without kT the jam heats up and its time never stalls; the reduced pressure ends it
+    gas = ex.growth_gas(200, 0.5, seed=3, ratio=1.4)
+    with pytest.raises(pyedmd.errors.JammedError, match="without rescaling"):
+        gas.compress(fraction=0.9, rate=1.0)
+    assert 0.8 < gas.packing_fraction < 0.9
+    assert gas.growth_rate == 0.0 and gas.max_overlap < 1e-9

@@ -9,20 +9,30 @@
 
 #include <stdlib.h>
 
-static edmd_sim *gas(size_t n, unsigned periodic, double xi, double xi_wall, uint64_t seed)
+/* The same for discs of radii[n] (NULL: every disc of `radius`) at packing fraction phi. */
+static inline edmd_sim *gas_of(size_t n, const double *radii, double radius, double phi,
+                        unsigned periodic, double xi, double xi_wall, uint64_t seed)
 {
     double *p = malloc(2 * n * sizeof *p), *v = malloc(2 * n * sizeof *v);
-    double L = sqrt((double)n * CHECK_PI / 0.35);
+    double area = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+        double r = radii ? radii[i] : radius;
+        area += CHECK_PI * r * r;
+    }
+    double L = radii ? sqrt(area / phi) : sqrt((double)n * CHECK_PI * radius * radius / phi);
     double region[4] = {0.0, L, 0.0, L};
     char msg[512];
     edmd_sim *sim = NULL;
-    if (CHECK(edmd_place_random(n, NULL, 1.0, region, periodic, seed, p, msg, sizeof msg) == EDMD_OK) &&
+    if (CHECK_MSG(edmd_place_random(n, radii, radius, region, periodic, seed, p, msg, sizeof msg) ==
+                      EDMD_OK,
+                  "%s", msg) &&
         CHECK(edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed, v, msg, sizeof msg) == EDMD_OK)) {
         edmd_def d = edmd_default_def();
         d.n = n;
         d.positions = p;
         d.velocities = v;
-        d.radius = 1.0;
+        d.radii = radii;
+        d.radius = radius;
         d.box[0] = d.box[1] = L;
         d.periodic = periodic;
         d.restitution = xi;
@@ -34,6 +44,11 @@ static edmd_sim *gas(size_t n, unsigned periodic, double xi, double xi_wall, uin
     free(p);
     free(v);
     return sim;
+}
+
+static inline edmd_sim *gas(size_t n, unsigned periodic, double xi, double xi_wall, uint64_t seed)
+{
+    return gas_of(n, NULL, 1.0, 0.35, periodic, xi, xi_wall, seed);
 }
 
 #endif

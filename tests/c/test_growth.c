@@ -3,6 +3,7 @@
  * the grid rebuilt around a big disc; the energy identity with growth, inelastic collisions
  * and rescaling; snapshots and clones mid-compression; the stop criteria and the refusals. */
 #include "check.h"
+#include "gas_fixture.h"
 #include "grid.h"
 #include "internal.h"
 #include "predict.h"
@@ -82,35 +83,10 @@ static void check_pair_times(void)
 static edmd_sim *mixture(size_t n, double ratio, double phi, unsigned periodic, double big,
                          double xi, uint64_t seed)
 {
-    double *p = malloc(2 * n * sizeof *p), *v = malloc(2 * n * sizeof *v);
     double *r = malloc(n * sizeof *r);
-    double area = 0.0;
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < n; ++i)
         r[i] = (i == 0 && big > 0.0) ? big : (i % 2 ? ratio : 1.0);
-        area += CHECK_PI * r[i] * r[i];
-    }
-    double L = sqrt(area / phi);
-    double region[4] = {0.0, L, 0.0, L};
-    char msg[512];
-    edmd_sim *sim = NULL;
-    if (CHECK_MSG(edmd_place_random(n, r, 0.0, region, periodic, seed, p, msg, sizeof msg) == EDMD_OK,
-                  "%s", msg) &&
-        CHECK(edmd_velocities_maxwell(n, 1.0, NULL, 1.0, seed, v, msg, sizeof msg) == EDMD_OK)) {
-        edmd_def d = edmd_default_def();
-        d.n = n;
-        d.positions = p;
-        d.velocities = v;
-        d.radii = r;
-        d.box[0] = d.box[1] = L;
-        d.periodic = periodic;
-        d.restitution = xi;
-        d.wall_restitution = xi;
-        d.tc = xi < 1.0 ? 1e-3 : 0.0;
-        int st = edmd_create(&d, &sim, msg, sizeof msg);
-        CHECK_MSG(st == EDMD_OK, "%s", msg);
-    }
-    free(p);
-    free(v);
+    edmd_sim *sim = gas_of(n, r, 0.0, phi, periodic, xi, xi, seed);
     free(r);
     return sim;
 }

@@ -17,7 +17,7 @@
  * fast variant, `test_guard 100000000` is the long one.
  * A projectile falling from 1e5, 1e7 and 1e9 length units above a bed at rest (in a box so
  * tall that the memory cap makes its cells some 1e3-1e7 radii high) hits it with overlaps below
- * 1e-9 of the contact distance: the internal time is rebased before the first collision, and
+ * 1e-9 of the contact distance (the 1e9 fall not under EDMD_TEST_LIGHT): the internal time is rebased before the first collision, and
  * no contact is predicted from further than 64 radii of travel. (Before: 7e-12, 3.8e-7 and
  * 3.3e-8; the release build takes ~4 s for the 1e9 fall, 3.5e7 look-again events.)
  */
@@ -379,10 +379,12 @@ static double late_impact(double height, double *impact)
     return st.max_overlap;
 }
 
-static void late_impacts(void)
+static void late_impacts(int light)
 {
     const double heights[3] = {1e5, 1e7, 1e9};
-    for (int k = 0; k < 3; ++k) {
+    /* the 1e9 fall is 3.5e7 look-again events on the code paths of the 1e7 one: under
+     * valgrind (EDMD_TEST_LIGHT) it would take minutes and check no other memory access */
+    for (int k = 0; k < (light ? 2 : 3); ++k) {
         double impact = 0.0, overlap = late_impact(heights[k], &impact);
         printf("projectile from %g: impact at t = %.6g, max overlap %.3g\n", heights[k],
                impact, overlap);
@@ -394,7 +396,8 @@ static void late_impacts(void)
 int main(int argc, char **argv)
 {
     uint64_t collisions = argc > 1 ? strtoull(argv[1], NULL, 10) : 1000000u;
-    if (getenv("EDMD_TEST_LIGHT") && collisions > 20000u)
+    int light = getenv("EDMD_TEST_LIGHT") != NULL;
+    if (light && collisions > 20000u)
         collisions = 20000u; /* under valgrind: the dense gases still run many guard windows */
     single_disc_criteria();
     dissipation_criteria();
@@ -407,6 +410,6 @@ int main(int argc, char **argv)
     dense_gas(0.70, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, collisions);
     dense_gas(0.89, 0, collisions);
     dense_gas(0.89, EDMD_PERIODIC_X | EDMD_PERIODIC_Y, collisions);
-    late_impacts();
+    late_impacts(light);
     return check_summary("test_guard");
 }

@@ -6,7 +6,7 @@
 #   BUILD_DIR  a CMake build directory configured with -DEDMD_BUILD_TESTS=ON (any build type;
 #              RelWithDebInfo gives the best traces). Without it, build/valgrind is configured
 #              and built here (RelWithDebInfo, tests and examples, no sanitizers).
-# Runs, each under `valgrind --leak-check=full --error-exitcode=1`:
+# Runs, each under `valgrind --leak-check=full --error-exitcode=1`, one program per core:
 #   * every C test that ctest knows in BUILD_DIR, with its own arguments, except that a count
 #     above 200000 is lowered to 200000 (memcheck is some 30-50x slower: test_ledger's 10^7
 #     collisions would take an hour);
@@ -37,22 +37,33 @@ logdir="$build/valgrind-logs"
 mkdir -p "$logdir"
 vg=(valgrind -q --leak-check=full --error-exitcode=1 --track-origins=yes)
 
+# The programs run side by side, one per core (memcheck itself is single-threaded); each
+# writes its verdict into $logdir/NAME.status, which the summary counts at the end.
+jobs=$(nproc 2>/dev/null || echo 2)
 failed=0
-passed=0
-run() { # name command...
+rm -f "$logdir"/*.status
+run_one() { # name command...
   local name=$1
   shift
   local log="$logdir/$name.log"
   local t0=$SECONDS
   if "${vg[@]}" --log-file="$log" "$@" >"$logdir/$name.out" 2>&1; then
     echo "valgrind: ok     $name ($((SECONDS - t0)) s)"
-    passed=$((passed + 1))
+    echo ok >"$logdir/$name.status"
   else
-    echo "valgrind: FAILED $name (exit status $?; $log)"
-    sed 's/^/    /' "$log" | head -n 40
-    tail -n 5 "$logdir/$name.out" | sed 's/^/    /'
-    failed=$((failed + 1))
+    local status=$?
+    { echo "valgrind: FAILED $name (exit status $status; $log)"
+      sed 's/^/    /' "$log" | head -n 40
+      tail -n 5 "$logdir/$name.out" | sed 's/^/    /'; } | cat
+    echo failed >"$logdir/$name.status"
   fi
+}
+# a stopped script stops the programs it started
+trap 'kill $(jobs -p) 2>/dev/null' EXIT
+trap 'exit 130' INT TERM
+run() { # name command...: started in the background once a core is free
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n; done
+  run_one "$@" </dev/null &
 }
 
 # 1. the C tests, as ctest would run them (EDMD_TEST_LIGHT: tests that honour it do less work)
@@ -102,5 +113,8 @@ else
   failed=$((failed + 1))
 fi
 
+wait
+passed=$(cat "$logdir"/*.status 2>/dev/null | grep -c '^ok$')
+failed=$((failed + $(cat "$logdir"/*.status 2>/dev/null | grep -c '^failed$')))
 echo "valgrind: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -144,6 +144,18 @@ def cmd_info(args) -> int:
     return 0
 
 
+def _parse_info(sub):
+    """The ``info`` command's parser, a subparser of ``sub``."""
+    p = sub.add_parser("info", help="print the versions of pyedmd, libedmd, numpy, ase, "
+                       "gsd, freud, ovito, ..., the library path and its build options",
+                       description="Print the versions of pyedmd, libedmd and the Python "
+                       "packages it uses (the optional gsd, freud and ovito too, or 'not "
+                       "installed'), the library and header loaded, how the library was "
+                       "built (build type, sanitizers, compiler, GSL) and the movie encoder "
+                       "found. Takes no options.")
+    p.set_defaults(func=cmd_info)
+
+
 def cmd_demo(args) -> int:
     import pyedmd
 
@@ -207,6 +219,34 @@ def cmd_demo(args) -> int:
     for label, value in rows:
         print(f"{label:<20}{value}")
     return 0
+
+
+def _parse_demo(sub):
+    """The ``demo`` command's parser, a subparser of ``sub``."""
+    p = sub.add_parser("demo", help="run a small gas in a closed box and print its bookkeeping",
+                       description="A gas in the closed unit box (lengths in box widths), "
+                       "Maxwell-Boltzmann velocities at kT = 1 (mass 1), run to a mean number "
+                       "of collisions per disc; prints the bookkeeping.")
+    p.add_argument("--n", type=_pos_int, default=400, help="number of discs (default 400)")
+    p.add_argument("--seed", type=_seed_int, default=1, help="random seed (default 1)")
+    p.add_argument("--fraction", type=_below_close_packing, default=0.3,
+                   help="the report's wall-margin fraction (eq. 3), dimensionless "
+                        "(default 0.3); the coverage printed is slightly lower")
+    p.add_argument("--restitution", type=_unit_float, default=1.0,
+                   help="disc-disc restitution, dimensionless in [0, 1] (default 1)")
+    p.add_argument("--collisions-per-disc", type=_nonneg_float, default=20.0,
+                   help="stop at this mean number of collisions per disc since the start "
+                        "(default 20)")
+    p.add_argument("--out", metavar="PATH", help="write a trajectory to PATH (GSD for a .gsd "
+                   "suffix, extxyz otherwise; default: none)")
+    p.add_argument("--thermo", metavar="PATH", help="write a thermodynamic log (CSV: kT, "
+                   "pressure, Z, ...) to PATH, every --sample-every (default: none)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing --out or --thermo file")
+    p.add_argument("--sample-every", type=_pos_float, default=0.05,
+                   help="trajectory and log sampling interval, with --out or --thermo (time "
+                        "in box widths / unit speed; default 0.05)")
+    p.set_defaults(func=cmd_demo)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -345,6 +385,32 @@ def cmd_maxwell(args) -> int:
     ])
 
 
+def _parse_maxwell(sub):
+    """The ``maxwell`` command's parser, a subparser of ``sub``."""
+    from . import experiments as ex
+
+    p = _experiment_parser(
+        sub, "maxwell", cmd_maxwell, "experiment 1: relaxation to Maxwell-Boltzmann",
+        "Experiment 1 (report sec. 3, Fig. 1): N discs of mass 1, all at speed v0 "
+        "in random directions, in the closed unit box, run to --collisions per disc; the "
+        "speeds sampled --samples times after --equilibrate collisions per disc against the "
+        "2D Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
+        "eq. 2, a KS test). The run of member 0 of validation/01_maxwell.py with the same "
+        "--seed. Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
+        "maxwell.json.")
+    _gas_opts(p, ex.maxwell, "maxwell")
+    _arg(p, "--collisions", ex.maxwell, "end", _nonneg_float,
+         "mean collisions per disc since the start at the last sample")
+    _arg(p, "--equilibrate", ex.maxwell, "equilibrate", _nonneg_float,
+         "collisions per disc before speeds are sampled")
+    _arg(p, "--samples", ex.maxwell, "samples", _pos_int, "number of sample times (and "
+         "trajectory frames) after the equilibration, evenly spaced up to --collisions")
+    p.add_argument("--sample-every", type=_pos_float, default=None,
+                   help="interval between speed samples (time; default: the one that puts "
+                        "the last sample at --collisions, from the collision rate after "
+                        "the equilibration)")
+
+
 def cmd_mixture(args) -> int:
     from . import experiments
 
@@ -369,6 +435,24 @@ def cmd_mixture(args) -> int:
     return _finish_experiment(script, s, args, lines)
 
 
+def _parse_mixture(sub):
+    """The ``mixture`` command's parser, a subparser of ``sub``."""
+    from . import experiments as ex
+
+    p = _experiment_parser(
+        sub, "mixture", cmd_mixture, "experiment 2: two-mass mixture, equipartition",
+        "Experiment 2 (report sec. 4, Table 1): half the discs of mass 1, half of "
+        "mass --heavy, all at speed v0; after --equilibrate collisions per disc, mean speed "
+        "and mean kinetic energy per species with standard errors against kT = E/N. Writes "
+        "mixture_speeds.png, mixture_final.png, mixture.extxyz, mixture.json.")
+    _gas_opts(p, ex.mixture, "mixture", heavy=True)
+    _arg(p, "--equilibrate", ex.mixture, "equilibrate", _nonneg_float,
+         "collisions per disc before sampling")
+    _arg(p, "--samples", ex.mixture, "samples", _pos_int, "number of sample times, "
+         f"{_default(ex.mixture, 'spacing'):g} collisions per disc apart")
+    _sample_every_opt(p, ex.mixture, "interval between samples")
+
+
 def cmd_dissipation(args) -> int:
     from . import experiments
 
@@ -386,6 +470,29 @@ def cmd_dissipation(args) -> int:
             f"heavy/light {r['final_ratio_heavy_light']:.3f}, energy balance "
             f"{r['energy_balance']:.1e}, TC share {r['tc_share']:.1e}")
     return _finish_experiment(script, s, args, lines)
+
+
+def _parse_dissipation(sub):
+    """The ``dissipation`` command's parser, a subparser of ``sub``."""
+    from . import experiments as ex
+
+    p = _experiment_parser(
+        sub, "dissipation", cmd_dissipation, "experiment 3: energy decay with restitution",
+        "Experiment 3 (report sec. 5, Fig. 3): the two-mass mixture at each "
+        "restitution (disc-disc and walls), mean kinetic energy of the light, heavy and all "
+        "discs against time, in units of the mean free time tau of the elastic gas. Writes "
+        "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.")
+    _gas_opts(p, ex.dissipation, "dissipation", heavy=True)
+    d = _default(ex.dissipation, "restitutions")
+    p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
+                   metavar="XI", help="restitutions, dimensionless in [0, 1] (default "
+                   f"{' '.join(f'{x:g}' for x in d)})")
+    _arg(p, "--collision-times", ex.dissipation, "collision_times", _pos_float,
+         "run length in mean free times tau")
+    _arg(p, "--per-collision-time", ex.dissipation, "per_collision_time", _pos_int,
+         "energy samples per tau")
+    _arg(p, "--tc-rel", ex.dissipation, "tc_rel", _nonneg_float,
+         "TC-model time t_c in units of tau")
 
 
 def cmd_crater(args) -> int:
@@ -407,6 +514,45 @@ def cmd_crater(args) -> int:
         lines.append(f"  mass {row['mass']:>6g}: size {row['mean']:8.1f} ± {row['std']:.1f} "
                      f"({row['count']} beds)")
     return _finish_experiment(script, s, args, lines)
+
+
+def _parse_crater(sub):
+    """The ``crater`` command's parser, a subparser of ``sub``."""
+    from . import experiments as ex
+
+    p = _experiment_parser(
+        sub, "crater", cmd_crater, "experiment 4: crater formation by an impact",
+        "Experiment 4 (report sec. 6, Figs. 4-6): a bed of N discs (mass 1) at "
+        "rest in [0,1] x [0,0.5] at the report's wall-margin fraction "
+        f"{_default(ex.crater_gas, 'fraction'):g} (eq. 3), a projectile of "
+        f"{_default(ex.crater_gas, 'size_ratio'):g}x the bed radius and mass --mass from "
+        "(0.5, 0.75) at velocity (0, -v0), restitution "
+        f"{_default(ex.crater_gas, 'restitution'):g} everywhere, stopped when --stop of the "
+        "energy is "
+        "dissipated. Crater size = bed discs hit. Writes crater_initial.png, crater_bed.png "
+        "(coloured by collision count on a log scale, never-hit discs grey), crater.extxyz, "
+        "crater.json; --movie adds a video, --masses a mass scan (crater_scan.csv, "
+        "crater_size_vs_mass.png).")
+    _common(p, ex.crater, "edmd-crater", n_help="number of bed discs")
+    _arg(p, "--mass", ex.crater, "mass", _pos_float, "projectile mass in bed-disc masses")
+    _arg(p, "--v0", ex.crater, "v0", _pos_float,
+         "projectile speed (box widths per time unit)")
+    _arg(p, "--stop", ex.crater, "stop", _unit_float,
+         "stop when this fraction of the initial energy is dissipated, in [0, 1]")
+    _arg(p, "--sample-every", ex.crater, "sample_every", _pos_float,
+         "interval between trajectory frames (time)")
+    _arg(p, "--gravity", ex.crater, "gravity", _nonneg_float,
+         "acceleration (0, -G) on every disc (length/time^2); > 0: the bed first settles "
+         "under its weight, then the impact")
+    p.add_argument("--movie", metavar="FILE", nargs="?", const="crater.mp4", default=None,
+                   help="also write the impact as a movie in DIR (default: none; without a "
+                        "name crater.mp4), MP4 or GIF by its extension")
+    p.add_argument("--masses", type=_pos_float, nargs="+", metavar="M",
+                   help="also scan the crater size over these projectile masses (default: "
+                        "no scan)")
+    _arg(p, "--beds", ex.crater, "beds", _pos_int, "beds (seeds) per mass in the scan")
+    p.add_argument("--workers", type=_pos_int, default=None,
+                   help="processes for the scan (default: all cores; 1: serial)")
 
 
 def cmd_compress(args) -> int:
@@ -444,6 +590,54 @@ def cmd_compress(args) -> int:
     return 0
 
 
+def _parse_compress(sub):
+    """The ``compress`` command's parser, a subparser of ``sub``."""
+    from . import experiments as ex
+
+    p = sub.add_parser(
+        "compress", formatter_class=_FMT,
+        help="grow the discs to a dense or jammed state and save it as a snapshot",
+        description="Lubachevsky-Stillinger compression: N discs (radius 1 and, with --ratio, "
+        "half of radius --ratio; mass 1) at random in a periodic square box at packing "
+        "fraction --start, Maxwell velocities at kT, grow at the relative --rate (velocities "
+        "rescaled to kT every collision per disc) until the packing fraction --fraction or "
+        "the reduced pressure beta P A / N --pressure (jamming: the radii are then held fixed "
+        "for --hold collisions per disc, and the growth resumes 10x slower until the "
+        "pressure holds); the state is saved to "
+        "--save (never over an existing file), for pyedmd.Gas.load or a TOML run's "
+        "[placement] method = \"file\".")
+    _arg(p, "--n", ex.compress, "n", _pos_int, "number of discs")
+    _arg(p, "--seed", ex.compress, "seed", _seed_int, "random seed")
+    p.add_argument("--fraction", type=_below_close_packing, default=None,
+                   help="target packing fraction, dimensionless (default: none)")
+    p.add_argument("--pressure", type=_pos_float, default=None,
+                   help="target reduced pressure beta P A / N, dimensionless (default: none; "
+                        "e.g. 1000 for a jammed state)")
+    _arg(p, "--rate", ex.compress, "rate", _pos_float,
+         "relative growth rate (1/time); dimensionless, rate x sigma / sqrt(kT / m) with "
+         "sigma the mean diameter (2 x the mean radius at --start) and m = 1")
+    _arg(p, "--ratio", ex.compress, "ratio", _pos_float,
+         "radius of the second half of the discs (1: all equal; 1.4: O'Hern's mixture)")
+    _arg(p, "--start", ex.compress, "start", _below_close_packing,
+         "packing fraction of the random start (at most about 0.5)")
+    _arg(p, "--kT", ex.compress, "kT", _pos_float, "temperature (energy)")
+    _arg(p, "--hold", ex.compress, "hold", _pos_float,
+         "collisions per disc at fixed radii that check a --pressure stop is a jam (the "
+         "pressure must hold within a factor 2, else the growth resumes 10x slower)")
+    p.add_argument("--no-verify", action="store_true",
+                   help="stop at --pressure as the growth reaches it, without the check at "
+                        "fixed radii (the compression's pressure, not the state's)")
+    p.add_argument("--save", metavar="PATH", required=True,
+                   help="snapshot file to write (.edmd); must not exist (no default: required)")
+    p.add_argument("--trajectory", metavar="PATH", default=None,
+                   help="also write the compression as a trajectory (.extxyz, or .gsd for "
+                        "GSD): its first and last states, and with --every the frames "
+                        "between; must not exist (default: none)")
+    p.add_argument("--every", type=_pos_float, default=None, metavar="DT",
+                   help="time between trajectory frames (default: first and last only)")
+    p.set_defaults(func=cmd_compress)
+
+
 def cmd_thermostat(args) -> int:
     import json
 
@@ -478,6 +672,36 @@ def cmd_thermostat(args) -> int:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(s, f, indent=1)
     return 0
+
+
+def _parse_thermostat(sub):
+    """The ``thermostat`` command's parser, a subparser of ``sub``."""
+    from . import experiments as ex
+
+    p = sub.add_parser(
+        "thermostat", formatter_class=_FMT,
+        help="a driven granular gas under the Andersen thermostat",
+        description="Inelastic discs in the periodic unit box (mass 1, Maxwellian at kT, TC "
+        "model) under the Andersen thermostat: each disc gets a fresh Maxwell-Boltzmann "
+        "velocity at kT at Poisson times of rate nu = --rate kicks per collision. After 5/nu "
+        "the gas is steady: prints its kinetic energy per disc, the injected and dissipated "
+        "power (equal in the steady state) and the kicks' power nu (N kT - <K>), and the "
+        "largest residual of kinetic + dissipated - injected = initial (validation "
+        "experiment 12, part B).", epilog=EPILOG_UNITS)
+    st = ex.andersen_steady
+    _arg(p, "--n", st, "n", _pos_int, "number of discs")
+    _arg(p, "--fraction", st, "fraction", _below_close_packing,
+         "coverage N pi r^2 of the unit box, dimensionless")
+    _arg(p, "--restitution", st, "restitution", _unit_float,
+         "disc-disc restitution, dimensionless in [0, 1]")
+    _arg(p, "--kT", st, "kT", _pos_float, "the thermostat's temperature (energy)")
+    _arg(p, "--rate", st, "rate", _pos_float, "kicks per disc per collision at the start")
+    _arg(p, "--length", st, "length", _pos_float, "steady stretch, in units of 1/nu")
+    _arg(p, "--seed", st, "seed", _seed_int, "seed of the gas and its thermostat")
+    p.add_argument("--json", metavar="PATH", help="also write the numbers as JSON (default: "
+                   "none)")
+    p.add_argument("--force", action="store_true", help="replace an existing --json file")
+    p.set_defaults(func=cmd_thermostat)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -529,6 +753,45 @@ def cmd_run(args) -> int:
     return 0
 
 
+def _parse_run(sub):
+    """The ``run`` command's parser, a subparser of ``sub``."""
+    p = sub.add_parser(
+        "run", formatter_class=_FMT, help="a custom simulation from a TOML configuration",
+        description="Run the simulation a TOML file describes: box, periodic axes, species "
+        "(count, radius, mass, polydispersity), coverage, placement (random or lattice), "
+        "velocities (isotropic or Maxwell-Boltzmann), restitutions, t_c, stop criteria, "
+        "sampling interval and outputs (trajectory, figure, movie, checkpoint). Every stop "
+        "criterion (until, total_collisions, total_events, mean_collisions, dissipated) "
+        "counts since the start of the simulation, also after --resume. "
+        "'%(prog)s --example' prints an annotated template.",
+        epilog="Units are the configuration's own: lengths, times and masses in any "
+               "consistent units; kT in mass x length^2 / time^2. Ctrl-C or SIGTERM saves "
+               "DIR/checkpoint.edmd, and so does the end of every run; '--resume' continues "
+               "from it when the configuration is the interrupted run's (only [stop] may "
+               "change: a larger one extends a finished run). The outputs are on disk before "
+               "each checkpoint, so a run killed outright (SIGKILL) resumes too.")
+    p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the configuration")
+    p.add_argument("--example", action="store_true", help="print an example configuration")
+    p.add_argument("--out", metavar="DIR", help="output folder, new or empty (default: the "
+                   "configuration's [output] dir)")
+    p.add_argument("--force", action="store_true",
+                   help="write into a non-empty --out (replacing this run's files and a stale "
+                        "checkpoint there), and lift the limit on the trajectory's size "
+                        "(default: refuse)")
+    p.add_argument("--seed", type=_seed_int, help="base seed (default: the configuration's)")
+    p.add_argument("--n", type=_nonneg_int,
+                   help="number of discs (one-species configurations; default: the "
+                        "configuration's)")
+    p.add_argument("--resume", nargs="?", const="", default=None, metavar="CHECKPOINT",
+                   help="continue from a checkpoint (default: DIR/checkpoint.edmd), "
+                        "appending to the trajectory and the thermo log")
+    p.add_argument("--checkpoint-every", type=_nonneg_float, metavar="SECONDS",
+                   help="also save the checkpoint every SECONDS of wall-clock time "
+                        "(default: the configuration's, else only on an interruption)")
+    _progress_opts(p)
+    p.set_defaults(func=cmd_run)
+
+
 def _size(text):
     try:
         w, h = (int(v) for v in text.lower().split("x"))
@@ -560,6 +823,26 @@ def cmd_view(args) -> int:
                           f"{args.file} OUT.mp4' instead (or use Xvfb / ssh -X)")
     return viewer.view(args.file, index=args.index, radius_classes=args.radius_classes,
                        size=args.size)
+
+
+def _parse_view(sub):
+    """The ``view`` command's parser, a subparser of ``sub``."""
+    p = sub.add_parser(
+        "view", formatter_class=_FMT, help="open a trajectory in ASE's GUI, discs at true radius",
+        description="Open a trajectory (extxyz or GSD) in ASE's GUI (needs tkinter and a display). "
+        "ASE draws one radius per element, so every (species, radius) class of discs is "
+        "drawn as its own element with the class's radius: exact for one radius per species; "
+        "a continuously polydisperse species is drawn in --radius-classes classes at their "
+        "mean radii (see pyedmd.viewer). The window title shows each frame's simulated time.",
+        epilog="Lengths are the file's (box units).")
+    p.add_argument("file", **_TRAJECTORY)
+    p.add_argument("--index", default=":",
+                   help="frames to load, as in ase.io.read (default ':' all; '-1' the last)")
+    p.add_argument("--radius-classes", type=_pos_int, default=None, metavar="K",
+                   help="radius classes per polydisperse species (default: up to 8)")
+    p.add_argument("--size", type=_size, default=None, metavar="WxH",
+                   help="drawing area in pixels (default ASE's 450x450)")
+    p.set_defaults(func=cmd_view)
 
 
 def _frame(path, index):
@@ -616,6 +899,21 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _parse_plot(sub):
+    """The ``plot`` command's parser, a subparser of ``sub``."""
+    p = sub.add_parser("plot", help="draw one frame of a trajectory (discs at true radius)",
+                       description="Draw one frame of a trajectory (GSD, or extxyz with a "
+                       "Lattice, as edmd writes both) into an image (PNG, PDF, SVG by "
+                       "extension), every disc at its true radius.",
+                       epilog="Lengths in the file's units; speed in length/time.")
+    _frames_opts(p, "IMAGE", "PNG, PDF or SVG (default FILE.png, FILE's suffix replaced)")
+    p.add_argument("--frame", default="-1", help="frame index (default -1: the last)")
+    p.add_argument("--force", action="store_true", help="replace an existing IMAGE")
+    p.add_argument("--dpi", type=_pos_int, default=150,
+                   help="resolution in dots per inch of the 6-inch-wide figure (default 150)")
+    p.set_defaults(func=cmd_plot)
+
+
 def cmd_movie(args) -> int:
     from . import experiments, plot
 
@@ -629,8 +927,30 @@ def cmd_movie(args) -> int:
     return 0
 
 
+def _parse_movie(sub):
+    """The ``movie`` command's parser, a subparser of ``sub``."""
+    p = sub.add_parser("movie", help="write a movie of a trajectory (MP4 or GIF)",
+                       description="Write a movie of a trajectory (extxyz or GSD): MP4 through "
+                       "ffmpeg (the one of the imageio-ffmpeg package, or the system's), or "
+                       "an animated GIF (Pillow), by the extension of MOVIE. The movie is "
+                       "written under a temporary name and renamed when complete.",
+                       epilog="One movie frame per trajectory frame (--every to thin).")
+    _frames_opts(p, "MOVIE", ".mp4 or .gif (required, here or as -o)")
+    p.add_argument("--fps", type=_pos_int, default=20,
+                   help="movie frames per second (default 20)")
+    p.add_argument("--every", type=_pos_int, default=1,
+                   help="keep every k-th trajectory frame (default 1: all)")
+    p.add_argument("--dpi", type=_pos_int, default=100,
+                   help="resolution in dots per inch of the 6-inch-wide frame (default 100)")
+    p.add_argument("--force", action="store_true", help="replace an existing MOVIE")
+    _progress_opts(p)
+    p.set_defaults(func=cmd_movie)
+
+
 # ---------------------------------------------------------------------------------------------
 # the parser
+
+_FMT = argparse.RawDescriptionHelpFormatter
 
 
 class _Parser(argparse.ArgumentParser):
@@ -775,14 +1095,18 @@ def _experiment_parser(sub, name, cmd, help, description):
     return p
 
 
+#: The parser of each command (beside the command), in the order of the help.
+_COMMANDS = (_parse_info, _parse_demo, _parse_maxwell, _parse_mixture, _parse_dissipation,
+             _parse_crater, _parse_compress, _parse_thermostat, _parse_run, _parse_view,
+             _parse_plot, _parse_movie)
+
+
 def build_parser(prog=None) -> argparse.ArgumentParser:
     import pyedmd
-    from . import experiments as ex
 
     prog = prog or _prog()
-    fmt = argparse.RawDescriptionHelpFormatter
     parser = _Parser(
-        prog=prog, formatter_class=fmt,
+        prog=prog, formatter_class=_FMT,
         description="pyedmd: event-driven molecular dynamics of hard discs in 2D (over libedmd).",
         epilog="Run '%(prog)s COMMAND --help' for a command's options and units. "
                "Ctrl-C or SIGTERM stops a run cleanly (exit status 130 / 143).")
@@ -790,276 +1114,8 @@ def build_parser(prog=None) -> argparse.ArgumentParser:
                         version=f"%(prog)s {pyedmd.__version__} (libedmd "
                                 f"{pyedmd.libedmd_version})")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
-    p = sub.add_parser("info", help="print the versions of pyedmd, libedmd, numpy, ase, "
-                       "gsd, freud, ovito, ..., the library path and its build options",
-                       description="Print the versions of pyedmd, libedmd and the Python "
-                       "packages it uses (the optional gsd, freud and ovito too, or 'not "
-                       "installed'), the library and header loaded, how the library was "
-                       "built (build type, sanitizers, compiler, GSL) and the movie encoder "
-                       "found. Takes no options.")
-    p.set_defaults(func=cmd_info)
-
-    p = sub.add_parser("demo", help="run a small gas in a closed box and print its bookkeeping",
-                       description="A gas in the closed unit box (lengths in box widths), "
-                       "Maxwell-Boltzmann velocities at kT = 1 (mass 1), run to a mean number "
-                       "of collisions per disc; prints the bookkeeping.")
-    p.add_argument("--n", type=_pos_int, default=400, help="number of discs (default 400)")
-    p.add_argument("--seed", type=_seed_int, default=1, help="random seed (default 1)")
-    p.add_argument("--fraction", type=_below_close_packing, default=0.3,
-                   help="the report's wall-margin fraction (eq. 3), dimensionless "
-                        "(default 0.3); the coverage printed is slightly lower")
-    p.add_argument("--restitution", type=_unit_float, default=1.0,
-                   help="disc-disc restitution, dimensionless in [0, 1] (default 1)")
-    p.add_argument("--collisions-per-disc", type=_nonneg_float, default=20.0,
-                   help="stop at this mean number of collisions per disc since the start "
-                        "(default 20)")
-    p.add_argument("--out", metavar="PATH", help="write a trajectory to PATH (GSD for a .gsd "
-                   "suffix, extxyz otherwise; default: none)")
-    p.add_argument("--thermo", metavar="PATH", help="write a thermodynamic log (CSV: kT, "
-                   "pressure, Z, ...) to PATH, every --sample-every (default: none)")
-    p.add_argument("--force", action="store_true",
-                   help="replace an existing --out or --thermo file")
-    p.add_argument("--sample-every", type=_pos_float, default=0.05,
-                   help="trajectory and log sampling interval, with --out or --thermo (time "
-                        "in box widths / unit speed; default 0.05)")
-    p.set_defaults(func=cmd_demo)
-
-    p = _experiment_parser(
-        sub, "maxwell", cmd_maxwell, "experiment 1: relaxation to Maxwell-Boltzmann",
-        "Experiment 1 (report sec. 3, Fig. 1): N discs of mass 1, all at speed v0 "
-        "in random directions, in the closed unit box, run to --collisions per disc; the "
-        "speeds sampled --samples times after --equilibrate collisions per disc against the "
-        "2D Maxwell-Boltzmann distribution at kT = m v0^2 / 2 (err1, err2 of the report's "
-        "eq. 2, a KS test). The run of member 0 of validation/01_maxwell.py with the same "
-        "--seed. Writes maxwell_speeds.png, maxwell_final.png, maxwell.extxyz, "
-        "maxwell.json.")
-    _gas_opts(p, ex.maxwell, "maxwell")
-    _arg(p, "--collisions", ex.maxwell, "end", _nonneg_float,
-         "mean collisions per disc since the start at the last sample")
-    _arg(p, "--equilibrate", ex.maxwell, "equilibrate", _nonneg_float,
-         "collisions per disc before speeds are sampled")
-    _arg(p, "--samples", ex.maxwell, "samples", _pos_int, "number of sample times (and "
-         "trajectory frames) after the equilibration, evenly spaced up to --collisions")
-    p.add_argument("--sample-every", type=_pos_float, default=None,
-                   help="interval between speed samples (time; default: the one that puts "
-                        "the last sample at --collisions, from the collision rate after "
-                        "the equilibration)")
-
-    p = _experiment_parser(
-        sub, "mixture", cmd_mixture, "experiment 2: two-mass mixture, equipartition",
-        "Experiment 2 (report sec. 4, Table 1): half the discs of mass 1, half of "
-        "mass --heavy, all at speed v0; after --equilibrate collisions per disc, mean speed "
-        "and mean kinetic energy per species with standard errors against kT = E/N. Writes "
-        "mixture_speeds.png, mixture_final.png, mixture.extxyz, mixture.json.")
-    _gas_opts(p, ex.mixture, "mixture", heavy=True)
-    _arg(p, "--equilibrate", ex.mixture, "equilibrate", _nonneg_float,
-         "collisions per disc before sampling")
-    _arg(p, "--samples", ex.mixture, "samples", _pos_int, "number of sample times, "
-         f"{_default(ex.mixture, 'spacing'):g} collisions per disc apart")
-    _sample_every_opt(p, ex.mixture, "interval between samples")
-
-    p = _experiment_parser(
-        sub, "dissipation", cmd_dissipation, "experiment 3: energy decay with restitution",
-        "Experiment 3 (report sec. 5, Fig. 3): the two-mass mixture at each "
-        "restitution (disc-disc and walls), mean kinetic energy of the light, heavy and all "
-        "discs against time, in units of the mean free time tau of the elastic gas. Writes "
-        "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.")
-    _gas_opts(p, ex.dissipation, "dissipation", heavy=True)
-    d = _default(ex.dissipation, "restitutions")
-    p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
-                   metavar="XI", help="restitutions, dimensionless in [0, 1] (default "
-                   f"{' '.join(f'{x:g}' for x in d)})")
-    _arg(p, "--collision-times", ex.dissipation, "collision_times", _pos_float,
-         "run length in mean free times tau")
-    _arg(p, "--per-collision-time", ex.dissipation, "per_collision_time", _pos_int,
-         "energy samples per tau")
-    _arg(p, "--tc-rel", ex.dissipation, "tc_rel", _nonneg_float,
-         "TC-model time t_c in units of tau")
-
-    p = _experiment_parser(
-        sub, "crater", cmd_crater, "experiment 4: crater formation by an impact",
-        "Experiment 4 (report sec. 6, Figs. 4-6): a bed of N discs (mass 1) at "
-        "rest in [0,1] x [0,0.5] at the report's wall-margin fraction "
-        f"{_default(ex.crater_gas, 'fraction'):g} (eq. 3), a projectile of "
-        f"{_default(ex.crater_gas, 'size_ratio'):g}x the bed radius and mass --mass from "
-        "(0.5, 0.75) at velocity (0, -v0), restitution "
-        f"{_default(ex.crater_gas, 'restitution'):g} everywhere, stopped when --stop of the "
-        "energy is "
-        "dissipated. Crater size = bed discs hit. Writes crater_initial.png, crater_bed.png "
-        "(coloured by collision count on a log scale, never-hit discs grey), crater.extxyz, "
-        "crater.json; --movie adds a video, --masses a mass scan (crater_scan.csv, "
-        "crater_size_vs_mass.png).")
-    _common(p, ex.crater, "edmd-crater", n_help="number of bed discs")
-    _arg(p, "--mass", ex.crater, "mass", _pos_float, "projectile mass in bed-disc masses")
-    _arg(p, "--v0", ex.crater, "v0", _pos_float,
-         "projectile speed (box widths per time unit)")
-    _arg(p, "--stop", ex.crater, "stop", _unit_float,
-         "stop when this fraction of the initial energy is dissipated, in [0, 1]")
-    _arg(p, "--sample-every", ex.crater, "sample_every", _pos_float,
-         "interval between trajectory frames (time)")
-    _arg(p, "--gravity", ex.crater, "gravity", _nonneg_float,
-         "acceleration (0, -G) on every disc (length/time^2); > 0: the bed first settles "
-         "under its weight, then the impact")
-    p.add_argument("--movie", metavar="FILE", nargs="?", const="crater.mp4", default=None,
-                   help="also write the impact as a movie in DIR (default: none; without a "
-                        "name crater.mp4), MP4 or GIF by its extension")
-    p.add_argument("--masses", type=_pos_float, nargs="+", metavar="M",
-                   help="also scan the crater size over these projectile masses (default: "
-                        "no scan)")
-    _arg(p, "--beds", ex.crater, "beds", _pos_int, "beds (seeds) per mass in the scan")
-    p.add_argument("--workers", type=_pos_int, default=None,
-                   help="processes for the scan (default: all cores; 1: serial)")
-
-    p = sub.add_parser(
-        "compress", formatter_class=fmt,
-        help="grow the discs to a dense or jammed state and save it as a snapshot",
-        description="Lubachevsky-Stillinger compression: N discs (radius 1 and, with --ratio, "
-        "half of radius --ratio; mass 1) at random in a periodic square box at packing "
-        "fraction --start, Maxwell velocities at kT, grow at the relative --rate (velocities "
-        "rescaled to kT every collision per disc) until the packing fraction --fraction or "
-        "the reduced pressure beta P A / N --pressure (jamming: the radii are then held fixed "
-        "for --hold collisions per disc, and the growth resumes 10x slower until the "
-        "pressure holds); the state is saved to "
-        "--save (never over an existing file), for pyedmd.Gas.load or a TOML run's "
-        "[placement] method = \"file\".")
-    _arg(p, "--n", ex.compress, "n", _pos_int, "number of discs")
-    _arg(p, "--seed", ex.compress, "seed", _seed_int, "random seed")
-    p.add_argument("--fraction", type=_below_close_packing, default=None,
-                   help="target packing fraction, dimensionless (default: none)")
-    p.add_argument("--pressure", type=_pos_float, default=None,
-                   help="target reduced pressure beta P A / N, dimensionless (default: none; "
-                        "e.g. 1000 for a jammed state)")
-    _arg(p, "--rate", ex.compress, "rate", _pos_float,
-         "relative growth rate (1/time); dimensionless, rate x sigma / sqrt(kT / m) with "
-         "sigma the mean diameter (2 x the mean radius at --start) and m = 1")
-    _arg(p, "--ratio", ex.compress, "ratio", _pos_float,
-         "radius of the second half of the discs (1: all equal; 1.4: O'Hern's mixture)")
-    _arg(p, "--start", ex.compress, "start", _below_close_packing,
-         "packing fraction of the random start (at most about 0.5)")
-    _arg(p, "--kT", ex.compress, "kT", _pos_float, "temperature (energy)")
-    _arg(p, "--hold", ex.compress, "hold", _pos_float,
-         "collisions per disc at fixed radii that check a --pressure stop is a jam (the "
-         "pressure must hold within a factor 2, else the growth resumes 10x slower)")
-    p.add_argument("--no-verify", action="store_true",
-                   help="stop at --pressure as the growth reaches it, without the check at "
-                        "fixed radii (the compression's pressure, not the state's)")
-    p.add_argument("--save", metavar="PATH", required=True,
-                   help="snapshot file to write (.edmd); must not exist (no default: required)")
-    p.add_argument("--trajectory", metavar="PATH", default=None,
-                   help="also write the compression as a trajectory (.extxyz, or .gsd for "
-                        "GSD): its first and last states, and with --every the frames "
-                        "between; must not exist (default: none)")
-    p.add_argument("--every", type=_pos_float, default=None, metavar="DT",
-                   help="time between trajectory frames (default: first and last only)")
-    p.set_defaults(func=cmd_compress)
-
-    p = sub.add_parser(
-        "thermostat", formatter_class=fmt,
-        help="a driven granular gas under the Andersen thermostat",
-        description="Inelastic discs in the periodic unit box (mass 1, Maxwellian at kT, TC "
-        "model) under the Andersen thermostat: each disc gets a fresh Maxwell-Boltzmann "
-        "velocity at kT at Poisson times of rate nu = --rate kicks per collision. After 5/nu "
-        "the gas is steady: prints its kinetic energy per disc, the injected and dissipated "
-        "power (equal in the steady state) and the kicks' power nu (N kT - <K>), and the "
-        "largest residual of kinetic + dissipated - injected = initial (validation "
-        "experiment 12, part B).", epilog=EPILOG_UNITS)
-    st = ex.andersen_steady
-    _arg(p, "--n", st, "n", _pos_int, "number of discs")
-    _arg(p, "--fraction", st, "fraction", _below_close_packing,
-         "coverage N pi r^2 of the unit box, dimensionless")
-    _arg(p, "--restitution", st, "restitution", _unit_float,
-         "disc-disc restitution, dimensionless in [0, 1]")
-    _arg(p, "--kT", st, "kT", _pos_float, "the thermostat's temperature (energy)")
-    _arg(p, "--rate", st, "rate", _pos_float, "kicks per disc per collision at the start")
-    _arg(p, "--length", st, "length", _pos_float, "steady stretch, in units of 1/nu")
-    _arg(p, "--seed", st, "seed", _seed_int, "seed of the gas and its thermostat")
-    p.add_argument("--json", metavar="PATH", help="also write the numbers as JSON (default: "
-                   "none)")
-    p.add_argument("--force", action="store_true", help="replace an existing --json file")
-    p.set_defaults(func=cmd_thermostat)
-
-    p = sub.add_parser(
-        "run", formatter_class=fmt, help="a custom simulation from a TOML configuration",
-        description="Run the simulation a TOML file describes: box, periodic axes, species "
-        "(count, radius, mass, polydispersity), coverage, placement (random or lattice), "
-        "velocities (isotropic or Maxwell-Boltzmann), restitutions, t_c, stop criteria, "
-        "sampling interval and outputs (trajectory, figure, movie, checkpoint). Every stop "
-        "criterion (until, total_collisions, total_events, mean_collisions, dissipated) "
-        "counts since the start of the simulation, also after --resume. "
-        "'%(prog)s --example' prints an annotated template.",
-        epilog="Units are the configuration's own: lengths, times and masses in any "
-               "consistent units; kT in mass x length^2 / time^2. Ctrl-C or SIGTERM saves "
-               "DIR/checkpoint.edmd, and so does the end of every run; '--resume' continues "
-               "from it when the configuration is the interrupted run's (only [stop] may "
-               "change: a larger one extends a finished run). The outputs are on disk before "
-               "each checkpoint, so a run killed outright (SIGKILL) resumes too.")
-    p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the configuration")
-    p.add_argument("--example", action="store_true", help="print an example configuration")
-    p.add_argument("--out", metavar="DIR", help="output folder, new or empty (default: the "
-                   "configuration's [output] dir)")
-    p.add_argument("--force", action="store_true",
-                   help="write into a non-empty --out (replacing this run's files and a stale "
-                        "checkpoint there), and lift the limit on the trajectory's size "
-                        "(default: refuse)")
-    p.add_argument("--seed", type=_seed_int, help="base seed (default: the configuration's)")
-    p.add_argument("--n", type=_nonneg_int,
-                   help="number of discs (one-species configurations; default: the "
-                        "configuration's)")
-    p.add_argument("--resume", nargs="?", const="", default=None, metavar="CHECKPOINT",
-                   help="continue from a checkpoint (default: DIR/checkpoint.edmd), "
-                        "appending to the trajectory and the thermo log")
-    p.add_argument("--checkpoint-every", type=_nonneg_float, metavar="SECONDS",
-                   help="also save the checkpoint every SECONDS of wall-clock time "
-                        "(default: the configuration's, else only on an interruption)")
-    _progress_opts(p)
-    p.set_defaults(func=cmd_run)
-
-    p = sub.add_parser(
-        "view", formatter_class=fmt, help="open a trajectory in ASE's GUI, discs at true radius",
-        description="Open a trajectory (extxyz or GSD) in ASE's GUI (needs tkinter and a display). "
-        "ASE draws one radius per element, so every (species, radius) class of discs is "
-        "drawn as its own element with the class's radius: exact for one radius per species; "
-        "a continuously polydisperse species is drawn in --radius-classes classes at their "
-        "mean radii (see pyedmd.viewer). The window title shows each frame's simulated time.",
-        epilog="Lengths are the file's (box units).")
-    p.add_argument("file", **_TRAJECTORY)
-    p.add_argument("--index", default=":",
-                   help="frames to load, as in ase.io.read (default ':' all; '-1' the last)")
-    p.add_argument("--radius-classes", type=_pos_int, default=None, metavar="K",
-                   help="radius classes per polydisperse species (default: up to 8)")
-    p.add_argument("--size", type=_size, default=None, metavar="WxH",
-                   help="drawing area in pixels (default ASE's 450x450)")
-    p.set_defaults(func=cmd_view)
-
-    p = sub.add_parser("plot", help="draw one frame of a trajectory (discs at true radius)",
-                       description="Draw one frame of a trajectory (GSD, or extxyz with a "
-                       "Lattice, as edmd writes both) into an image (PNG, PDF, SVG by "
-                       "extension), every disc at its true radius.",
-                       epilog="Lengths in the file's units; speed in length/time.")
-    _frames_opts(p, "IMAGE", "PNG, PDF or SVG (default FILE.png, FILE's suffix replaced)")
-    p.add_argument("--frame", default="-1", help="frame index (default -1: the last)")
-    p.add_argument("--force", action="store_true", help="replace an existing IMAGE")
-    p.add_argument("--dpi", type=_pos_int, default=150,
-                   help="resolution in dots per inch of the 6-inch-wide figure (default 150)")
-    p.set_defaults(func=cmd_plot)
-
-    p = sub.add_parser("movie", help="write a movie of a trajectory (MP4 or GIF)",
-                       description="Write a movie of a trajectory (extxyz or GSD): MP4 through "
-                       "ffmpeg (the one of the imageio-ffmpeg package, or the system's), or "
-                       "an animated GIF (Pillow), by the extension of MOVIE. The movie is "
-                       "written under a temporary name and renamed when complete.",
-                       epilog="One movie frame per trajectory frame (--every to thin).")
-    _frames_opts(p, "MOVIE", ".mp4 or .gif (required, here or as -o)")
-    p.add_argument("--fps", type=_pos_int, default=20,
-                   help="movie frames per second (default 20)")
-    p.add_argument("--every", type=_pos_int, default=1,
-                   help="keep every k-th trajectory frame (default 1: all)")
-    p.add_argument("--dpi", type=_pos_int, default=100,
-                   help="resolution in dots per inch of the 6-inch-wide frame (default 100)")
-    p.add_argument("--force", action="store_true", help="replace an existing MOVIE")
-    _progress_opts(p)
-    p.set_defaults(func=cmd_movie)
+    for parse in _COMMANDS:
+        parse(sub)
     return parser
 
 

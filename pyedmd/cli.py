@@ -232,7 +232,7 @@ def _parse_demo(sub):
     p.add_argument("--fraction", type=_below_close_packing, default=0.3,
                    help="the report's wall-margin fraction (eq. 3), dimensionless "
                         "(default 0.3); the coverage printed is slightly lower")
-    p.add_argument("--restitution", type=_unit_float, default=1.0,
+    p.add_argument("--restitution", type=_param("restitution"), default=1.0,
                    help="disc-disc restitution, dimensionless in [0, 1] (default 1)")
     p.add_argument("--collisions-per-disc", type=_nonneg_float, default=20.0,
                    help="stop at this mean number of collisions per disc since the start "
@@ -484,7 +484,7 @@ def _parse_dissipation(sub):
         "dissipation_energy.png, dissipation_xi<ξ>.extxyz, dissipation.json.")
     _gas_opts(p, ex.dissipation, "dissipation", heavy=True)
     d = _default(ex.dissipation, "restitutions")
-    p.add_argument("--restitution", type=_unit_float, nargs="+", default=list(d),
+    p.add_argument("--restitution", type=_param("restitution"), nargs="+", default=list(d),
                    metavar="XI", help="restitutions, dimensionless in [0, 1] (default "
                    f"{' '.join(f'{x:g}' for x in d)})")
     _arg(p, "--collision-times", ex.dissipation, "collision_times", _pos_float,
@@ -692,7 +692,7 @@ def _parse_thermostat(sub):
     _arg(p, "--n", st, "n", _pos_int, "number of discs")
     _arg(p, "--fraction", st, "fraction", _below_close_packing,
          "coverage N pi r^2 of the unit box, dimensionless")
-    _arg(p, "--restitution", st, "restitution", _unit_float,
+    _arg(p, "--restitution", st, "restitution", _param("restitution"),
          "disc-disc restitution, dimensionless in [0, 1]")
     _arg(p, "--kT", st, "kT", _pos_float, "the thermostat's temperature (energy)")
     _arg(p, "--rate", st, "rate", _pos_float, "kicks per disc per collision at the start")
@@ -982,6 +982,22 @@ _nonneg_int = _checked(int, lambda v: v >= 0, "a non-negative integer")
 _pos_float = _checked(float, lambda v: v > 0, "> 0")
 _nonneg_float = _checked(float, lambda v: v >= 0, ">= 0")
 _unit_float = _checked(float, lambda v: 0 <= v <= 1, "in [0, 1]")
+def _param(name):
+    """The type of an option that sets the scalar parameter ``name``: a finite number, in
+    the range of the library's rule (:func:`pyedmd._params.check`)."""
+    from . import _params
+    from .errors import InputError
+
+    def in_range(value):
+        try:
+            _params.check({name: value})
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return True
+
+    return _checked(float, in_range, "in range")
+
+
 _seed_int = _checked(int, lambda v: 0 <= v < 2**64, "an integer in [0, 2**64)")
 _below_close_packing = _checked(float, lambda v: 0 < v < _close_packing(),
                                 "in (0, 0.9069), below close packing")

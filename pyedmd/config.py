@@ -34,7 +34,7 @@ import os
 
 import numpy as np
 
-from . import driver
+from . import _params, driver
 from ._ffi import lib
 from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
 from .errors import InputError, PackingError
@@ -42,6 +42,12 @@ from .initial import CLOSE_PACKING
 from .thermo import energy_residual
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
+
+def _example_params(section):
+    """The lines of the example configuration for the scalar parameters of [section]."""
+    return "".join(f"{f'{p.name} = {p.default!r}':<34}# {p.note}\n"
+                   for p in _params.by_section(section))
+
 
 EXAMPLE = """\
 # edmd run configuration (TOML). Units are yours: lengths, times and masses in any
@@ -94,11 +100,7 @@ speed = 1.0                       # length/time, >= 0 (default 1)
 # kT = 1.0                        # energy, >= 0 (maxwell; default 1)
 
 [collisions]
-restitution = 1.0                 # disc-disc normal restitution, [0, 1]
-wall_restitution = 1.0            # disc-wall normal restitution, [0, 1]
-wall_tangential = 1.0             # factor on the tangential velocity at a wall, [0, 1]
-tc = 0.0                          # TC-model time (time); > 0 prevents inelastic collapse
-
+{collisions}
 [gravity]
 g = [0.0, 0.0]                    # uniform acceleration [gx, gy] (length/time^2); [0, 0]: none
 
@@ -144,7 +146,7 @@ checkpoint = "checkpoint.edmd"    # saved on Ctrl-C / SIGTERM, every checkpoint_
                                   # and at the end (--resume with a larger [stop] extends a
                                   # finished run); the outputs are on disk before each one
 checkpoint_every = 0              # wall-clock seconds; 0: only on an interruption
-"""
+""".format(collisions=_example_params("collisions"))
 
 _SCHEMA = {
     "box": {"size", "periodic"},
@@ -153,7 +155,7 @@ _SCHEMA = {
               "wall_margin_fraction"},
     "placement": {"method", "region", "seed", "path", "frame", "start", "rate"},
     "velocities": {"distribution", "speed", "kT", "seed"},
-    "collisions": {"restitution", "wall_restitution", "wall_tangential", "tc"},
+    "collisions": set(),
     "gravity": {"g"},
     "growth": {"rate", "kT", "rescale_every"},
     "thermostat": {"kT", "rate", "seed"},
@@ -162,8 +164,10 @@ _SCHEMA = {
     "output": {"dir", "trajectory", "figure", "color_by", "movie", "checkpoint",
                "checkpoint_every", "thermo"},
 }
+for _param in _params.PARAMS:
+    _SCHEMA[_param.section].add(_param.name)
 #: The [section] tables, in the order of a configuration file; a new section is one entry of
-#: _SCHEMA (and its normalisation).
+#: _SCHEMA, its normaliser and its entry in _NORMALISERS.
 _TABLES = tuple(name for name in _SCHEMA if name != "species")
 _SCHEMA[""] = {"seed", "species", *_TABLES}
 
@@ -325,9 +329,9 @@ _FROM_FILE = ("collisions", "gravity", "growth")
 
 
 def normalise(raw, source="<config>") -> dict:
-    """Check a parsed configuration (a dict as from ``tomllib``) and fill in defaults."""
-    from .initial import MAX_DISCS
-
+    """Check a parsed configuration (a dict as from ``tomllib``) and fill in defaults: the
+    keys of every table (:data:`_SCHEMA`), then each section by its normaliser
+    (:data:`_NORMALISERS`), in the order of that table."""
     _check_keys(raw, "", source)
     if isinstance(raw.get("placement"), dict) and raw["placement"].get("method") == "file":
         return _normalise_file_start(raw, source)
@@ -338,6 +342,20 @@ def normalise(raw, source="<config>") -> dict:
             raise ConfigError(f"{source}: [{section}] must be a table")
         _check_keys(table, section, f"{source} [{section}]")
         cfg[section] = dict(table)
+    for section, normaliser in _NORMALISERS.items():
+        normaliser(cfg, raw, source)
+        _scalar_params(cfg, section, source)
+    return cfg
+
+
+# ---------------------------------------------------------------------------------------------
+# one normaliser per section: normaliser(cfg, raw, source) checks cfg[section] (a copy of the
+# table, its keys already checked) in place and fills in its defaults; ``raw`` is the parsed
+# file, ``source`` its name for the messages. The section's scalar parameters
+# (pyedmd._params) are checked after it, by _scalar_params.
+
+
+def _norm_box(cfg, raw, source):
     box = cfg["box"]
     size = box.get("size", [1.0, 1.0])
     if isinstance(size, (int, float)) and not isinstance(size, bool):
@@ -355,6 +373,12 @@ def normalise(raw, source="<config>") -> dict:
         raise ConfigError(f"{source} [box]: periodic must be true, false or [x, y], got "
                           f"{_show(per)}")
     box["periodic"] = per
+
+
+def _norm_discs(cfg, raw, source):
+    """[discs] and [[species]]: ``cfg['species']`` becomes the list of species, and
+    ``cfg['discs']`` the fractions."""
+    from .initial import MAX_DISCS
 
     discs = cfg["discs"]
     species = raw.get("species")
@@ -413,7 +437,9 @@ def normalise(raw, source="<config>") -> dict:
                           "packing_fraction")
     cfg["discs"] = {"packing_fraction": phi, "wall_margin_fraction": margin}
 
-    pl = cfg["placement"]
+
+def _norm_placement(cfg, raw, source):
+    pl, box = cfg["placement"], cfg["box"]
     where = f"{source} [placement]"
     pl["method"] = pl.get("method", "random")
     if pl["method"] not in ("random", "lattice", "compress"):
@@ -442,6 +468,8 @@ def normalise(raw, source="<config>") -> dict:
     if "seed" in pl:
         pl["seed"] = _seed_value(pl["seed"], where)
 
+
+def _norm_velocities(cfg, raw, source):
     ve = cfg["velocities"]
     where = f"{source} [velocities]"
     ve["distribution"] = ve.get("distribution", "isotropic")
@@ -453,18 +481,38 @@ def normalise(raw, source="<config>") -> dict:
     if "seed" in ve:
         ve["seed"] = _seed_value(ve["seed"], where)
 
-    co = cfg["collisions"]
-    where = f"{source} [collisions]"
-    for key in ("restitution", "wall_restitution", "wall_tangential"):
-        co[key] = _num(co, key, where, 1.0, minimum=0.0, maximum=1.0)
-    co["tc"] = _num(co, "tc", where, 0.0, minimum=0.0)
+
+def _norm_collisions(cfg, raw, source):
+    """[collisions] holds scalar parameters only (:func:`_scalar_params`)."""
+
+
+def _scalar_params(cfg, section, source):
+    """The scalar parameters (:mod:`pyedmd._params`) of ``[section]``, after its normaliser:
+    numbers, defaults filled in; their ranges are the library's (:func:`pyedmd._params.check`)."""
+    table, where = cfg[section], f"{source} [{section}]"
+    if not _params.by_section(section):
+        return
+    for p in _params.by_section(section):
+        table[p.name] = _num(table, p.name, where, p.default)
+    try:
+        _params.check({p.name: table[p.name] for p in _params.by_section(section)})
+    except InputError as exc:
+        raise ConfigError(f"{where}: {exc}", exc.code) from None
+
+
+def _norm_growth(cfg, raw, source):
     _normalise_growth(cfg, source)
 
+
+def _norm_gravity(cfg, raw, source):
     gr = cfg["gravity"]
     g = gr.get("g", [0.0, 0.0])
     if not (isinstance(g, list) and len(g) == 2):
         raise ConfigError(f"{source} [gravity]: g must be [gx, gy], got {_show(g)}")
     gr["g"] = [_num({"g": x}, "g", f"{source} [gravity]") for x in g]
+
+
+def _norm_thermostat(cfg, raw, source):
     th = cfg["thermostat"]
     where = f"{source} [thermostat]"
     if th:  # (the library checks the safe range when the gas is built)
@@ -473,6 +521,8 @@ def normalise(raw, source="<config>") -> dict:
         if "seed" in th:
             th["seed"] = _seed_value(th["seed"], where)
 
+
+def _norm_stop(cfg, raw, source):
     st = cfg["stop"]
     where = f"{source} [stop]"
     if not st:
@@ -481,9 +531,13 @@ def normalise(raw, source="<config>") -> dict:
     for key in st:
         st[key] = _num(st, key, where, **_STOP_BOUNDS[driver.kind(key)])
 
+
+def _norm_sampling(cfg, raw, source):
     sa = cfg["sampling"]
     sa["every"] = _num(sa, "every", f"{source} [sampling]", positive=True)
 
+
+def _norm_output(cfg, raw, source):
     ou = cfg["output"]
     where = f"{source} [output]"
     defaults = {"dir": "edmd-run", "trajectory": "trajectory.extxyz", "figure": "final.png",
@@ -504,9 +558,25 @@ def normalise(raw, source="<config>") -> dict:
         raise ConfigError(f"{where}: color_by must be 'species', 'speed' or 'collisions', "
                           f"got {_show(ou['color_by'])}")
     ou["checkpoint_every"] = _num(ou, "checkpoint_every", where, 0.0, minimum=0.0)
-    if ou["thermo"] and sa["every"] is None:
+    if ou["thermo"] and cfg["sampling"]["every"] is None:
         raise ConfigError(f"{where}: thermo needs [sampling] every (its interval)")
-    return cfg
+
+
+#: Each [section]'s normaliser, in the order they run (one may read the sections before it:
+#: [placement] the box, [output] the sampling); [discs] also takes [[species]].
+_NORMALISERS = {
+    "box": _norm_box,
+    "discs": _norm_discs,
+    "placement": _norm_placement,
+    "velocities": _norm_velocities,
+    "collisions": _norm_collisions,
+    "growth": _norm_growth,
+    "gravity": _norm_gravity,
+    "thermostat": _norm_thermostat,
+    "stop": _norm_stop,
+    "sampling": _norm_sampling,
+    "output": _norm_output,
+}
 
 
 def _seed(cfg, section, k):
@@ -594,7 +664,8 @@ def build_gas(cfg):
     collision parameters)."""
     import pyedmd
 
-    params = dict(cfg["collisions"])
+    params = {p.name: cfg[p.section][p.name] for p in _params.PARAMS
+              if p.name in cfg[p.section]}
     if "g" in cfg["gravity"]:
         params["gravity"] = tuple(cfg["gravity"]["g"])
     pl = cfg["placement"]
@@ -949,14 +1020,13 @@ def gas_differences(gas, cfg):
     "file"``) takes the discs and the box from it: only the parameters are compared."""
     from_file = cfg["placement"].get("method") == "file"
     n = sum(s["count"] for s in cfg["species"])
-    co = cfg["collisions"]
     rows = [] if from_file else [
         ("number of discs", len(gas), n),
         ("[box] size", list(gas.box), cfg["box"]["size"]),
         ("[box] periodic", list(gas.periodic), cfg["box"]["periodic"])]
-    for key in ("restitution", "wall_restitution", "wall_tangential", "tc"):
-        if key in co:
-            rows.append((f"[collisions] {key}", getattr(gas, key), co[key]))
+    for p in _params.PARAMS:
+        if p.name in cfg[p.section]:
+            rows.append((f"[{p.section}] {p.name}", getattr(gas, p.name), cfg[p.section][p.name]))
     if "g" in cfg["gravity"]:
         rows.append(("[gravity] g", [float(x) for x in gas.gravity], cfg["gravity"]["g"]))
     th, have = cfg.get("thermostat") or {}, gas.thermostat

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _convert as cv, driver, io as _io
+from . import _convert as cv, _params, driver, io as _io
 from ._convert import periodic_mask  # noqa: F401  (pyedmd.gas.periodic_mask, as before)
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
@@ -247,6 +247,10 @@ class Gas:
     gravity : (float, float)
         A uniform acceleration (gx, gy) (length/time^2) on every disc; (0, 0): none. Discs
         fly on parabolas; see :attr:`gravity` and :attr:`potential_energy`.
+    **params : float
+        Scalar parameters by name beyond those above: every row of
+        :data:`pyedmd._params.PARAMS` is a keyword (``restitution``, ``wall_restitution``,
+        ``wall_tangential`` and ``tc`` are rows too) and a property of the same name.
 
     Notes
     -----
@@ -279,7 +283,9 @@ class Gas:
         species=None,
         images=None,
         gravity=(0.0, 0.0),
+        **params,
     ):
+        scalars = _params.from_call(locals(), params)
         pos = cv.float_array("positions", positions)
         if pos.ndim != 2 or pos.shape[1] != 2:
             raise ValueError(f"positions must have shape (N, 2), got shape {pos.shape}")
@@ -291,14 +297,7 @@ class Gas:
         img = None if images is None else cv.images(images, n)
         lx, ly = cv.box(box)
         mask = periodic_mask(periodic)
-        params = {}
-        for name, value in (
-            ("restitution", restitution),
-            ("wall_restitution", wall_restitution),
-            ("wall_tangential", wall_tangential),
-            ("tc", tc),
-        ):
-            params[name] = cv.number(name, value)
+        scalars = {name: cv.number(name, value) for name, value in scalars.items()}
         g = cv.pair("gravity", gravity)
 
         d = ffi.new("edmd_def *")
@@ -336,10 +335,8 @@ class Gas:
         d.box[0] = lx
         d.box[1] = ly
         d.periodic = mask
-        d.restitution = params["restitution"]
-        d.wall_restitution = params["wall_restitution"]
-        d.wall_tangential = params["wall_tangential"]
-        d.tc = params["tc"]
+        for name, value in scalars.items():
+            setattr(d, name, value)
         d.gravity[0], d.gravity[1] = g
 
         out = ffi.new("edmd_sim **")
@@ -531,59 +528,6 @@ class Gas:
         m = ffi.new("unsigned *")
         lib.edmd_get_box(self._sim, ffi.NULL, m)
         return (bool(m[0] & lib.EDMD_PERIODIC_X), bool(m[0] & lib.EDMD_PERIODIC_Y))
-
-    def _params(self):
-        p = ffi.new("double[4]")
-        lib.edmd_get_params(self._sim, p + 0, p + 1, p + 2, p + 3)
-        return float(p[0]), float(p[1]), float(p[2]), float(p[3])
-
-    @property
-    def restitution(self) -> float:
-        """Disc-disc normal restitution xi in [0, 1] (dimensionless). Settable between runs;
-        a value outside [0, 1] raises :class:`~pyedmd.errors.RestitutionError`."""
-        return self._params()[0]
-
-    @restitution.setter
-    def restitution(self, value):
-        check_sim(lib.edmd_set_restitution(self._sim, cv.number("restitution", value)), self._sim)
-
-    @property
-    def wall_restitution(self) -> float:
-        """Disc-wall normal restitution in [0, 1] (dimensionless). Settable between runs (the
-        tangential factor is kept)."""
-        return self._params()[1]
-
-    @wall_restitution.setter
-    def wall_restitution(self, value):
-        tangential = self._params()[2]
-        code = lib.edmd_set_wall_restitution(
-            self._sim, cv.number("wall_restitution", value), tangential
-        )
-        check_sim(code, self._sim)
-
-    @property
-    def wall_tangential(self) -> float:
-        """Factor on the tangential velocity at a wall, in [0, 1] (dimensionless; 1 is a
-        smooth wall). Settable between runs (the normal restitution is kept)."""
-        return self._params()[2]
-
-    @wall_tangential.setter
-    def wall_tangential(self, value):
-        normal = self._params()[1]
-        code = lib.edmd_set_wall_restitution(
-            self._sim, normal, cv.number("wall_tangential", value)
-        )
-        check_sim(code, self._sim)
-
-    @property
-    def tc(self) -> float:
-        """TC-model time t_c >= 0 (time); 0: off. Settable between runs; a negative value
-        raises :class:`~pyedmd.errors.TcError`."""
-        return self._params()[3]
-
-    @tc.setter
-    def tc(self, value):
-        check_sim(lib.edmd_set_tc(self._sim, cv.number("tc", value)), self._sim)
 
     @property
     def gravity(self) -> np.ndarray:
@@ -1170,6 +1114,25 @@ class Gas:
         """
         return _io.from_atoms(cls, atoms, radii, masses, velocities, species, **params)
 
+
+def _scalar(param):
+    """The property of Gas for the scalar parameter ``param`` (a row of
+    :data:`pyedmd._params.PARAMS`): read and set through the library, which checks the
+    range."""
+
+    def get(self) -> float:
+        return param.read(self._sim)
+
+    def put(self, value):
+        check_sim(param.write(self._sim, cv.number(param.name, value)), self._sim)
+
+    get.__name__ = put.__name__ = param.name
+    get.__doc__ = param.doc
+    return property(get, put, doc=param.doc)
+
+
+for _param in _params.PARAMS:
+    setattr(Gas, _param.name, _scalar(_param))
 
 # run() marks the gas as running itself; interrupt() is meant for other threads; n is Python's;
 # sample() is a generator whose steps (time, run) are guarded each

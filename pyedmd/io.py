@@ -99,7 +99,7 @@ from itertools import islice
 
 import numpy as np
 
-from . import _durable
+from . import _durable, _params
 from ._closing import Closing
 from ._ffi import lib
 from .driver import at_or_before
@@ -124,10 +124,7 @@ _ROW = "X %r %r 0 %r %r 0 %r %r 0 %r %r %d %d %d %d %d %d 0\n"
 #: :meth:`pyedmd.Gas.from_atoms` restarts the dynamics of the frame's gas and says which it
 #: had to default. ``gravity`` is a pair (gx, gy); the others are numbers.
 DYNAMICS = {
-    "restitution": ("elastic discs", 1.0),
-    "wall_restitution": ("elastic walls", 1.0),
-    "wall_tangential": ("smooth walls", 1.0),
-    "tc": ("no TC model", 0.0),
+    **{p.name: (p.absent, p.default) for p in _params.PARAMS},
     "gravity": ("no gravity", (0.0, 0.0)),
     "growth_rate": ("no growth", 0.0),
     "rescale_kT": ("no velocity rescaling", 0.0),
@@ -143,8 +140,7 @@ def dynamics(gas) -> dict:
     restart continues the radii's course."""
     th = gas.thermostat
     rescale_kT, rescale_every = gas.rescale
-    return {"restitution": gas.restitution, "wall_restitution": gas.wall_restitution,
-            "wall_tangential": gas.wall_tangential, "tc": gas.tc,
+    return {**{name: getattr(gas, name) for name in _params.NAMES},
             "gravity": [float(x) for x in gas.gravity], "growth_rate": gas.growth_rate_now,
             "rescale_kT": rescale_kT, "rescale_every": rescale_every,
             "thermostat_kT": th.kT if th else 0.0, "thermostat_rate": th.rate if th else 0.0}
@@ -974,8 +970,7 @@ def planar(atoms, who):
 
 
 #: from_atoms' keywords for the dynamics: each replaces these names of :data:`DYNAMICS`.
-_KEYWORDS = {"restitution": ("restitution",), "wall_restitution": ("wall_restitution",),
-             "wall_tangential": ("wall_tangential",), "tc": ("tc",), "gravity": ("gravity",),
+_KEYWORDS = {**{name: (name,) for name in _params.NAMES}, "gravity": ("gravity",),
              "growth_rate": ("growth_rate",), "rescale": ("rescale_kT", "rescale_every"),
              "thermostat": ("thermostat_kT", "thermostat_rate")}
 
@@ -1047,7 +1042,7 @@ def from_atoms(gas_class, atoms, radii=None, masses=None, velocities=None, speci
     dyn = _dynamics_of(atoms, params)
     made = {key: params.pop(key) for key in ("growth_rate", "rescale", "thermostat")
             if key in params}
-    for key in ("restitution", "wall_restitution", "wall_tangential", "tc", "gravity"):
+    for key in (*_params.NAMES, "gravity"):
         params.setdefault(key, dyn.get(key))
     gas = gas_class(xyz[:, :2], velocities, radii, masses=masses,
                     box=(float(cell[0, 0]), float(cell[1, 1])),

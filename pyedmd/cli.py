@@ -755,14 +755,18 @@ def cmd_run(args) -> int:
 
 def _parse_run(sub):
     """The ``run`` command's parser, a subparser of ``sub``."""
+    from . import config, driver
+
+    sections = ", ".join(config.sections())
     p = sub.add_parser(
         "run", formatter_class=_FMT, help="a custom simulation from a TOML configuration",
         description="Run the simulation a TOML file describes: box, periodic axes, species "
-        "(count, radius, mass, polydispersity), coverage, placement (random or lattice), "
-        "velocities (isotropic or Maxwell-Boltzmann), restitutions, t_c, stop criteria, "
-        "sampling interval and outputs (trajectory, figure, movie, checkpoint). Every stop "
-        "criterion (until, total_collisions, total_events, mean_collisions, dissipated) "
-        "counts since the start of the simulation, also after --resume. "
+        "(count, radius, mass, polydispersity), coverage, placement (random, lattice, "
+        "compressed or from a file), velocities (isotropic or Maxwell-Boltzmann), collision "
+        "parameters, gravity, growth, thermostat, stop criteria, sampling interval and "
+        f"outputs (trajectory, figure, movie, checkpoint), in the sections {sections}. "
+        f"Every stop criterion ([stop] {', '.join(driver.names('creation'))}) counts since "
+        "the start of the simulation, also after --resume. "
         "'%(prog)s --example' prints an annotated template.",
         epilog="Units are the configuration's own: lengths, times and masses in any "
                "consistent units; kT in mass x length^2 / time^2. Ctrl-C or SIGTERM saves "

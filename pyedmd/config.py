@@ -9,8 +9,9 @@ Units are the caller's, as everywhere in edmd: lengths, times and masses in any 
 units; energies (kT) are mass * length^2 / time^2.
 
 Stop criteria in a configuration are *totals since the start of the simulation* (``until``,
-``total_collisions``, ``total_events``, ``mean_collisions``, ``dissipated``: the names
-:meth:`pyedmd.Gas.run` gives those totals too), so a run resumed from a checkpoint
+``total_collisions``, ``mean_collisions``, ``dissipated``, ``total_events``,
+``packing_fraction``, ``reduced_pressure``: :func:`pyedmd.driver.names` ``('creation')``, the
+names :meth:`pyedmd.Gas.run` gives those totals too), so a run resumed from a checkpoint
 (``--resume``) stops where the uninterrupted run would have. ``collisions`` and ``events``,
 which count from the call in Python, are refused here with the name of the total.
 
@@ -182,6 +183,12 @@ _STOP_BOUNDS = {"end time": dict(minimum=0.0), "real": dict(minimum=0.0),
 
 #: Files of the output folder that the run itself names.
 _RESERVED = ("config.json", "run.json")
+
+
+def sections() -> list:
+    """The tables of a configuration as a file writes them, in its order: ``'[box]'``,
+    ``'[[species]]'``, ``'[discs]'``, ..."""
+    return [f"[[{name}]]" if name == "species" else f"[{name}]" for name in _SCHEMA if name]
 
 
 class ConfigError(InputError):

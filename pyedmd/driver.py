@@ -411,8 +411,9 @@ class RunResult:
     Attributes
     ----------
     reason : str
-        The criterion that stopped the run: ``'until'``, ``'collisions'``,
-        ``'mean_collisions'``, ``'dissipated'``, ``'events'``, ``'no_events'`` (nothing will
+        The quantity whose criterion stopped the run (:data:`QUANTITIES`): ``'until'``,
+        ``'collisions'``, ``'mean_collisions'``, ``'dissipated'``, ``'events'``,
+        ``'packing_fraction'``, ``'reduced_pressure'``; or ``'no_events'`` (nothing will
         ever happen again: every disc at rest or receding for ever) or ``'interrupted'``
         (:meth:`Gas.interrupt` was called).
     time : float

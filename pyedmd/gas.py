@@ -1013,9 +1013,8 @@ class Gas:
 
         Notes
         -----
-        The first criterion reached wins; at least one of ``until``, ``collisions``,
-        ``mean_collisions``, ``dissipated``, ``events`` is needed
-        (:class:`~pyedmd.errors.NoStopError`, a ValueError, otherwise). Criteria that the
+        The first criterion reached wins; at least one of those in the table above is
+        needed (:class:`~pyedmd.errors.NoStopError`, a ValueError, otherwise). Criteria that the
         library finds contradictory (e.g. ``until`` before the current time) raise
         :class:`~pyedmd.errors.StopCriterionError`, with or without sampling. A failed run
         (e.g. :class:`~pyedmd.errors.CollapseError`) leaves the gas valid at its last good

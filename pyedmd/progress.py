@@ -69,9 +69,11 @@ class RunSummary:
     """What :func:`run` did (the same fields as :class:`pyedmd.RunResult`, summed over the
     chunks, plus the number of chunks and checkpoints).
 
-    ``reason`` is the criterion that stopped the run (``'until'``, ``'collisions'``,
-    ``'mean_collisions'``, ``'dissipated'``, ``'events'``, ``'no_events'``); ``time`` the
-    gas's time at the end (time units); ``elapsed`` wall-clock seconds.
+    ``reason`` is the quantity whose criterion stopped the run, as
+    :attr:`pyedmd.RunResult.reason` (``'until'``, ``'collisions'``, ``'mean_collisions'``,
+    ``'dissipated'``, ``'events'``, ``'packing_fraction'``, ``'reduced_pressure'``), or
+    ``'no_events'`` or ``'interrupted'``; ``time`` the gas's time at the end (time units);
+    ``elapsed`` wall-clock seconds.
     """
 
     reason: str

@@ -3,12 +3,13 @@ criteria (pyedmd.driver.Stop) and the configuration's sections (pyedmd.config): 
 consumer follows its table, and the texts that list a table's entries list them all."""
 
 import inspect
+import re
 
 import numpy as np
 import pytest
 
 import pyedmd
-from pyedmd import _params, cli, config, io
+from pyedmd import _params, cli, config, driver, io, progress
 
 
 _DISCS = "[discs]\nn = 4\nradius = 0.05\n[stop]\nuntil = 1.0\n"
@@ -16,6 +17,11 @@ _DISCS = "[discs]\nn = 4\nradius = 0.05\n[stop]\nuntil = 1.0\n"
 
 def _gas(**params):
     return pyedmd.Gas([[0.25, 0.25], [0.75, 0.75]], [[1.0, 0.5], [-1.0, 0.0]], 0.05, **params)
+
+
+def _help(command):
+    sub = next(a for a in cli.build_parser("edmd")._actions if a.dest == "command")
+    return sub.choices[command].format_help()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -82,8 +88,40 @@ def test_an_unknown_gas_keyword_is_a_type_error():
 # stop criteria and sections in the texts
 
 
+def _quoted(text):
+    return set(re.findall(r"'(\w+)'", text))
+
+
+def test_every_stop_reason_is_documented():
+    quantities = set(driver.QUANTITIES)
+    for doc in (driver.RunResult.__doc__, progress.RunSummary.__doc__):
+        assert quantities <= _quoted(doc)
+        assert {"no_events", "interrupted"} <= _quoted(doc)
+    # Gas.run: every keyword a criterion of Stop, each in the table of its docstring
+    doc = pyedmd.Gas.run.__doc__
+    for name in driver.names():
+        assert f"``{name}``" in doc, name
+        assert name in inspect.signature(pyedmd.Gas.run).parameters
+    assert driver.Stop.__doc__ and config.__doc__
+    for name in driver.names("creation"):
+        assert f"``{name}``" in config.__doc__, name
+
+
+def test_run_help_lists_every_criterion_and_section():
+    text = " ".join(_help("run").split())
+    for name in driver.names("creation"):
+        assert re.search(rf"\b{name}\b", text), name
+    for section in config.sections():
+        assert section in text, section
+    for name in driver.names("call"):
+        if name not in driver.names("creation"):
+            assert not re.search(rf"[ ,]{name}[,)]", text), name
+
+
 def test_every_section_has_one_normaliser():
     assert set(config._NORMALISERS) == set(config._TABLES)
+    assert config.sections()[:2] == ["[box]", "[[species]]"]
+    assert set(s.strip("[]") for s in config.sections()) == set(config._SCHEMA) - {""}
     # the normalised configuration of the example has every section
     cfg = config.loads(config.EXAMPLE)
     assert set(config._TABLES) <= set(cfg)

@@ -5,12 +5,13 @@ and the :class:`~pyedmd.Gas` keyword and property (``name``), the C functions th
 change it between runs, the TOML key in its ``[section]`` of a run configuration
 (:mod:`pyedmd.config`), what a trajectory frame without it restarts with
 (:data:`pyedmd.io.DYNAMICS`), its line in the annotated example configuration
-(:data:`pyedmd.config.EXAMPLE`) and the property's documentation. Gas, config and io loop over
-:data:`PARAMS`; none lists the parameters again.
+(:data:`pyedmd.config.EXAMPLE`) and the property's documentation. Gas, config, io and the
+command line's options loop over :data:`PARAMS`; none lists the parameters again.
 
-Ranges are the library's: a value outside its range is refused by ``edmd_create`` or the
-setter, and the error raised is the library's (:mod:`pyedmd.errors`). Python only checks
-that a value is a number.
+Defaults and ranges are the library's: the default is ``edmd_default_def``'s, a value outside
+its range is refused by ``edmd_create`` or the setter, and the error raised is the library's
+(:mod:`pyedmd.errors`); :func:`check` asks the library before anything runs (a configuration,
+an option). Python only checks that a value is a number.
 """
 
 from __future__ import annotations
@@ -27,9 +28,10 @@ __all__ = ["Param", "PARAMS", "NAMES", "by_section", "from_call", "check"]
 class Param:
     """One scalar parameter (see the module's documentation).
 
-    The default is the library's (``edmd_default_def``). ``get`` and ``set`` are the names of the C functions ``double get(const edmd_sim *)``
-    and ``int set(edmd_sim *, double)``, or, for the parameters whose C calls take several
-    at once, Python functions of the same shapes (a handle; a handle and a value).
+    The default is the library's (``edmd_default_def``). ``get`` and ``set`` are the names
+    of the C functions ``double get(const edmd_sim *)`` and ``int set(edmd_sim *, double)``,
+    or, for the parameters whose C calls take several at once, Python functions of the same
+    shapes (a handle; a handle and a value).
     """
 
     name: str

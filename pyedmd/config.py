@@ -44,6 +44,7 @@ from .thermo import energy_residual
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
 
+
 def _example_params(section):
     """The lines of the example configuration for the scalar parameters of [section]."""
     return "".join(f"{f'{p.name} = {p.default!r}':<34}# {p.note}\n"
@@ -495,7 +496,8 @@ def _norm_collisions(cfg, raw, source):
 
 def _scalar_params(cfg, section, source):
     """The scalar parameters (:mod:`pyedmd._params`) of ``[section]``, after its normaliser:
-    numbers, defaults filled in; their ranges are the library's (:func:`pyedmd._params.check`)."""
+    numbers, defaults filled in; their ranges are the library's
+    (:func:`pyedmd._params.check`)."""
     table, where = cfg[section], f"{source} [{section}]"
     if not _params.by_section(section):
         return
@@ -508,7 +510,11 @@ def _scalar_params(cfg, section, source):
 
 
 def _norm_growth(cfg, raw, source):
-    _normalise_growth(cfg, source)
+    gr = cfg.setdefault("growth", {})
+    where = f"{source} [growth]"
+    gr["rate"] = _num(gr, "rate", where, 0.0, minimum=0.0)
+    gr["kT"] = _num(gr, "kT", where, 0.0, minimum=0.0)
+    gr["rescale_every"] = _num(gr, "rescale_every", where, 1.0, positive=True)
 
 
 def _norm_gravity(cfg, raw, source):
@@ -644,14 +650,6 @@ def _typed_fraction(cfg):
     if d["wall_margin_fraction"] is not None:
         return f"[discs] wall_margin_fraction = {d['wall_margin_fraction']!r}"
     return None
-
-
-def _normalise_growth(cfg, source):
-    gr = cfg.setdefault("growth", {})
-    where = f"{source} [growth]"
-    gr["rate"] = _num(gr, "rate", where, 0.0, minimum=0.0)
-    gr["kT"] = _num(gr, "kT", where, 0.0, minimum=0.0)
-    gr["rescale_every"] = _num(gr, "rescale_every", where, 1.0, positive=True)
 
 
 def apply_growth(gas, cfg):

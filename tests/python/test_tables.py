@@ -113,6 +113,10 @@ def test_run_help_lists_every_criterion_and_section():
         assert re.search(rf"\b{name}\b", text), name
     for section in config.sections():
         assert section in text, section
+        assert re.search(rf"^(# )?{re.escape(section)}$", config.EXAMPLE, re.M), section
+    example_stop = config.EXAMPLE.split("\n[stop]\n")[1].split("\n[")[0]
+    for name in driver.names("creation"):
+        assert re.search(rf"^(# )?{name} = ", example_stop, re.M), name
     for name in driver.names("call"):
         if name not in driver.names("creation"):
             assert not re.search(rf"[ ,]{name}[,)]", text), name

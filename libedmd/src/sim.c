@@ -429,38 +429,6 @@ void edmd__rebase(edmd_sim *sim)
     edmd__queue_shift_keys(&sim->queue, shift);
 }
 
-int edmd_set_restitution(edmd_sim *sim, double restitution)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(restitution, 1.0, 1.0, 0.0, sim->err, sizeof sim->err);
-    if (s == EDMD_OK)
-        sim->restitution = restitution;
-    return s;
-}
-
-int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(1.0, normal, tangential, 0.0, sim->err, sizeof sim->err);
-    if (s == EDMD_OK) {
-        sim->wall_restitution = normal;
-        sim->wall_tangential = tangential;
-    }
-    return s;
-}
-
-int edmd_set_tc(edmd_sim *sim, double tc)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(1.0, 1.0, 1.0, tc, sim->err, sizeof sim->err);
-    if (s == EDMD_OK)
-        sim->tc = tc;
-    return s;
-}
-
 /* The range rule of edmd.h for g: with G its largest component, 2 G L^3 <= 1e200 and
  * G r_min^3 >= 1e-200, i.e. sqrt(2 G L) L (the speed of a fall from rest across the box,
  * times its side) and sqrt(G r) r inside the speed x length rule. */

@@ -265,21 +265,6 @@ double edmd__potential(const edmd_sim *sim, const double g[2])
     return edmd__sum_value(&u);
 }
 
-void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
-                     double *wall_tangential, double *tc)
-{
-    if (!sim)
-        return;
-    if (restitution)
-        *restitution = sim->restitution;
-    if (wall_restitution)
-        *wall_restitution = sim->wall_restitution;
-    if (wall_tangential)
-        *wall_tangential = sim->wall_tangential;
-    if (tc)
-        *tc = sim->tc;
-}
-
 uint64_t edmd_state_hash(const edmd_sim *sim)
 {
     if (!sim)

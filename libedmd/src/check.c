@@ -5,36 +5,41 @@
 #include <math.h>
 #include <stdio.h>
 
-static int check_unit_interval(double v, const char *what, char *msg, size_t msg_size)
+/* A factor that scales a speed at each collision: 0, or a magnitude at least the safe
+ * range's smallest (a few collisions would take the speed below it otherwise, where the pair
+ * test's squares underflow and discs pass through each other). */
+static int safe_factor(int id, double v, char *msg, size_t msg_size)
 {
-    if (!isfinite(v))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "%s = %g is not finite", what, v);
-    if (v < 0.0 || v > 1.0)
-        return edmd__message(msg, msg_size, EDMD_ERESTITUTION, "%s = %.17g is outside [0, 1]", what,
-                        v);
-    /* each collision would scale a speed by v: a few take it below the safe range, where the
-     * pair test's squares underflow and discs pass through each other */
-    if (v > 0.0 && v < EDMD__RANGE_MIN)
+    if (v != 0.0 && fabs(v) < EDMD__RANGE_MIN)
         return edmd__message(msg, msg_size, EDMD_ERANGE,
                              "%s = %.17g is below the safe range (0 or at least %g); use 0 for "
-                             "a perfectly inelastic collision", what, v, EDMD__RANGE_MIN);
+                             "a perfectly inelastic collision", edmd__param_label(id), v,
+                             EDMD__RANGE_MIN);
     return EDMD_OK;
 }
+#define CUSTOM_FACTOR safe_factor
+#define CUSTOM_NONE NULL
 
-int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
-                       double tc, char *msg, size_t msg_size)
+typedef struct param_rule {
+    char lo_end, hi_end;
+    double lo, hi;
+    int code;
+    int (*custom)(int id, double v, char *msg, size_t msg_size);
+} param_rule;
+#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap)           \
+    {lo_end, hi_end, lo, hi, code, CUSTOM_##custom},
+static const param_rule rule[EDMD__N_PARAMS] = {EDMD__PARAMS(RULE)};
+
+int edmd__check_param(int id, double v, char *msg, size_t msg_size)
 {
-    int s;
-    if ((s = check_unit_interval(restitution, "restitution", msg, msg_size)) != EDMD_OK ||
-        (s = check_unit_interval(wall_restitution, "wall restitution", msg, msg_size)) != EDMD_OK ||
-        (s = check_unit_interval(wall_tangential, "wall tangential factor", msg, msg_size)) !=
-            EDMD_OK)
-        return s;
-    if (!isfinite(tc))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "t_c = %g is not finite", tc);
-    if (tc < 0.0)
-        return edmd__message(msg, msg_size, EDMD_ETC, "t_c = %.17g is negative; it must be >= 0", tc);
-    return EDMD_OK;
+    const param_rule *r = &rule[id];
+    if (!isfinite(v))
+        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "%s = %g is not finite",
+                             edmd__param_label(id), v);
+    if ((r->lo_end == '[' ? v < r->lo : v <= r->lo) || (r->hi_end == ']' ? v > r->hi : v >= r->hi))
+        return edmd__message(msg, msg_size, r->code, "%s = %.17g is outside %c%g, %g%c",
+                             edmd__param_label(id), v, r->lo_end, r->lo, r->hi, r->hi_end);
+    return r->custom ? r->custom(id, v, msg, msg_size) : EDMD_OK;
 }
 
 int edmd__check_periodic(unsigned periodic, char *msg, size_t msg_size)
@@ -130,7 +135,7 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
                             "disc %zu: diameter %.17g does not fit between the walls: box side "
                             "L%c = %.17g",
                             i, 2.0 * d->r, axis_name[a], L);
-        double slack = INPUT_TOLERANCE * 2.0 * d->r;
+        double slack = EDMD__INPUT_TOLERANCE * 2.0 * d->r;
         if (pos[a] < 0.0 || pos[a] > L)
             return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
                             "disc %zu: centre %c = %.17g lies outside the box [0, %.17g]", i,

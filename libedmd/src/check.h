@@ -11,10 +11,10 @@ struct edmd__disc;
 
 /* Input discs may overlap each other or a wall by this fraction of the contact distance
  * (round-off of a state the engine wrote out is some 1e-16; this leaves a wide margin). */
-#define INPUT_TOLERANCE 1e-9
+#define EDMD__INPUT_TOLERANCE 1e-9
 
-/* The checks of edmd_create, shared with edmd_load (sim.c): the periodic mask and the box
- * sides; the restitutions and t_c; one disc's values against the box (i names the disc in
+/* The checks of edmd_create, shared with edmd_load: the periodic mask and the box sides;
+ * each scalar parameter (param.h); one disc's values against the box (i names the disc in
  * messages), bringing its periodic coordinates into the box and counting each wrap in
  * image[2] (which must be 0 on an axis with walls). Each returns EDMD_OK or the specific code
  * with a message in msg. */
@@ -27,8 +27,9 @@ int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t ms
 int edmd__check_periodic(unsigned periodic, char *msg, size_t msg_size);
 int edmd__check_positive(const char *what, size_t i, double v, int code, char *msg,
                          size_t msg_size);
-int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
-                       double tc, char *msg, size_t msg_size);
+/* Parameter `id` (param.h) at value v against its row's range and custom check: EDMD_OK,
+ * EDMD_ENONFINITE, the row's code or the custom check's, with a message naming it. */
+int edmd__check_param(int id, double v, char *msg, size_t msg_size);
 int edmd__check_disc(const double box[2], unsigned periodic, size_t i, struct edmd__disc *d, double m,
                      int64_t image[2], char *msg, size_t msg_size);
 

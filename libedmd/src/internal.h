@@ -7,6 +7,7 @@
 #include "grid.h"
 #include "ledger.h"
 #include "message.h"
+#include "param.h"
 #include "queue.h"
 #include "thermostat.h"
 
@@ -131,7 +132,7 @@ struct edmd_sim {
 
     double box[2];
     unsigned periodic;
-    double restitution, wall_restitution, wall_tangential, tc;
+    EDMD__PARAMS(EDMD__PARAM_MEMBER) /* the scalar parameters (param.h) */
     /* gravity */
     double gravity[2];    /* acceleration (edmd_set_gravity) */
     int falling;          /* gravity is not 0: discs fly on parabolas (set with it) */

@@ -1,49 +1,120 @@
-/* The scalar parameters of the handle: their setters and getter. */
+/* The scalar parameters of the handle (param.h): access by id, the copy from edmd_def, the
+ * hash terms, and the public setters and getter, all through the table. */
 #include "internal.h"
+#include "fnv.h"
 
-int edmd_set_restitution(edmd_sim *sim, double restitution)
+#include <stddef.h>
+
+#define SIM_OFFSET(name, ...) offsetof(struct edmd_sim, name),
+#define DEF_OFFSET(name, ...) offsetof(edmd_def, name),
+#define LABEL(name, label, ...) label,
+#define DEFAULT(name, label, dflt, ...) dflt,
+#define HASHED_HASH 1
+#define HASHED_NOHASH 0
+#define HASHED(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap) \
+    HASHED_##hash,
+
+static const size_t sim_offset[EDMD__N_PARAMS] = {EDMD__PARAMS(SIM_OFFSET)};
+static const size_t def_offset[EDMD__N_PARAMS] = {EDMD__PARAMS(DEF_OFFSET)};
+static const char *const label[EDMD__N_PARAMS] = {EDMD__PARAMS(LABEL)};
+static const double dflt[EDMD__N_PARAMS] = {EDMD__PARAMS(DEFAULT)};
+static const int hashed[EDMD__N_PARAMS] = {EDMD__PARAMS(HASHED)};
+
+/* The row's double inside a handle or a definition. */
+#define AT(base, offset) (*(double *)((char *)(base) + (offset)))
+#define AT_CONST(base, offset) (*(const double *)((const char *)(base) + (offset)))
+
+const char *edmd__param_label(int id) { return label[id]; }
+
+double edmd__param_get(const edmd_sim *sim, int id) { return AT_CONST(sim, sim_offset[id]); }
+
+int edmd__params_set(edmd_sim *sim, int k, const int ids[], const double values[])
 {
     if (!sim)
         return EDMD_EINVAL;
-    int s = edmd__check_params(restitution, 1.0, 1.0, 0.0, sim->err, sizeof sim->err);
-    if (s == EDMD_OK)
-        sim->restitution = restitution;
-    return s;
+    for (int e = 0; e < k; ++e) {
+        int s = edmd__check_param(ids[e], values[e], sim->err, sizeof sim->err);
+        if (s != EDMD_OK)
+            return s;
+    }
+    for (int e = 0; e < k; ++e)
+        AT(sim, sim_offset[ids[e]]) = values[e];
+    return EDMD_OK;
+}
+
+int edmd__param_set(edmd_sim *sim, int id, double value)
+{
+    return edmd__params_set(sim, 1, &id, &value);
+}
+
+void edmd__params_default(edmd_def *def)
+{
+    for (int id = 0; id < EDMD__N_PARAMS; ++id)
+        AT(def, def_offset[id]) = dflt[id];
+}
+
+int edmd__params_check_def(const edmd_def *def, char *msg, size_t msg_size)
+{
+    for (int id = 0; id < EDMD__N_PARAMS; ++id) {
+        int s = edmd__check_param(id, AT_CONST(def, def_offset[id]), msg, msg_size);
+        if (s != EDMD_OK)
+            return s;
+    }
+    return EDMD_OK;
+}
+
+void edmd__params_from_def(edmd_sim *sim, const edmd_def *def)
+{
+    for (int id = 0; id < EDMD__N_PARAMS; ++id)
+        AT(sim, sim_offset[id]) = AT_CONST(def, def_offset[id]);
+}
+
+int edmd__params_check(const edmd_sim *sim, char *msg, size_t msg_size)
+{
+    for (int id = 0; id < EDMD__N_PARAMS; ++id) {
+        int s = edmd__check_param(id, edmd__param_get(sim, id), msg, msg_size);
+        if (s != EDMD_OK)
+            return s;
+    }
+    return EDMD_OK;
+}
+
+uint64_t edmd__params_hash(const edmd_sim *sim, uint64_t h)
+{
+    for (int id = 0; id < EDMD__N_PARAMS; ++id) {
+        double v = edmd__param_get(sim, id);
+        if (!hashed[id] || v == dflt[id])
+            continue;
+        const int32_t tag = id;
+        h = edmd__fnv1a(h, &tag, sizeof tag);
+        h = edmd__fnv1a(h, &v, sizeof v);
+    }
+    return h;
+}
+
+int edmd_set_restitution(edmd_sim *sim, double restitution)
+{
+    return edmd__param_set(sim, EDMD__P_restitution, restitution);
 }
 
 int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
 {
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(1.0, normal, tangential, 0.0, sim->err, sizeof sim->err);
-    if (s == EDMD_OK) {
-        sim->wall_restitution = normal;
-        sim->wall_tangential = tangential;
-    }
-    return s;
+    const int ids[2] = {EDMD__P_wall_restitution, EDMD__P_wall_tangential};
+    const double values[2] = {normal, tangential};
+    return edmd__params_set(sim, 2, ids, values);
 }
 
-int edmd_set_tc(edmd_sim *sim, double tc)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(1.0, 1.0, 1.0, tc, sim->err, sizeof sim->err);
-    if (s == EDMD_OK)
-        sim->tc = tc;
-    return s;
-}
+int edmd_set_tc(edmd_sim *sim, double tc) { return edmd__param_set(sim, EDMD__P_tc, tc); }
 
 void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
                      double *wall_tangential, double *tc)
 {
     if (!sim)
         return;
-    if (restitution)
-        *restitution = sim->restitution;
-    if (wall_restitution)
-        *wall_restitution = sim->wall_restitution;
-    if (wall_tangential)
-        *wall_tangential = sim->wall_tangential;
-    if (tc)
-        *tc = sim->tc;
+    double *const out[] = {restitution, wall_restitution, wall_tangential, tc};
+    const int ids[] = {EDMD__P_restitution, EDMD__P_wall_restitution, EDMD__P_wall_tangential,
+                       EDMD__P_tc};
+    for (size_t e = 0; e < sizeof ids / sizeof *ids; ++e)
+        if (out[e])
+            *out[e] = edmd__param_get(sim, ids[e]);
 }

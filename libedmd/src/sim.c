@@ -23,10 +23,7 @@ edmd_def edmd_default_def(void)
     d.mass = 1.0;
     d.box[0] = d.box[1] = 1.0;
     d.periodic = 0;
-    d.restitution = 1.0;
-    d.wall_restitution = 1.0;
-    d.wall_tangential = 1.0;
-    d.tc = 0.0;
+    edmd__params_default(&d);
     d.gravity[0] = d.gravity[1] = 0.0;
     return d;
 }
@@ -202,8 +199,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     int status = edmd__check_box(def->box, def->periodic, msg, msg_size);
     if (status != EDMD_OK)
         return status;
-    status = edmd__check_params(def->restitution, def->wall_restitution, def->wall_tangential,
-                                def->tc, msg, msg_size);
+    status = edmd__params_check_def(def, msg, msg_size);
     if (status != EDMD_OK)
         return status;
 
@@ -223,10 +219,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     sim->box[0] = def->box[0];
     sim->box[1] = def->box[1];
     sim->periodic = def->periodic;
-    sim->restitution = def->restitution;
-    sim->wall_restitution = def->wall_restitution;
-    sim->wall_tangential = def->wall_tangential;
-    sim->tc = def->tc;
+    edmd__params_from_def(sim, def);
     sim->time = 0.0;
     sim->origin = 0.0;
     sim->grow_margin = 1.0;
@@ -295,7 +288,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     edmd__fill_grid(sim);
     for (size_t i = 0; i < n; ++i) {
         double dist;
-        int32_t j = edmd__find_overlap(sim, (int32_t)i, INPUT_TOLERANCE, &dist);
+        int32_t j = edmd__find_overlap(sim, (int32_t)i, EDMD__INPUT_TOLERANCE, &dist);
         if (j >= 0) {
             double R = sim->disc[i].r + sim->disc[j].r;
             status = edmd__message(msg, msg_size, EDMD_EOVERLAP,

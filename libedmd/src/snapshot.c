@@ -66,13 +66,18 @@ static void get(cursor *c, void *p, size_t size)
 /* Every scalar, in one order for writing and reading: the handle's parameters, (then the
  * thermostat's block,) the handle's clocks and accounts, the grid's and the queue's (each
  * module lists its own, grid.h and queue.h). */
-#define PARAMETERS(X)                                                                       \
-    X(sim->box) X(sim->periodic) X(sim->restitution) X(sim->wall_restitution)                \
-    X(sim->wall_tangential) X(sim->tc)                                                      \
+#define PARAMETERS(X, P)                                                                    \
+    X(sim->box) X(sim->periodic) EDMD__PARAMS(P) /* (the table's PARAMS rows, param.h) */    \
     /* gravity */ X(sim->gravity)                                                            \
     /* growth */                                                                            \
     X(sim->growth) X(sim->grow_t0) X(sim->grow_margin) X(sim->rescale_kT)                    \
     X(sim->rescale_every) X(sim->next_rescale)
+#define PARAM_IN_PARAMS(X, name) X(sim->name)
+#define PARAM_IN_NONE(X, name)
+#define PUT_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap)       \
+    PARAM_IN_##snap(PUT, name)
+#define GET_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap)       \
+    PARAM_IN_##snap(GET, name)
 #define SCALARS(X)                                                                          \
     X(sim->origin) X(sim->time) X(sim->next_reorder)                                         \
     X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)           \
@@ -217,7 +222,7 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, &n, sizeof n);
     put(c, &nslot, sizeof nslot);
 #define PUT(f) put(c, &(f), sizeof(f));
-    PARAMETERS(PUT)
+    PARAMETERS(PUT, PUT_PARAM)
     put_andersen(c, sim);
     SCALARS(PUT)
 #undef PUT
@@ -484,8 +489,7 @@ static int check_scalars(const edmd_sim *sim, char *msg, size_t msg_size)
 {
     int status = edmd__check_box(sim->box, sim->periodic, msg, msg_size);
     if (status == EDMD_OK)
-        status = edmd__check_params(sim->restitution, sim->wall_restitution,
-                                    sim->wall_tangential, sim->tc, msg, msg_size);
+        status = edmd__params_check(sim, msg, msg_size);
     if (status != EDMD_OK)
         return status;
     if (!isfinite(sim->time) || !isfinite(sim->origin) || !isfinite(sim->origin + sim->time))
@@ -690,7 +694,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
         return edmd__message(msg, msg_size, EDMD_ENOMEM, "out of memory restoring N = %llu discs",
                              (unsigned long long)n);
 #define GET(f) get(&c, &(f), sizeof(f));
-    PARAMETERS(GET)
+    PARAMETERS(GET, GET_PARAM)
     status = get_andersen(&c, sim, msg, msg_size);
     SCALARS(GET)
 #undef GET

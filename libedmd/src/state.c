@@ -310,6 +310,6 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
         h = edmd__fnv1a(h, p, sizeof p);
         h = edmd__fnv1a(h, &sim->next_rescale, sizeof sim->next_rescale);
     }
-    return h;
+    return edmd__params_hash(sim, h);
 }
 

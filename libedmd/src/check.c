@@ -26,7 +26,7 @@ typedef struct param_rule {
     int code;
     int (*custom)(int id, double v, char *msg, size_t msg_size);
 } param_rule;
-#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap)           \
+#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)           \
     {lo_end, hi_end, lo, hi, code, CUSTOM_##custom},
 static const param_rule rule[EDMD__N_PARAMS] = {EDMD__PARAMS(RULE)};
 

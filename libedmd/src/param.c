@@ -11,7 +11,7 @@
 #define DEFAULT(name, label, dflt, ...) dflt,
 #define HASHED_HASH 1
 #define HASHED_NOHASH 0
-#define HASHED(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap) \
+#define HASHED(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     HASHED_##hash,
 
 static const size_t sim_offset[EDMD__N_PARAMS] = {EDMD__PARAMS(SIM_OFFSET)};
@@ -92,10 +92,16 @@ uint64_t edmd__params_hash(const edmd_sim *sim, uint64_t h)
     return h;
 }
 
-int edmd_set_restitution(edmd_sim *sim, double restitution)
-{
-    return edmd__param_set(sim, EDMD__P_restitution, restitution);
-}
+/* The public setters and getters of the SET and SETGET rows. */
+#define API_SET(name) \
+    int edmd_set_##name(edmd_sim *sim, double v) { return edmd__param_set(sim, EDMD__P_##name, v); }
+#define API_GET(name) \
+    double edmd_##name(const edmd_sim *sim) { return sim ? sim->name : NAN; }
+#define API_NONE(name)
+#define API_SETGET(name) API_SET(name) API_GET(name)
+#define API(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
+    API_##api(name)
+EDMD__PARAMS(API)
 
 int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
 {
@@ -103,8 +109,6 @@ int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
     const double values[2] = {normal, tangential};
     return edmd__params_set(sim, 2, ids, values);
 }
-
-int edmd_set_tc(edmd_sim *sim, double tc) { return edmd__param_set(sim, EDMD__P_tc, tc); }
 
 void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,
                      double *wall_tangential, double *tc)

@@ -1,9 +1,9 @@
 /* The scalar parameters of the handle, described once: the handle's members, edmd_def's
  * defaults, edmd_create's copy, the setters and the getter (param.c), the checks (check.c),
  * the snapshot's parameter block (snapshot.c) and the state hash loop over this table, so a
- * new scalar parameter is one row here (with its edmd_def field and, if wanted, a public
- * setter and getter in edmd.h, both backed by edmd__param_set and edmd__param_get).
- *   PARAM(name, label, default, lo_end, lo, hi, hi_end, code, custom, hash, snap)
+ * new scalar parameter is one row here (with its edmd_def field and, if wanted, the declarations of
+ * its public setter and getter in edmd.h, which the table defines).
+ *   PARAM(name, label, default, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)
  *     name: the handle's member and edmd_def's field (the same name, a double);
  *     label: the parameter's name in messages;
  *     default: its value in edmd_default_def;
@@ -16,7 +16,11 @@
  *     hash: HASH (enters the state hash while it differs from its default, so that runs at
  *     the default keep their hashes) or NOHASH (its effect is in the state it leads to);
  *     snap: PARAMS (stored in the snapshot's parameter block, in the table's order: a row
- *     added, moved or removed there changes the snapshot format, SNAP_VERSION) or NONE. */
+ *     added, moved or removed there changes the snapshot format, SNAP_VERSION) or NONE;
+ *     api: the public functions param.c defines for it, each declared in edmd.h: SETGET
+ *     (int edmd_set_<name>(edmd_sim *, double), checked by edmd__param_set, and
+ *     double edmd_<name>(const edmd_sim *), NaN for a NULL handle), SET (the setter only) or
+ *     NONE (edmd_set_wall_restitution and edmd_get_params, written out in param.c). */
 #ifndef EDMD_PARAM_H
 #define EDMD_PARAM_H
 
@@ -26,12 +30,12 @@
 
 #define EDMD__PARAMS(PARAM)                                                                 \
     PARAM(restitution, "restitution", 1.0, '[', 0.0, 1.0, ']', EDMD_ERESTITUTION, FACTOR,   \
-          NOHASH, PARAMS)                                                                   \
+          NOHASH, PARAMS, SET)                                                              \
     PARAM(wall_restitution, "wall restitution", 1.0, '[', 0.0, 1.0, ']', EDMD_ERESTITUTION, \
-          FACTOR, NOHASH, PARAMS)                                                           \
+          FACTOR, NOHASH, PARAMS, NONE)                                                     \
     PARAM(wall_tangential, "wall tangential factor", 1.0, '[', 0.0, 1.0, ']',               \
-          EDMD_ERESTITUTION, FACTOR, NOHASH, PARAMS)                                        \
-    PARAM(tc, "t_c", 0.0, '[', 0.0, INFINITY, ')', EDMD_ETC, NONE, NOHASH, PARAMS)
+          EDMD_ERESTITUTION, FACTOR, NOHASH, PARAMS, NONE)                                  \
+    PARAM(tc, "t_c", 0.0, '[', 0.0, INFINITY, ')', EDMD_ETC, NONE, NOHASH, PARAMS, SET)
 
 /* The parameters' ids (EDMD__P_restitution, ...) and their number. */
 #define EDMD__PARAM_ID(name, ...) EDMD__P_##name,

@@ -17,12 +17,14 @@
 
 #define FORGE_HEADER 32 /* "EDMDSNAP" | u32 version | u32 byte order | u64 payload | u64 FNV-1a */
 
+#define FORGE_PARAM_MEMBER(name, ...) size_t name;
 /* Byte offsets (from the start of the snapshot, header included) of every field. */
 typedef struct forge_map {
     size_t n, nslot, ncell;
     /* scalars */
-    size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity, growth,
-        grow_t0, grow_margin, rescale_kT, rescale_every, next_rescale, andersen_kT,
+    size_t box, periodic;
+    EDMD__PARAMS(FORGE_PARAM_MEMBER) /* (the table's parameters, param.h) */
+    size_t gravity, growth, grow_t0, grow_margin, rescale_kT, rescale_every, next_rescale, andersen_kT,
         andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
@@ -51,9 +53,12 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
 #define FORGE_STEP(name, field)                                                              \
     m->name = at;                                                                          \
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
-    FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) FORGE_STEP(restitution, restitution)
-    FORGE_STEP(wall_restitution, wall_restitution) FORGE_STEP(wall_tangential, wall_tangential)
-    FORGE_STEP(tc, tc) FORGE_STEP(gravity, gravity)
+#define FORGE_IN_PARAMS(name) FORGE_STEP(name, name)
+#define FORGE_IN_NONE(name)
+#define FORGE_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)  \
+    FORGE_IN_##snap(name)
+    FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) EDMD__PARAMS(FORGE_PARAM)
+    FORGE_STEP(gravity, gravity)
     FORGE_STEP(growth, growth) FORGE_STEP(grow_t0, grow_t0) FORGE_STEP(grow_margin, grow_margin)
     FORGE_STEP(rescale_kT, rescale_kT) FORGE_STEP(rescale_every, rescale_every)
     FORGE_STEP(next_rescale, next_rescale)

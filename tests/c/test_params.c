@@ -33,7 +33,7 @@ typedef struct row {
 #define IS_NONE 0
 #define IS_HASH 1
 #define IS_NOHASH 0
-#define ROW(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap)             \
+#define ROW(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)             \
     {#name, label, offsetof(edmd_def, name), dflt, lo, hi, lo_end, hi_end, code,             \
      IS_##custom, IS_##hash},
 static const row rows[EDMD__N_PARAMS] = {EDMD__PARAMS(ROW)};
@@ -61,31 +61,52 @@ static double inside(int id)
     return v == r->dflt ? 0.5 * (v + (isfinite(r->lo) ? r->lo : r->hi)) : v;
 }
 
-/* The public setter of row id where edmd.h has one, else the internal one. */
+/* The public setter and getter the table defines for a row (SET, SETGET), or none. */
+typedef int (*setter)(edmd_sim *, double);
+typedef double (*getter)(const edmd_sim *);
+#define SETTER_SET(name) edmd_set_##name,
+#define SETTER_SETGET(name) edmd_set_##name,
+#define SETTER_NONE(name) NULL,
+#define GETTER_SET(name) NULL,
+#define GETTER_SETGET(name) edmd_##name,
+#define GETTER_NONE(name) NULL,
+#define SETTER(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)    \
+    SETTER_##api(name)
+#define GETTER(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)    \
+    GETTER_##api(name)
+static const setter table_set[EDMD__N_PARAMS] = {EDMD__PARAMS(SETTER)};
+static const getter table_get[EDMD__N_PARAMS] = {EDMD__PARAMS(GETTER)};
+
+/* Row id's public setter: the table's, or the one written out for the wall pair. */
 static int set_public(edmd_sim *sim, int id, double v)
 {
-    double xi, xi_wall, tangential, tc;
-    edmd_get_params(sim, &xi, &xi_wall, &tangential, &tc);
+    if (table_set[id])
+        return table_set[id](sim, v);
+    double xi_wall, tangential;
+    edmd_get_params(sim, NULL, &xi_wall, &tangential, NULL);
     switch (id) {
-    case EDMD__P_restitution: return edmd_set_restitution(sim, v);
     case EDMD__P_wall_restitution: return edmd_set_wall_restitution(sim, v, tangential);
     case EDMD__P_wall_tangential: return edmd_set_wall_restitution(sim, xi_wall, v);
-    case EDMD__P_tc: return edmd_set_tc(sim, v);
-    default: return edmd__param_set(sim, id, v);
+    default: return edmd__param_set(sim, id, v); /* (no public setter) */
     }
 }
 
+/* Row id through the public getters: the table's, and edmd_get_params for the four it has. */
 static double get_public(const edmd_sim *sim, int id)
 {
     double v[4] = {NAN, NAN, NAN, NAN};
     edmd_get_params(sim, &v[0], &v[1], &v[2], &v[3]);
+    const double own = table_get[id] ? table_get[id](sim) : NAN;
+    double old;
     switch (id) {
-    case EDMD__P_restitution: return v[0];
-    case EDMD__P_wall_restitution: return v[1];
-    case EDMD__P_wall_tangential: return v[2];
-    case EDMD__P_tc: return v[3];
-    default: return edmd__param_get(sim, id);
+    case EDMD__P_restitution: old = v[0]; break;
+    case EDMD__P_wall_restitution: old = v[1]; break;
+    case EDMD__P_wall_tangential: old = v[2]; break;
+    case EDMD__P_tc: old = v[3]; break;
+    default: return table_get[id] ? own : edmd__param_get(sim, id);
     }
+    CHECK(!table_get[id] || own == old);
+    return old;
 }
 
 /* A small valid definition (its arrays static). */

@@ -5,6 +5,22 @@
 #include <math.h>
 #include <stdio.h>
 
+/* A parameter's row of the table (param.h) as its check reads it. */
+typedef struct param_rule {
+    const char *label;
+    char lo_end, hi_end;
+    double lo, hi;
+    int code;
+    int (*custom)(int id, double v, char *msg, size_t msg_size);
+} param_rule;
+
+static int safe_factor(int id, double v, char *msg, size_t msg_size);
+#define CUSTOM_FACTOR safe_factor
+#define CUSTOM_NONE NULL
+#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)       \
+    {label, lo_end, hi_end, lo, hi, code, CUSTOM_##custom},
+static const param_rule rule[EDMD__N_PARAMS] = {EDMD__PARAMS(RULE)};
+
 /* A factor that scales a speed at each collision: 0, or a magnitude at least the safe
  * range's smallest (a few collisions would take the speed below it otherwise, where the pair
  * test's squares underflow and discs pass through each other). */
@@ -13,32 +29,20 @@ static int safe_factor(int id, double v, char *msg, size_t msg_size)
     if (v != 0.0 && fabs(v) < EDMD__RANGE_MIN)
         return edmd__message(msg, msg_size, EDMD_ERANGE,
                              "%s = %.17g is below the safe range (0 or at least %g); use 0 for "
-                             "a perfectly inelastic collision", edmd__param_label(id), v,
+                             "a perfectly inelastic collision", rule[id].label, v,
                              EDMD__RANGE_MIN);
     return EDMD_OK;
 }
-#define CUSTOM_FACTOR safe_factor
-#define CUSTOM_NONE NULL
-
-typedef struct param_rule {
-    char lo_end, hi_end;
-    double lo, hi;
-    int code;
-    int (*custom)(int id, double v, char *msg, size_t msg_size);
-} param_rule;
-#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)           \
-    {lo_end, hi_end, lo, hi, code, CUSTOM_##custom},
-static const param_rule rule[EDMD__N_PARAMS] = {EDMD__PARAMS(RULE)};
 
 int edmd__check_param(int id, double v, char *msg, size_t msg_size)
 {
     const param_rule *r = &rule[id];
     if (!isfinite(v))
         return edmd__message(msg, msg_size, EDMD_ENONFINITE, "%s = %g is not finite",
-                             edmd__param_label(id), v);
+                             r->label, v);
     if ((r->lo_end == '[' ? v < r->lo : v <= r->lo) || (r->hi_end == ']' ? v > r->hi : v >= r->hi))
         return edmd__message(msg, msg_size, r->code, "%s = %.17g is outside %c%g, %g%c",
-                             edmd__param_label(id), v, r->lo_end, r->lo, r->hi, r->hi_end);
+                             r->label, v, r->lo_end, r->lo, r->hi, r->hi_end);
     return r->custom ? r->custom(id, v, msg, msg_size) : EDMD_OK;
 }
 

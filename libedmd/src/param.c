@@ -7,7 +7,6 @@
 
 #define SIM_OFFSET(name, ...) offsetof(struct edmd_sim, name),
 #define DEF_OFFSET(name, ...) offsetof(edmd_def, name),
-#define LABEL(name, label, ...) label,
 #define DEFAULT(name, label, dflt, ...) dflt,
 #define HASHED_HASH 1
 #define HASHED_NOHASH 0
@@ -16,15 +15,12 @@
 
 static const size_t sim_offset[EDMD__N_PARAMS] = {EDMD__PARAMS(SIM_OFFSET)};
 static const size_t def_offset[EDMD__N_PARAMS] = {EDMD__PARAMS(DEF_OFFSET)};
-static const char *const label[EDMD__N_PARAMS] = {EDMD__PARAMS(LABEL)};
 static const double dflt[EDMD__N_PARAMS] = {EDMD__PARAMS(DEFAULT)};
 static const int hashed[EDMD__N_PARAMS] = {EDMD__PARAMS(HASHED)};
 
 /* The row's double inside a handle or a definition. */
 #define AT(base, offset) (*(double *)((char *)(base) + (offset)))
 #define AT_CONST(base, offset) (*(const double *)((const char *)(base) + (offset)))
-
-const char *edmd__param_label(int id) { return label[id]; }
 
 double edmd__param_get(const edmd_sim *sim, int id) { return AT_CONST(sim, sim_offset[id]); }
 

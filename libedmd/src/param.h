@@ -46,8 +46,6 @@ enum { EDMD__PARAMS(EDMD__PARAM_ID) EDMD__N_PARAMS };
 struct edmd_sim;
 struct edmd_def;
 
-/* The parameter `id`'s label in messages. */
-const char *edmd__param_label(int id);
 /* The value of parameter `id` in the handle (in range, checked when set). */
 double edmd__param_get(const struct edmd_sim *sim, int id);
 /* Set the parameters ids[0..k) to values[0..k) after checking every one of them

@@ -1,5 +1,4 @@
-/* Handle lifecycle (create, clone, free, memory usage), validation of input, parameter
- * changes, time keeping (sync, rebase). */
+/* Handle lifecycle (create, clone, free, memory usage), time keeping (sync, rebase). */
 #include "internal.h"
 #include "hot.h"
 #include "predict.h"

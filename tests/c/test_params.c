@@ -12,9 +12,8 @@
  *  - setting it away from its default changes the state hash exactly when the row is HASH,
  *    and setting it back restores the hash. */
 #include "check.h"
-#include "fnv.h"
+#include "forge.h"
 #include "gas_fixture.h"
-#include "internal.h"
 
 #include <float.h>
 #include <stddef.h>
@@ -26,19 +25,21 @@ typedef struct row {
     size_t def_offset;
     double dflt, lo, hi;
     char lo_end, hi_end;
-    int code, factor, hash;
+    int code, factor, hash, stored;
 } row;
 
 #define IS_FACTOR 1
 #define IS_NONE 0
 #define IS_HASH 1
 #define IS_NOHASH 0
+#define IS_PARAMS 1
 #define ROW(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)             \
     {#name, label, offsetof(edmd_def, name), dflt, lo, hi, lo_end, hi_end, code,             \
-     IS_##custom, IS_##hash},
+     IS_##custom, IS_##hash, IS_##snap},
 static const row rows[EDMD__N_PARAMS] = {EDMD__PARAMS(ROW)};
-
-#define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
+/* Where forge.h's map of a snapshot keeps each row's offset (PARAMS rows; others unused). */
+#define MAP_AT(name, ...) offsetof(forge_map, name),
+static const size_t map_at[EDMD__N_PARAMS] = {EDMD__PARAMS(MAP_AT)};
 
 static double *def_field(edmd_def *d, int id)
 {
@@ -208,26 +209,7 @@ static void test_defaults(void)
     edmd_free(sim);
 }
 
-/* Save `sim` into a fresh buffer (*size its length). */
-static unsigned char *save(const edmd_sim *sim, size_t *size)
-{
-    *size = 0;
-    edmd_save(sim, NULL, size);
-    unsigned char *buf = malloc(*size);
-    if (buf && edmd_save(sim, buf, size) != EDMD_OK) {
-        free(buf);
-        buf = NULL;
-    }
-    return buf;
-}
-
-static void run_some(edmd_sim *sim)
-{
-    edmd_stop stop = edmd_default_stop();
-    stop.use_collisions = 1;
-    stop.collisions = 500;
-    CHECK_STATUS(edmd_run(sim, &stop, NULL), EDMD_OK);
-}
+static void run_some(edmd_sim *sim) { CHECK_STATUS(forge_run(sim, 2000), EDMD_OK); }
 
 static void test_snapshot(void)
 {
@@ -238,39 +220,39 @@ static void test_snapshot(void)
     for (int id = 0; id < EDMD__N_PARAMS; ++id)
         CHECK_STATUS(edmd__param_set(sim, id, inside(id)), EDMD_OK);
     size_t size;
-    unsigned char *buf = save(sim, &size);
+    unsigned char *buf = forge_save(sim, &size);
+    forge_map map;
     edmd_sim *back = NULL;
     char msg[EDMD__MSG] = "";
     if (CHECK(buf) && CHECK_MSG(edmd_load(buf, size, &back, msg, sizeof msg) == EDMD_OK, "%s", msg)) {
         for (int id = 0; id < EDMD__N_PARAMS; ++id)
-            CHECK_MSG(edmd__param_get(back, id) == inside(id), "%s: %.17g back, %.17g saved",
+            CHECK_MSG(!rows[id].stored || edmd__param_get(back, id) == inside(id), "%s: %.17g back, %.17g saved",
                       rows[id].name, edmd__param_get(back, id), inside(id));
         CHECK_U64_EQ(edmd_state_hash(back), edmd_state_hash(sim));
         edmd_free(back);
     }
     /* each row's value replaced in the payload by one outside its range: refused */
-    for (int id = 0; buf && id < EDMD__N_PARAMS; ++id) {
+    for (int id = 0; buf && CHECK(forge_map_of(buf, size, &map) == 0) && id < EDMD__N_PARAMS;
+         ++id) {
+        if (!rows[id].stored)
+            continue;
         const double v = inside(id);
-        unsigned char *at = NULL;
-        int found = 0;
-        for (size_t k = SNAP_HEADER; k + sizeof v <= size; ++k)
-            if (memcmp(buf + k, &v, sizeof v) == 0) {
-                at = buf + k;
-                ++found;
-            }
-        if (!CHECK_MSG(found == 1, "%s: its value %.17g is %d times in the snapshot",
-                       rows[id].name, v, found))
+        unsigned char *at = buf + *(const size_t *)((const char *)&map + map_at[id]);
+        double there;
+        memcpy(&there, at, sizeof there);
+        if (!CHECK_MSG(there == v, "%s: the snapshot holds %.17g where forge.h maps it, not %.17g",
+                       rows[id].name, there, v))
             continue;
         const row *r = &rows[id];
         const double bad = isfinite(r->hi) ? r->hi + 1.0 + fabs(r->hi) : NAN;
         memcpy(at, &bad, sizeof bad);
-        uint64_t sum = edmd__fnv1a(EDMD__FNV_OFFSET, buf + SNAP_HEADER, size - SNAP_HEADER);
-        memcpy(buf + 24, &sum, sizeof sum);
+        forge_reseal(buf, size);
         back = NULL;
         CHECK_STATUS(edmd_load(buf, size, &back, msg, sizeof msg), EDMD_ECORRUPT);
         CHECK(back == NULL);
         CHECK_CONTAINS(msg, r->label);
         memcpy(at, &v, sizeof v);
+        forge_reseal(buf, size);
     }
     free(buf);
     edmd_free(sim);

@@ -17,7 +17,7 @@ typedef struct param_rule {
 static int safe_factor(int id, double v, char *msg, size_t msg_size);
 #define CUSTOM_FACTOR safe_factor
 #define CUSTOM_NONE NULL
-#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)       \
+#define RULE(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     {label, lo_end, hi_end, lo, hi, code, CUSTOM_##custom},
 static const param_rule rule[EDMD__N_PARAMS] = {EDMD__PARAMS(RULE)};
 

@@ -74,9 +74,9 @@ static void get(cursor *c, void *p, size_t size)
     X(sim->rescale_every) X(sim->next_rescale)
 #define PARAM_IN_PARAMS(X, name) X(sim->name)
 #define PARAM_IN_NONE(X, name)
-#define PUT_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)       \
+#define PUT_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     PARAM_IN_##snap(PUT, name)
-#define GET_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)       \
+#define GET_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     PARAM_IN_##snap(GET, name)
 #define SCALARS(X)                                                                          \
     X(sim->origin) X(sim->time) X(sim->next_reorder)                                         \

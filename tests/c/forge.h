@@ -55,7 +55,7 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
 #define FORGE_IN_PARAMS(name) FORGE_STEP(name, name)
 #define FORGE_IN_NONE(name)
-#define FORGE_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)  \
+#define FORGE_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     FORGE_IN_##snap(name)
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) EDMD__PARAMS(FORGE_PARAM)
     FORGE_STEP(gravity, gravity)

@@ -33,7 +33,7 @@ typedef struct row {
 #define IS_HASH 1
 #define IS_NOHASH 0
 #define IS_PARAMS 1
-#define ROW(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api)             \
+#define ROW(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     {#name, label, offsetof(edmd_def, name), dflt, lo, hi, lo_end, hi_end, code,             \
      IS_##custom, IS_##hash, IS_##snap},
 static const row rows[EDMD__N_PARAMS] = {EDMD__PARAMS(ROW)};

@@ -1,5 +1,4 @@
-/* Handle lifecycle (create, clone, free, memory usage), validation of input, parameter
- * changes, time keeping (sync, rebase). */
+/* Handle lifecycle (create, clone, free, memory usage), time keeping (sync, rebase). */
 #include "internal.h"
 #include "hot.h"
 #include "predict.h"
@@ -12,10 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Input discs may overlap each other or a wall by this fraction of the contact distance
- * (round-off of a state the engine wrote out is some 1e-16; this leaves a wide margin). */
-#define INPUT_TOLERANCE 1e-9
-
 /* Largest N: indices are int32_t, and every per-disc array must be addressable. */
 #define MAX_DISCS ((size_t)INT32_MAX - 1)
 
@@ -27,10 +22,7 @@ edmd_def edmd_default_def(void)
     d.mass = 1.0;
     d.box[0] = d.box[1] = 1.0;
     d.periodic = 0;
-    d.restitution = 1.0;
-    d.wall_restitution = 1.0;
-    d.wall_tangential = 1.0;
-    d.tc = 0.0;
+    edmd__params_default(&d);
     d.gravity[0] = d.gravity[1] = 0.0;
     return d;
 }
@@ -172,267 +164,9 @@ void edmd_free(edmd_sim *sim)
     free(sim);
 }
 
-static int check_unit_interval(double v, const char *what, char *msg, size_t msg_size)
-{
-    if (!isfinite(v))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "%s = %g is not finite", what, v);
-    if (v < 0.0 || v > 1.0)
-        return edmd__message(msg, msg_size, EDMD_ERESTITUTION, "%s = %.17g is outside [0, 1]", what,
-                        v);
-    /* each collision would scale a speed by v: a few take it below the safe range, where the
-     * pair test's squares underflow and discs pass through each other */
-    if (v > 0.0 && v < EDMD__RANGE_MIN)
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "%s = %.17g is below the safe range (0 or at least %g); use 0 for "
-                             "a perfectly inelastic collision", what, v, EDMD__RANGE_MIN);
-    return EDMD_OK;
-}
-
-int edmd__check_params(double restitution, double wall_restitution, double wall_tangential,
-                       double tc, char *msg, size_t msg_size)
-{
-    int s;
-    if ((s = check_unit_interval(restitution, "restitution", msg, msg_size)) != EDMD_OK ||
-        (s = check_unit_interval(wall_restitution, "wall restitution", msg, msg_size)) != EDMD_OK ||
-        (s = check_unit_interval(wall_tangential, "wall tangential factor", msg, msg_size)) !=
-            EDMD_OK)
-        return s;
-    if (!isfinite(tc))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "t_c = %g is not finite", tc);
-    if (tc < 0.0)
-        return edmd__message(msg, msg_size, EDMD_ETC, "t_c = %.17g is negative; it must be >= 0", tc);
-    return EDMD_OK;
-}
-
-int edmd__check_periodic(unsigned periodic, char *msg, size_t msg_size)
-{
-    if (periodic & ~(unsigned)(EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
-        return edmd__message(msg, msg_size, EDMD_EINVAL, "periodic mask %u has unknown bits",
-                        periodic);
-    return EDMD_OK;
-}
-
-int edmd__check_positive(const char *what, size_t i, double v, int code, char *msg,
-                         size_t msg_size)
-{
-    if (isfinite(v) && v > 0.0)
-        return EDMD_OK;
-    char who[32] = "";
-    if (i != EDMD__NO_DISC)
-        snprintf(who, sizeof who, "disc %zu: ", i);
-    if (!isfinite(v))
-        return edmd__message(msg, msg_size, EDMD_ENONFINITE, "%s%s = %g is not finite", who,
-                             what, v);
-    return edmd__message(msg, msg_size, code, "%s%s = %.17g is not positive", who, what, v);
-}
-
-int edmd__check_box(const double box[2], unsigned periodic, char *msg, size_t msg_size)
-{
-    int status = edmd__check_periodic(periodic, msg, msg_size);
-    if (status != EDMD_OK)
-        return status;
-    for (int a = 0; a < 2; ++a) {
-        if (!isfinite(box[a]))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "box side L%c = %g is not finite",
-                            a ? 'y' : 'x', box[a]);
-        if (!(box[a] > 0.0))
-            return edmd__message(msg, msg_size, EDMD_EBOX, "box side L%c = %.17g is not positive",
-                            a ? 'y' : 'x', box[a]);
-    }
-    return EDMD_OK;
-}
-
-int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__disc *d, double m,
-                     int64_t image[2], char *msg, size_t msg_size)
-{
-    static const char axis_name[2] = {'x', 'y'};
-    static const char *const wall_name[4] = {"left", "right", "bottom", "top"};
-    double pos[2] = {d->x, d->y}, vel[2] = {d->vx, d->vy};
-    for (int a = 0; a < 2; ++a) {
-        if (!isfinite(pos[a]))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: position %c = %g is not finite",
-                            i, axis_name[a], pos[a]);
-        if (!isfinite(vel[a]))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE, "disc %zu: velocity %c = %g is not finite",
-                            i, axis_name[a], vel[a]);
-    }
-    int status = edmd__check_positive("radius", i, d->r, EDMD_ERADIUS, msg, msg_size);
-    if (status != EDMD_OK ||
-        (status = edmd__check_positive("mass", i, m, EDMD_EMASS, msg, msg_size)) != EDMD_OK)
-        return status;
-    for (int a = 0; a < 2; ++a) {
-        double L = box[a];
-        if (periodic & (1u << a)) {
-            if (!(2.0 * d->r < L))
-                return edmd__message(msg, msg_size, EDMD_EBOX,
-                                "disc %zu: diameter %.17g is not smaller than the periodic box "
-                                "side L%c = %.17g",
-                                i, 2.0 * d->r, axis_name[a], L);
-            double x = pos[a];
-            if (x < 0.0 || x >= L) {
-                double k = floor(x / L);
-                x -= L * k;
-                if (x >= L) { /* x was a hair below a multiple of L */
-                    x = 0.0;
-                    k += 1.0;
-                } else if (x < 0.0) {
-                    x = 0.0;
-                }
-                if (!(fabs(k) < 9.0e18))
-                    return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
-                                    "disc %zu: centre %c = %.17g is %.3g periodic boxes away "
-                                    "from the box (the image count would overflow)",
-                                    i, axis_name[a], pos[a], k);
-                image[a] += (int64_t)k;
-            }
-            pos[a] = x;
-            continue;
-        }
-        if (image[a] != 0)
-            return edmd__message(msg, msg_size, EDMD_EINVAL,
-                            "disc %zu: image count %c = %lld on an axis with walls (must be 0)",
-                            i, axis_name[a], (long long)image[a]);
-        if (!(2.0 * d->r < L))
-            return edmd__message(msg, msg_size, EDMD_EBOX,
-                            "disc %zu: diameter %.17g does not fit between the walls: box side "
-                            "L%c = %.17g",
-                            i, 2.0 * d->r, axis_name[a], L);
-        double slack = INPUT_TOLERANCE * 2.0 * d->r;
-        if (pos[a] < 0.0 || pos[a] > L)
-            return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
-                            "disc %zu: centre %c = %.17g lies outside the box [0, %.17g]", i,
-                            axis_name[a], pos[a], L);
-        if (pos[a] - d->r < -slack || pos[a] + d->r > L + slack)
-            return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
-                            "disc %zu: centre %c = %.17g with radius %.17g crosses the %s wall "
-                            "(the centre must lie in [r, L%c - r] = [%.17g, %.17g])",
-                            i, axis_name[a], pos[a], d->r,
-                            wall_name[2 * a + (pos[a] + d->r > L + slack)], axis_name[a], d->r,
-                            L - d->r);
-    }
-    d->x = pos[0];
-    d->y = pos[1];
-    return EDMD_OK;
-}
-
-/* The safe range (edmd.h, edmd_create): the pair test squares lengths times speeds and the
- * energy squares speeds, so these bounds keep every such product a normal double with a
- * wide margin, where floating point is exact up to scale and a run at any scale inside them
- * is the unit-scale run, rescaled. */
+/* (the safe range's bounds, check.c) */
 #define RANGE_MIN EDMD__RANGE_MIN
 #define RANGE_MAX EDMD__RANGE_MAX
-#define RANGE_ENERGY_LOG10 250.0
-
-int edmd__check_range(const edmd_sim *sim, char *msg, size_t msg_size)
-{
-    static const char axis_name[2] = {'x', 'y'};
-    for (int a = 0; a < 2; ++a)
-        if (!(sim->box[a] >= RANGE_MIN && sim->box[a] <= RANGE_MAX))
-            return edmd__message(msg, msg_size, EDMD_ERANGE,
-                                 "box side L%c = %.17g is outside the safe range [%g, %g] of "
-                                 "lengths; choose units nearer the size of the system",
-                                 axis_name[a], sim->box[a], RANGE_MIN, RANGE_MAX);
-    double length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
-    double r_min = INFINITY, v_max = 0.0;
-    size_t i_r = 0, i_v = 0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        const edmd__disc *d = &sim->disc[i];
-        double m = sim->tally[i].mass, v = fabs(d->vx) > fabs(d->vy) ? fabs(d->vx) : fabs(d->vy);
-        if (!(d->r >= RANGE_MIN && d->r <= RANGE_MAX))
-            return edmd__message(msg, msg_size, EDMD_ERANGE,
-                                 "disc %d: radius %.17g is outside the safe range [%g, %g] of "
-                                 "lengths; choose units nearer the size of the discs",
-                                 (int)sim->id[i], d->r, RANGE_MIN, RANGE_MAX);
-        if (!(m >= RANGE_MIN && m <= RANGE_MAX))
-            return edmd__message(msg, msg_size, EDMD_ERANGE,
-                                 "disc %d: mass %.17g is outside the safe range [%g, %g] of "
-                                 "masses; choose a mass unit nearer the discs' masses",
-                                 (int)sim->id[i], m, RANGE_MIN, RANGE_MAX);
-        if (d->r < r_min) {
-            r_min = d->r;
-            i_r = i;
-        }
-        if (v > v_max) {
-            v_max = v;
-            i_v = i;
-        }
-    }
-    if (v_max == 0.0)
-        return EDMD_OK; /* at rest: no products of speeds */
-    if (!(v_max * length <= RANGE_MAX))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "disc %d: speed %.17g times the box side %.17g is %.3g, above the "
-                             "safe %g (the collision test squares length x speed); choose a time "
-                             "unit nearer the time the discs take to cross the box",
-                             (int)sim->id[i_v], v_max, length, v_max * length, RANGE_MAX);
-    if (!(v_max * r_min >= RANGE_MIN))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "the largest speed %.17g (disc %d) times the smallest radius %.17g "
-                             "(disc %d) is %.3g, below the safe %g (the collision test squares "
-                             "length x speed); choose a time unit nearer the time a disc takes "
-                             "to move its radius",
-                             v_max, (int)sim->id[i_v], r_min, (int)sim->id[i_r], v_max * r_min,
-                             RANGE_MIN);
-    /* the energy in units of v_max^2, which cannot overflow, then its decimal exponent */
-    double scaled = 0.0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        double ux = sim->disc[i].vx / v_max, uy = sim->disc[i].vy / v_max;
-        scaled += 0.5 * sim->tally[i].mass * (ux * ux + uy * uy);
-    }
-    double exponent = log10(scaled) + 2.0 * log10(v_max);
-    if (!(fabs(exponent) <= RANGE_ENERGY_LOG10))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "the kinetic energy, about 1e%.0f, is outside the safe range "
-                             "[1e-%.0f, 1e%.0f]; choose units of mass, length or time nearer the "
-                             "system's",
-                             exponent, RANGE_ENERGY_LOG10, RANGE_ENERGY_LOG10);
-    return EDMD_OK;
-}
-
-int edmd__check_initial_energy(double k, char *msg, size_t msg_size)
-{
-    double bound = pow(10.0, RANGE_ENERGY_LOG10) * (1.0 + 1e-12);
-    if (k == 0.0 || (k >= 1.0 / bound && k <= bound))
-        return EDMD_OK;
-    return edmd__message(msg, msg_size, EDMD_ERANGE,
-                         "initial kinetic energy %.17g is neither 0 nor inside the safe range "
-                         "[1e-%.0f, 1e%.0f] of energies",
-                         k, RANGE_ENERGY_LOG10, RANGE_ENERGY_LOG10);
-}
-
-int edmd__speed_in_range(const edmd_sim *sim, double vx, double vy, double m)
-{
-    double v = fmax(fabs(vx), fabs(vy)), length = fmax(sim->box[0], sim->box[1]);
-    /* (each disc's share of the largest kinetic energy: then so is their sum) */
-    double share = 0.5 * m * (vx * vx + vy * vy) * (double)sim->n;
-    return v * length <= RANGE_MAX && share <= pow(10.0, RANGE_ENERGY_LOG10);
-}
-
-/* The thermal speeds sqrt(kT / m) (a normal component's standard deviation) keep this
- * margin inside the safe range of speeds: a Maxwell draw beyond 1000 of them, or the
- * largest of many below 1/1000 of them, does not happen. */
-#define SPEED_MARGIN 1e3
-
-int edmd__check_thermal(const edmd_sim *sim, double kT, const char *what, char *msg,
-                        size_t msg_size)
-{
-    double r_min = INFINITY, m_min = INFINITY, m_max = 0.0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        r_min = fmin(r_min, sim->disc[i].r);
-        m_min = fmin(m_min, sim->tally[i].mass);
-        m_max = fmax(m_max, sim->tally[i].mass);
-    }
-    double length = fmax(sim->box[0], sim->box[1]);
-    double fast = sqrt(kT / m_min), slow = sqrt(kT / m_max);
-    /* (the bounds of edmd__check_range, with the margin) */
-    if (!(SPEED_MARGIN * fast * length <= RANGE_MAX) || !(slow * r_min >= SPEED_MARGIN * RANGE_MIN))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "%s = %.17g gives thermal speeds %.3g to %.3g, outside the safe "
-                             "range of speeds (with a margin of %g) for the box side %.17g and "
-                             "the smallest radius %.17g; choose units nearer the system's",
-                             what, kT, slow, fast, SPEED_MARGIN, length, r_min);
-    return EDMD_OK;
-}
 
 void edmd__fill_grid(edmd_sim *sim)
 {
@@ -464,8 +198,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     int status = edmd__check_box(def->box, def->periodic, msg, msg_size);
     if (status != EDMD_OK)
         return status;
-    status = edmd__check_params(def->restitution, def->wall_restitution, def->wall_tangential,
-                                def->tc, msg, msg_size);
+    status = edmd__params_check_def(def, msg, msg_size);
     if (status != EDMD_OK)
         return status;
 
@@ -485,10 +218,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     sim->box[0] = def->box[0];
     sim->box[1] = def->box[1];
     sim->periodic = def->periodic;
-    sim->restitution = def->restitution;
-    sim->wall_restitution = def->wall_restitution;
-    sim->wall_tangential = def->wall_tangential;
-    sim->tc = def->tc;
+    edmd__params_from_def(sim, def);
     sim->time = 0.0;
     sim->origin = 0.0;
     sim->grow_margin = 1.0;
@@ -557,7 +287,7 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     edmd__fill_grid(sim);
     for (size_t i = 0; i < n; ++i) {
         double dist;
-        int32_t j = edmd__find_overlap(sim, (int32_t)i, INPUT_TOLERANCE, &dist);
+        int32_t j = edmd__find_overlap(sim, (int32_t)i, EDMD__INPUT_TOLERANCE, &dist);
         if (j >= 0) {
             double R = sim->disc[i].r + sim->disc[j].r;
             status = edmd__message(msg, msg_size, EDMD_EOVERLAP,
@@ -689,38 +419,6 @@ void edmd__rebase(edmd_sim *sim)
     sim->guard.stall_t0 -= shift;
     sim->origin = origin;
     edmd__queue_shift_keys(&sim->queue, shift);
-}
-
-int edmd_set_restitution(edmd_sim *sim, double restitution)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(restitution, 1.0, 1.0, 0.0, sim->err, sizeof sim->err);
-    if (s == EDMD_OK)
-        sim->restitution = restitution;
-    return s;
-}
-
-int edmd_set_wall_restitution(edmd_sim *sim, double normal, double tangential)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(1.0, normal, tangential, 0.0, sim->err, sizeof sim->err);
-    if (s == EDMD_OK) {
-        sim->wall_restitution = normal;
-        sim->wall_tangential = tangential;
-    }
-    return s;
-}
-
-int edmd_set_tc(edmd_sim *sim, double tc)
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    int s = edmd__check_params(1.0, 1.0, 1.0, tc, sim->err, sizeof sim->err);
-    if (s == EDMD_OK)
-        sim->tc = tc;
-    return s;
 }
 
 /* The range rule of edmd.h for g: with G its largest component, 2 G L^3 <= 1e200 and

@@ -1,0 +1,182 @@
+"""The import graph of the pyedmd modules has no cycle, deferred imports included.
+
+Every module of the package is parsed (not imported) and every import statement in it counts,
+at module level or inside a function: ``from . import x``, ``from .x import y``, ``import
+pyedmd.x``, ``from pyedmd import x``, and ``pyedmd.x`` reached as an attribute after ``import
+pyedmd`` (the package imports its heavier submodules on first attribute access). A deferred
+import only postpones a cycle: the modules still cannot be understood or moved apart one
+without the other.
+"""
+
+import ast
+import os
+
+import pytest
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir, "pyedmd")
+PACKAGE = "pyedmd"
+
+
+def _modules():
+    """{dotted name: path} of every module of the package (a package is its __init__.py)."""
+    out = {}
+    for folder, dirs, files in os.walk(ROOT):
+        dirs[:] = [d for d in dirs if not d.startswith((".", "__pycache__"))]
+        rel = os.path.relpath(folder, ROOT)
+        parts = [PACKAGE] + ([] if rel == "." else rel.split(os.sep))
+        for f in files:
+            if not f.endswith(".py"):
+                continue
+            name = parts if f == "__init__.py" else parts + [f[:-3]]
+            out[".".join(name)] = os.path.join(folder, f)
+    return out
+
+
+MODULES = _modules()
+
+
+def _is_package(name):
+    return MODULES[name].endswith("__init__.py")
+
+
+def _known(name):
+    """The module ``name`` imports: itself when it is one of ours, else the longest of our
+    modules it lies in (``pyedmd.io.FrameLimit`` -> ``pyedmd.io``), None outside."""
+    while name and name not in MODULES:
+        name = name.rpartition(".")[0]
+    return name or None
+
+
+def _resolve(module, level, target):
+    """The absolute name of ``from <level dots><target>`` in ``module``."""
+    if level == 0:
+        return target
+    base = module.split(".") if _is_package(module) else module.split(".")[:-1]
+    base = base[:len(base) - (level - 1)]
+    return ".".join(base + ([target] if target else []))
+
+
+def _attribute_chain(node):
+    """``a.b.c`` of an attribute access as ['a', 'b', 'c'] (None for anything else)."""
+    names = []
+    while isinstance(node, ast.Attribute):
+        names.append(node.attr)
+        node = node.value
+    if not isinstance(node, ast.Name):
+        return None
+    return [node.id] + names[::-1]
+
+
+def imports(module, source=None):
+    """The set of our modules that ``module`` imports anywhere in its source (default: its
+    file's)."""
+    if source is None:
+        with open(MODULES[module], encoding="utf-8") as f:
+            source = f.read()
+    tree = ast.parse(source, MODULES[module])
+    found, aliases = set(), {}  # aliases: a local name bound to a package of ours
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                hit = _known(a.name)
+                if hit:
+                    found.add(hit)
+                    # `import pyedmd.x` binds pyedmd; `import pyedmd.x as y` binds the module
+                    aliases[a.asname or a.name.partition(".")[0]] = a.name if a.asname else \
+                        a.name.partition(".")[0]
+        elif isinstance(node, ast.ImportFrom):
+            base = _resolve(module, node.level, node.module or "")
+            for a in node.names:
+                # `from pkg import x` is the submodule pkg.x when there is one
+                sub = f"{base}.{a.name}"
+                hit = sub if sub in MODULES else _known(base)
+                if hit:
+                    found.add(hit)
+                    if sub in MODULES and _is_package(sub):
+                        aliases[a.asname or a.name] = sub
+    for node in ast.walk(tree):
+        chain = _attribute_chain(node) if isinstance(node, ast.Attribute) else None
+        if chain and chain[0] in aliases:
+            hit = _known(".".join([aliases[chain[0]]] + chain[1:]))
+            if hit:
+                found.add(hit)
+    found.discard(module)
+    return found
+
+
+def graph():
+    return {m: imports(m) for m in MODULES}
+
+
+def cycles(g):
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(g[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(g):
+        if v not in index:
+            visit(v)
+    return sorted(out)
+
+
+# the Stats record lives in gas.py while thermo owns the accounts, and io writes thermo logs:
+# gas -> io -> thermo -> gas, held together by deferred imports until Stats moves to thermo
+KNOWN = ["pyedmd.gas", "pyedmd.io", "pyedmd.thermo"]
+
+
+@pytest.mark.parametrize("source, expected", [
+    ("from ..io import Output", {"pyedmd.io"}),
+    ("from ._maxwell import maxwell", {"pyedmd.experiments._maxwell"}),
+    ("def f():\n    from .. import scan, theory\n", {"pyedmd.scan", "pyedmd.theory"}),
+    ("def f():\n    from . import _crater\n", {"pyedmd.experiments._crater"}),
+    ("def f():\n    import pyedmd.thermo\n", {"pyedmd.thermo"}),
+    ("def f():\n    from pyedmd import scan\n", {"pyedmd.scan"}),
+    ("def f():\n    import pyedmd\n    return pyedmd.scan.grid, pyedmd.Gas\n",
+     {"pyedmd", "pyedmd.scan"}),
+    ("def f():\n    import pyedmd as p\n    return p.experiments.maxwell\n",
+     {"pyedmd", "pyedmd.experiments"}),
+    ("import numpy\nfrom os import path\n", set()),
+])
+def test_every_kind_of_import_is_an_edge(source, expected):
+    # as if it were a module of the experiments package (relative imports resolve from there)
+    assert imports("pyedmd.experiments._common", source) == expected
+
+
+def test_a_package_imports_its_submodules():
+    assert "pyedmd.experiments._maxwell" in graph()["pyedmd.experiments"]
+
+
+def test_cycle_finder_finds_a_planted_cycle():
+    g = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": set()}
+    assert cycles(g) == [["a", "b", "c"]]
+
+
+def test_no_import_cycle_apart_from_the_known_one():
+    found = [c for c in cycles(graph()) if c != KNOWN]
+    assert found == [], f"import cycles among pyedmd modules: {found}"
+
+
+@pytest.mark.xfail(strict=True, reason="gas -> io -> thermo -> gas: Stats still lives in gas.py "
+                   "(when that cycle goes, this test passes: drop this mark and KNOWN)")
+def test_no_import_cycle_at_all():
+    assert cycles(graph()) == []

@@ -24,6 +24,11 @@ Andersen thermostat).
 Each takes the seed of its gas; the experiments above take a base seed and give their k-th
 gas the seed ``pyedmd.scan.derive_seed(seed, k)`` (a single run: k = 0).
 
+One module per family, each name importable from here: ``_maxwell``, ``_mixture``,
+``_dissipation`` and ``_crater`` (the report's four), ``_dense`` (growth and compression),
+``_gravity`` (the column, a settled bed), ``_thermostat`` (Andersen), and ``_common`` (the
+error norms, placement, argument checks and the speed gas the families share).
+
 Units: the experiments use the report's dimensionless units: lengths in box widths (unit
 box), masses in units of the light disc's mass m, speeds in units of v0 (the initial speed),
 so times are in box widths / v0 and energies in m v0^2. The functions accept other values of
@@ -79,4 +84,13 @@ __all__ = [
     "OutputError",
     "PlacementError",
     "name_problem",
+    "delta_bins",
 ]
+
+# The families' public names are this package's: their documented home, and the one pickle
+# records (a process pool's workers find them here whichever module defines them).
+for _name in __all__:
+    _obj = globals()[_name]
+    if getattr(_obj, "__module__", "").startswith(__name__ + "."):
+        _obj.__module__ = __name__
+del _name, _obj

@@ -37,6 +37,8 @@ import os
 import signal
 import sys
 
+from . import seeds
+
 __all__ = ["main", "build_parser"]
 
 EPILOG_UNITS = (
@@ -154,7 +156,7 @@ def cmd_demo(args) -> int:
                            "replace it")
     radius = pyedmd.packing_radius(n, args.fraction, box=box)
     pos = pyedmd.random_positions(n, radius, box=box, seed=args.seed)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=args.seed + 1)
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seeds.successor(args.seed))
     gas = pyedmd.Gas(pos, vel, radius, box=box, restitution=args.restitution)
     writer = pyedmd.io.TrajectoryWriter(args.out, gas=gas) if args.out else None
     thermo = pyedmd.thermo.ThermoLog(args.thermo) if args.thermo else None
@@ -662,7 +664,7 @@ _nonneg_int = _checked(int, lambda v: v >= 0, "a non-negative integer")
 _pos_float = _checked(float, lambda v: v > 0, "> 0")
 _nonneg_float = _checked(float, lambda v: v >= 0, ">= 0")
 _unit_float = _checked(float, lambda v: 0 <= v <= 1, "in [0, 1]")
-_seed_int = _checked(int, lambda v: 0 <= v < 2**64, "an integer in [0, 2**64)")
+_seed_int = _checked(int, seeds.in_range, seeds.SEED_RULE)
 _below_close_packing = _checked(float, lambda v: 0 < v < _close_packing(),
                                 "in (0, 0.9069), below close packing")
 

@@ -39,6 +39,7 @@ from ._ffi import lib
 from .io import FrameLimit, MAX_FRAMES, MAX_TRAJECTORY_BYTES, frame_bytes  # noqa: F401
 from .errors import InputError, PackingError
 from .initial import CLOSE_PACKING
+from . import seeds
 from .thermo import energy_residual
 
 __all__ = ["EXAMPLE", "load", "loads", "build_gas", "run_config", "ConfigError"]
@@ -267,8 +268,8 @@ def _num(cfg, key, where, default=None, *, positive=False, minimum=None, maximum
 
 def _seed_value(v, where, key="seed"):
     """A seed: an integer in [0, 2**64) (TOML floats, booleans and lists are errors)."""
-    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < 2**64:
-        raise ConfigError(f"{where}: {key} must be an integer in [0, 2**64), got {_show(v)}")
+    if isinstance(v, bool) or not isinstance(v, int) or not seeds.in_range(v):
+        raise ConfigError(f"{where}: {key} must be {seeds.SEED_RULE}, got {_show(v)}")
     return v
 
 
@@ -510,17 +511,15 @@ def normalise(raw, source="<config>") -> dict:
 
 
 def _seed(cfg, section, k):
-    from .scan import derive_seed
-
     explicit = cfg[section].get("seed") if section in cfg else None
-    return int(explicit) if explicit is not None else derive_seed(cfg["seed"], k)
+    return int(explicit) if explicit is not None else seeds.derive_seed(cfg["seed"], k)
 
 
 def _radii(cfg):
     """(radii (N,), species (N,), masses (N,)) from the species list."""
     from .initial import packing_radius
 
-    rng = np.random.default_rng(np.random.SeedSequence([cfg["seed"], 3]))
+    rng = seeds.generator(cfg["seed"], 3)
     radii, species, masses = [], [], []
     for tag, s in enumerate(cfg["species"]):
         base = s["radius"] if s["radius"] is not None else 1.0
@@ -628,7 +627,7 @@ def build_gas(cfg):
                               f"{float(radii[0]):.6g} do not fit in the region {list(region)} "
                               f"at {typed}; lower the fraction or the radius") from None
         # species would otherwise fill the lattice row by row
-        order = np.random.default_rng(np.random.SeedSequence([cfg["seed"], 4])).permutation(n)
+        order = seeds.generator(cfg["seed"], 4).permutation(n)
         pos = pos[order]
     else:
         try:

@@ -629,9 +629,9 @@ class Gas:
             return
         if not isinstance(value, Andersen):
             raise TypeError(f"thermostat must be a pyedmd.Andersen or None, got {value!r}")
-        from .initial import _seed
+        from .seeds import normalise
 
-        seed = _seed(value.seed)
+        seed = normalise(value.seed)
         kT, rate = cv.number("thermostat kT", value.kT), cv.number("thermostat rate", value.rate)
         check_sim(lib.edmd_set_andersen(self._sim, kT, rate, seed), self._sim)
         self._andersen = Andersen(kT=kT, rate=rate, seed=seed) if rate > 0.0 else None

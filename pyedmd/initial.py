@@ -24,6 +24,7 @@ import numpy as np
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .errors import OutOfMemoryError, check
 from ._convert import per_disc, periodic_mask, to_double
+from .seeds import normalise as _seed
 
 __all__ = [
     "MAX_DISCS",
@@ -36,18 +37,6 @@ __all__ = [
     "maxwell_velocities",
     "walls_mask",
 ]
-
-
-def _seed(seed) -> int:
-    if seed is None:
-        return int(np.random.SeedSequence().entropy) & (2**64 - 1)
-    try:
-        s = operator.index(seed)
-    except TypeError:
-        raise ValueError(f"seed must be an integer in [0, 2**64), got {seed!r}") from None
-    if not 0 <= s < 2**64:
-        raise ValueError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    return s
 
 
 #: The largest number of discs the engine takes (``MAX_DISCS`` of libedmd's sim.c): checked

@@ -37,11 +37,12 @@ the same beds), reproducible from ``base_seed``. Pass ``seeds=[...]`` to choose 
 passed to the function, so ``fn(**params, seed=row['seed'])`` reproduces the row exactly
 (the engine is deterministic: same inputs, same bits).
 
-This is the package's one seed scheme: the experiments of :mod:`pyedmd.experiments` give
-their k-th gas (an ensemble member, a bed of a crater scan; a single run is member 0) the
-seed ``derive_seed(seed, k)`` of their base seed, and the source tree's ``validation/``
-scripts derive their members' seeds the same way, so one base seed gives the same gases on
-the command line, in a scan and in the validation.
+This is the package's one seed scheme (:mod:`pyedmd.seeds`, where :func:`derive_seed` and
+:func:`derive_seeds` live; they are importable from here as well): the experiments of
+:mod:`pyedmd.experiments` give their k-th gas (an ensemble member, a bed of a crater scan; a
+single run is member 0) the seed ``derive_seed(seed, k)`` of their base seed, and the
+source tree's ``validation/`` scripts derive their members' seeds the same way, so one base
+seed gives the same gases on the command line, in a scan and in the validation.
 """
 
 from __future__ import annotations
@@ -59,6 +60,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .seeds import derive_seed, derive_seeds  # (scan.derive_seed: their public home too)
+
 __all__ = ["grid", "derive_seed", "derive_seeds", "run_scan", "run_ensemble", "run_calls",
            "ScanResult", "RunError"]
 
@@ -72,22 +75,6 @@ def grid(**axes) -> list:
     values = [v if isinstance(v, (list, tuple, np.ndarray, range)) else [v]
               for v in axes.values()]
     return [dict(zip(names, combo)) for combo in itertools.product(*values)]
-
-
-def derive_seed(base_seed, index) -> int:
-    """A 63-bit seed for run ``index`` from ``base_seed`` (numpy SeedSequence: independent
-    streams for different indices, the same number on every machine).
-
-    The index is the sequence's spawn key, not more entropy: an entropy list is read as one
-    long number with trailing zero words dropped, so ``[b, k]`` made ``(2**32 * 5 + 3, 0)`` and
-    ``(3, 5)``, or ``(7, 0)`` and ``[7]``, the same seed; the spawn key is kept apart."""
-    ss = np.random.SeedSequence(int(base_seed), spawn_key=(int(index),))
-    return int(ss.generate_state(1, dtype=np.uint64)[0]) & (2**63 - 1)
-
-
-def derive_seeds(base_seed, count) -> list:
-    """``[derive_seed(base_seed, k) for k in range(count)]``."""
-    return [derive_seed(base_seed, k) for k in range(int(count))]
 
 
 class RunError(RuntimeError):

@@ -22,7 +22,7 @@ the validation's ensembles are made of them): :func:`equilibrium_speeds` (experi
 :func:`andersen_relaxation` and :func:`andersen_steady` (validation experiment 12, the
 Andersen thermostat).
 Each takes the seed of its gas; the experiments above take a base seed and give their k-th
-gas the seed ``pyedmd.scan.derive_seed(seed, k)`` (a single run: k = 0).
+gas the seed ``pyedmd.seeds.derive_seed(seed, k)`` (a single run: k = 0).
 
 One module per family, each name importable from here: ``_maxwell``, ``_mixture``,
 ``_dissipation`` and ``_crater`` (the report's four), ``_dense`` (growth and compression),

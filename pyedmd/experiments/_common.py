@@ -10,6 +10,7 @@ import numpy as np
 
 from .._ffi import lib
 from ..errors import PackingError
+from ..seeds import derive_seed, derive_seeds
 from ..theory import mb_bin_probabilities, mb_cdf
 
 
@@ -52,19 +53,10 @@ def _ks_pvalue(samples, kT, m=1.0):
     return float(stats.kstest(np.ravel(samples), lambda v: mb_cdf(v, kT, m)).pvalue)
 
 
-def _seeds(seed, k):
-    """k independent 63-bit seeds from one (numpy SeedSequence)."""
-    from ..scan import derive_seeds
-
-    return derive_seeds(seed, k)
-
-
 def _single(seed):
     """The seed of the gas of a single run from base seed ``seed``: member 0 of the ensemble
-    of that base seed (:mod:`pyedmd.scan`'s scheme), so that a run on the command line builds
+    of that base seed (the scheme of :mod:`pyedmd.seeds`), so that a run on the command line builds
     the same gas as the first member of a scan or of the validation with the same seed."""
-    from ..scan import derive_seed
-
     return derive_seed(seed, 0)
 
 
@@ -82,6 +74,10 @@ def _mpl():
 
     return plt
 
+
+
+# ---------------------------------------------------------------------------------------------
+# placement, argument checks and the speed gas of experiments 1-3
 
 
 class PlacementError(PackingError):
@@ -140,7 +136,7 @@ def _speed_gas(n, fraction, seed, masses=1.0, species=None, v0=1.0, restitution=
     import pyedmd
 
     _positive("v0", v0)
-    s_pos, s_vel = _seeds(seed, 2)
+    s_pos, s_vel = derive_seeds(seed, 2)
     r = pyedmd.packing_radius(n, fraction)
     pos = _place(n, r, (0.0, 1.0, 0.0, 1.0), s_pos, lattice, fraction)
     vel = pyedmd.isotropic_velocities(n, v0, seed=s_vel)

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import BoxError, FileError, GridError, InvalidArgumentError
 from ..thermo import measure as _measure
-from ._common import _seeds
+from ..seeds import derive_seeds
 
 
 def growth_gas(n=1000, fraction=0.3, seed=1, ratio=1.0, kT=1.0):
@@ -18,7 +18,7 @@ def growth_gas(n=1000, fraction=0.3, seed=1, ratio=1.0, kT=1.0):
     positions, Maxwell-Boltzmann velocities at ``kT`` (lengths in small radii)."""
     import pyedmd
 
-    s_pos, s_vel = _seeds(seed, 2)
+    s_pos, s_vel = derive_seeds(seed, 2)
     radii = np.where(np.arange(n) % 2 == 1, float(ratio), 1.0)
     side = math.sqrt(math.pi * float(np.sum(radii ** 2)) / fraction)
     pos = pyedmd.random_positions(n, radii if ratio != 1.0 else 1.0, box=(side, side),

@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from ..seeds import successor
+
 
 def gravity_column(n=400, width=20.0, height=300.0, g=0.02, seed=0, equilibrate=5000.0,
                    production=5000.0, every=1.0, nblocks=10, bin_width=2.0, fill=1.0 / 3.0):
@@ -25,7 +27,7 @@ def gravity_column(n=400, width=20.0, height=300.0, g=0.02, seed=0, equilibrate=
     r = 0.5
     pos = pyedmd.random_positions(n, r, region=(0.0, width, 0.0, fill * height), seed=seed,
                                   periodic=(True, False))
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seed + 1)
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=successor(seed))
     gas = pyedmd.Gas(pos, vel, r, box=(width, height), periodic=(True, False),
                      gravity=(0.0, -g))
     e0 = gas.kinetic_energy + gas.potential_energy

@@ -10,7 +10,8 @@ from .. import progress as _progress
 from ..io import Output
 from ..theory import mb_mean_speed, mb_pdf
 from ..thermo import collision_rate as _collision_rate
-from ._common import _coverage, _mpl, _positive, _seeds, _single, _speed_gas, mean_error
+from ..seeds import derive_seed
+from ._common import _coverage, _mpl, _positive, _single, _speed_gas, mean_error
 
 
 def _mixture_gas(n, fraction, seed, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0,
@@ -18,7 +19,7 @@ def _mixture_gas(n, fraction, seed, v0=1.0, heavy=4.0, restitution=1.0, tc=0.0,
     _positive("heavy", heavy)
     species = np.arange(n) % 2  # 0 light, 1 heavy (positions are random anyway)
     if lattice:  # a lattice is ordered: mix the species over it
-        species = np.random.default_rng(_seeds(seed, 3)[2]).permutation(species)
+        species = np.random.default_rng(derive_seed(seed, 2)).permutation(species)
     masses = np.where(species == 1, heavy, 1.0)
     return _speed_gas(n, fraction, seed, masses=masses, species=species, v0=v0,
                       restitution=restitution, tc=tc, lattice=lattice)

@@ -7,7 +7,8 @@ import math
 import numpy as np
 
 from ..thermo import collision_rate as _collision_rate, energy_residual as _energy_residual
-from ._common import _seeds, tc_share
+from ..seeds import derive_seed, derive_seeds
+from ._common import tc_share
 
 
 def _thermostat_gas(n, fraction, seed, speed, restitution=1.0):
@@ -16,7 +17,7 @@ def _thermostat_gas(n, fraction, seed, speed, restitution=1.0):
     all at ``speed`` in random directions."""
     import pyedmd
 
-    s_pos, s_vel = _seeds(seed, 2)
+    s_pos, s_vel = derive_seeds(seed, 2)
     r = pyedmd.coverage_radius(n, fraction)
     if fraction <= 0.45:
         pos = pyedmd.random_positions(n, r, periodic=True, seed=s_pos)
@@ -62,7 +63,7 @@ def andersen_relaxation(n=2000, fraction=0.5, kT0=4.0, kT=1.0, rate=0.2, relax=3
     gas = _thermostat_gas(n, fraction, seed, math.sqrt(2.0 * kT0))
     omega = _collision_rate(gas) * math.sqrt(kT / kT0)
     nu = rate * omega
-    gas.thermostat = pyedmd.Andersen(kT=kT, rate=nu, seed=_seeds(seed, 3)[2])
+    gas.thermostat = pyedmd.Andersen(kT=kT, rate=nu, seed=derive_seed(seed, 2))
     relax_t = [(k + 1) * relax / (nu * points) for k in range(points)]
     early = _series(gas, relax_t)
     gas.run(total_collisions=gas.n_collisions + int(round(equilibrate * n / 2.0)))
@@ -99,7 +100,7 @@ def andersen_steady(n=1000, fraction=0.3, restitution=0.8, kT=1.0, rate=0.2, tc_
     omega = _collision_rate(gas)
     gas.tc = tc_rel / omega
     nu = rate * omega
-    gas.thermostat = pyedmd.Andersen(kT=kT, rate=nu, seed=_seeds(seed, 3)[2])
+    gas.thermostat = pyedmd.Andersen(kT=kT, rate=nu, seed=derive_seed(seed, 2))
     end = (equilibrate + length) / nu
     out = _series(gas, [end * (k + 1) / samples for k in range(samples)])
     out.update(nu=nu, omega=omega, n=n, kT=kT, steady_from=equilibrate / nu,

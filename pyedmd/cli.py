@@ -37,6 +37,8 @@ import os
 import signal
 import sys
 
+from . import seeds
+
 __all__ = ["main", "build_parser"]
 
 EPILOG_UNITS = (
@@ -166,7 +168,7 @@ def cmd_demo(args) -> int:
                            "replace it")
     radius = pyedmd.packing_radius(n, args.fraction, box=box)
     pos = pyedmd.random_positions(n, radius, box=box, seed=args.seed)
-    vel = pyedmd.maxwell_velocities(n, 1.0, seed=args.seed + 1)
+    vel = pyedmd.maxwell_velocities(n, 1.0, seed=seeds.successor(args.seed))
     gas = pyedmd.Gas(pos, vel, radius, box=box, restitution=args.restitution)
     writer = pyedmd.io.TrajectoryWriter(args.out, gas=gas) if args.out else None
     thermo = pyedmd.thermo.ThermoLog(args.thermo) if args.thermo else None
@@ -1002,7 +1004,7 @@ def _param(name):
     return _checked(float, in_range, "in range")
 
 
-_seed_int = _checked(int, lambda v: 0 <= v < 2**64, "an integer in [0, 2**64)")
+_seed_int = _checked(int, seeds.in_range, seeds.SEED_RULE)
 _below_close_packing = _checked(float, lambda v: 0 < v < _close_packing(),
                                 "in (0, 0.9069), below close packing")
 

@@ -149,9 +149,63 @@ def cdef_source(header_text: str) -> str:
     closed = header_text.rfind("*/", begin, end)
     if opened > closed:
         end = opened
-    body = _COMMENT.sub(" ", header_text[begin:end])
+    macros = _function_macros(_splice(_COMMENT.sub(" ", header_text)))
+    body = _splice(_COMMENT.sub(" ", header_text[begin:end]))
     lines = [line for line in body.splitlines() if not line.lstrip().startswith("#")]
-    return re.sub(r"\bEDMD_API\b", "", "\n".join(lines))
+    return re.sub(r"\bEDMD_API\b", "", _expand("\n".join(lines), macros))
+
+
+def _splice(text):
+    """The lines continued by a backslash joined, as the preprocessor joins them first."""
+    return re.sub(r"\\[ \t]*\n", " ", text)
+
+
+_DEFINE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+(\w+)\(([^)]*)\)(.*)$", re.M)
+
+
+def _function_macros(text):
+    """{name: (parameters, body)} of the function-like macros ``text`` defines."""
+    return {m.group(1): ([p.strip() for p in m.group(2).split(",")], m.group(3).strip())
+            for m in _DEFINE.finditer(text)}
+
+
+def _arguments(text, start):
+    """The comma-separated arguments of the call whose "(" is at ``start``, and the index
+    after its ")"."""
+    args, depth, piece = [], 0, start + 1
+    for i in range(start, len(text)):
+        if text[i] == "(":
+            depth += 1
+        elif text[i] == ")":
+            depth -= 1
+            if depth == 0:
+                return [*args, text[piece:i].strip()], i + 1
+        elif text[i] == "," and depth == 1:
+            args.append(text[piece:i].strip())
+            piece = i + 1
+    raise ImportError(f"edmd.h: an unbalanced macro call at {text[start - 40:start + 1]!r}")
+
+
+def _expand(text, macros):
+    """``text`` with every call of ``macros`` replaced by its body, rescanned until none is
+    left: the X-macro tables of edmd.h (such as EDMD_STATS_FIELDS, from which edmd_stats is
+    declared) as the C preprocessor expands them, which cffi does not."""
+    if not macros:
+        return text
+    call = re.compile(r"\b(" + "|".join(map(re.escape, macros)) + r")\s*\(")
+    for _ in range(100):
+        m = call.search(text)
+        if not m:
+            return text
+        params, body = macros[m.group(1)]
+        args, after = _arguments(text, m.end() - 1)
+        if len(args) != len(params):
+            raise ImportError(f"edmd.h: {m.group(1)} called with {len(args)} arguments, "
+                              f"defined with {len(params)}")
+        values = dict(zip(params, args))
+        body = re.sub(r"\b\w+\b", lambda w: values.get(w.group(0), w.group(0)), body)
+        text = text[:m.start()] + re.sub(r"\s*##\s*", "", body) + text[after:]
+    raise ImportError("edmd.h: macro expansion does not end")
 
 
 header_path = _find_header()

@@ -51,7 +51,8 @@ extern "C" {
 #define EDMD_VERSION_PATCH 0
 
 /* EDMD_CDEF_BEGIN: the declarations from here to the matching end marker are read by pyedmd's
- * cffi layer (preprocessor lines and EDMD_API removed), so keep them plain C. */
+ * cffi layer (preprocessor lines and EDMD_API removed, the function-like macros defined in
+ * this header expanded), so keep them plain C. */
 
 /* Status codes. */
 enum {
@@ -158,24 +159,44 @@ typedef struct edmd_stop {
  * P0 the potential_energy edmd_get_stats gives right after edmd_create (0 without gravity),
  * to the round-off of the sums; growth, rescaling, the thermostat and changes of gravity book
  * what they put in or take out as injected_energy, so it holds across them. */
+/* The members of edmd_stats, one row each, in order: X(type, name, shape, source, member).
+ * shape is the array declarator, empty for a scalar ([2][2] holds a tensor); the element
+ * count is sizeof member / sizeof type. source and member say how the library fills it
+ * (pyedmd and any caller may ignore them): NOW the current time; DISCS a sum over the
+ * discs made by edmd_get_stats (NaN in edmd_get_counters); SUM the compensated sums of
+ * the ledger's `member`, element by element; REAL and COUNT the ledger's `member` as kept. */
+#define EDMD_STATS_FIELDS(X)                                                                \
+    X(double, time, , NOW, )                   /* current time */                          \
+    X(double, kinetic_energy, , DISCS, )       /* sum of m v^2 / 2, from the velocities */ \
+    X(double, initial_kinetic_energy, , REAL, initial_kinetic_energy) /* at creation */    \
+    /* lost in inelastic collisions (disc-disc and wall) */                                \
+    X(double, dissipated_energy, , SUM, dissipated)                                        \
+    /* put in (negative: taken out) by growth, rescaling, the thermostat and changes of    \
+     * gravity */                                                                          \
+    X(double, injected_energy, , SUM, injected)                                            \
+    /* sum of -m g.x over unwrapped centres; 0 without gravity */                          \
+    X(double, potential_energy, , DISCS, )                                                 \
+    X(double, momentum, [2], DISCS, )          /* sum of m v, from the velocities */       \
+    /* impulse given to each wall (left, right, bottom, top) */                            \
+    X(double, wall_impulse, [4][2], SUM, wall_impulse)                                     \
+    /* sum of r_ij . dp_i over disc-disc collisions, length*momentum */                    \
+    X(double, virial, , SUM, virial)                                                       \
+    /* largest overlap seen, relative to the contact distance */                           \
+    X(double, max_overlap, , REAL, max_overlap)                                            \
+    X(uint64_t, n_collisions, , COUNT, n_collisions)           /* disc-disc collisions */  \
+    X(uint64_t, n_wall_collisions, , COUNT, n_wall_collisions) /* disc-wall collisions */  \
+    /* collisions made elastic by the TC model */                                          \
+    X(uint64_t, n_tc_elastic, , COUNT, n_tc_elastic)                                       \
+    X(uint64_t, n_cell_crossings, , COUNT, n_cell_crossings)   /* cell-crossing events */  \
+    /* events discarded because a partner had changed course */                            \
+    X(uint64_t, n_invalid, , COUNT, n_invalid)                                             \
+    /* all events popped from the queue, invalid ones included */                          \
+    X(uint64_t, n_events, , COUNT, n_events)
+
+#define EDMD_STATS_MEMBER(type, name, shape, source, member) type name shape;
+
 typedef struct edmd_stats {
-    double time;                   /* current time */
-    double kinetic_energy;         /* sum of m v^2 / 2, recomputed from the velocities */
-    double initial_kinetic_energy; /* at creation */
-    double dissipated_energy;      /* lost in inelastic collisions (disc-disc and wall) */
-    double injected_energy;        /* put in (negative: taken out) by growth, rescaling, the
-                                    * thermostat and changes of gravity */
-    double potential_energy;       /* sum of -m g.x over unwrapped centres; 0 without gravity */
-    double momentum[2];            /* sum of m v, recomputed from the velocities */
-    double wall_impulse[4][2];     /* impulse given to each wall (left, right, bottom, top) */
-    double virial;                 /* sum of r_ij . dp_i over disc-disc collisions, length*momentum */
-    double max_overlap;            /* largest overlap seen, relative to the contact distance */
-    uint64_t n_collisions;         /* disc-disc collisions */
-    uint64_t n_wall_collisions;    /* disc-wall collisions */
-    uint64_t n_tc_elastic;         /* collisions made elastic by the TC model */
-    uint64_t n_cell_crossings;     /* cell-crossing events */
-    uint64_t n_invalid;            /* events discarded because a partner had changed course */
-    uint64_t n_events;             /* all events popped from the queue, invalid ones included */
+    EDMD_STATS_FIELDS(EDMD_STATS_MEMBER)
 } edmd_stats;
 
 /* Library version as "MAJOR.MINOR.PATCH"; static storage. */

@@ -1,5 +1,8 @@
 /* Bookkeeping of collisions; see ledger.h. */
 #include "ledger.h"
+#include "../include/edmd.h"
+
+#include <stddef.h>
 
 void edmd__ledger_pair(edmd__ledger *l, double dissipated, double virial, double overlap)
 {
@@ -27,12 +30,21 @@ void edmd__ledger_inject(edmd__ledger *l, double energy) { edmd__sum_add(&l->inj
 
 static int sum_finite(const edmd__sum *a) { return isfinite(a->s) && isfinite(a->c); }
 
+/* The members that rows of EDMD_STATS_FIELDS read as sums or reals, element by element. */
+#define EDMD__FINITE_NOW(name, member)
+#define EDMD__FINITE_DISCS(name, member)
+#define EDMD__FINITE_COUNT(name, member)
+#define EDMD__FINITE_SUM(name, member)                                                         \
+    for (size_t k = 0; k < sizeof l->member / sizeof(edmd__sum); ++k)                          \
+        ok = ok && sum_finite((const edmd__sum *)&l->member + k);
+#define EDMD__FINITE_REAL(name, member)                                                        \
+    for (size_t k = 0; k < sizeof l->member / sizeof(double); ++k)                             \
+        ok = ok && isfinite(((const double *)&l->member)[k]);
+#define EDMD__FINITE(type, name, shape, source, member) EDMD__FINITE_##source(name, member)
+
 int edmd__ledger_finite(const edmd__ledger *l)
 {
-    int ok = isfinite(l->initial_kinetic_energy) && sum_finite(&l->dissipated) &&
-             sum_finite(&l->injected) &&
-             sum_finite(&l->virial) && isfinite(l->max_overlap);
-    for (int w = 0; w < 4; ++w)
-        ok = ok && sum_finite(&l->wall_impulse[w][0]) && sum_finite(&l->wall_impulse[w][1]);
+    int ok = 1;
+    EDMD_STATS_FIELDS(EDMD__FINITE)
     return ok;
 }

@@ -132,30 +132,39 @@ void edmd_get_wall_collision_counts(const edmd_sim *sim, uint64_t *out)
         out[sim->id[i]] = sim->n_wall ? sim->n_wall[i] : 0;
 }
 
+/* How edmd_get_counters fills a member of each source of EDMD_STATS_FIELDS; the array
+ * members are read as flat runs of their elements. */
+#define EDMD__FILL_NOW(type, name, member) out->name = edmd__now(sim);
+#define EDMD__FILL_DISCS(type, name, member)                                                   \
+    for (size_t k = 0; k < sizeof out->name / sizeof(type); ++k)                               \
+        ((type *)&out->name)[k] = NAN;
+#define EDMD__FILL_SUM(type, name, member)                                                     \
+    for (size_t k = 0; k < sizeof out->name / sizeof(type); ++k)                               \
+        ((type *)&out->name)[k] = edmd__sum_value((const edmd__sum *)&l->member + k);
+#define EDMD__FILL_REAL(type, name, member) memcpy(&out->name, &l->member, sizeof out->name);
+#define EDMD__FILL_COUNT EDMD__FILL_REAL
+#define EDMD__FILL(type, name, shape, source, member) EDMD__FILL_##source(type, name, member)
+
+/* A ledger member of the wrong size for its row fails to compile here (a division by zero). */
+#define EDMD__SIZE_NOW(type, name, member)
+#define EDMD__SIZE_DISCS(type, name, member)
+#define EDMD__SIZE_SUM(type, name, member)                                                     \
+    enum { edmd__size_##name = 1 / (sizeof ((edmd_stats *)0)->name / sizeof(type) *           \
+                                        sizeof(edmd__sum) == sizeof ((edmd__ledger *)0)->member) };
+#define EDMD__SIZE_REAL(type, name, member)                                                    \
+    enum { edmd__size_##name = 1 / (sizeof ((edmd_stats *)0)->name ==                           \
+                                    sizeof ((edmd__ledger *)0)->member) };
+#define EDMD__SIZE_COUNT EDMD__SIZE_REAL
+#define EDMD__SIZE(type, name, shape, source, member) EDMD__SIZE_##source(type, name, member)
+EDMD_STATS_FIELDS(EDMD__SIZE)
+
 void edmd_get_counters(const edmd_sim *sim, edmd_stats *out)
 {
     if (!sim || !out)
         return;
     const edmd__ledger *l = &sim->ledger;
     memset(out, 0, sizeof *out);
-    out->time = edmd__now(sim);
-    out->kinetic_energy = NAN;
-    out->potential_energy = NAN;
-    out->momentum[0] = out->momentum[1] = NAN;
-    out->initial_kinetic_energy = l->initial_kinetic_energy;
-    out->dissipated_energy = edmd__sum_value(&l->dissipated);
-    out->injected_energy = edmd__sum_value(&l->injected);
-    for (int w = 0; w < 4; ++w)
-        for (int a = 0; a < 2; ++a)
-            out->wall_impulse[w][a] = edmd__sum_value(&l->wall_impulse[w][a]);
-    out->virial = edmd__sum_value(&l->virial);
-    out->max_overlap = l->max_overlap;
-    out->n_collisions = l->n_collisions;
-    out->n_wall_collisions = l->n_wall_collisions;
-    out->n_tc_elastic = l->n_tc_elastic;
-    out->n_cell_crossings = l->n_cell_crossings;
-    out->n_invalid = l->n_invalid;
-    out->n_events = l->n_events;
+    EDMD_STATS_FIELDS(EDMD__FILL)
 }
 
 void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)

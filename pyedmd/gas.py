@@ -1,4 +1,5 @@
-"""The :class:`Gas`: a system of hard discs held by libedmd, and :class:`Stats`.
+"""The :class:`Gas`: a system of hard discs held by libedmd (its accounts, :class:`Stats`,
+live in :mod:`pyedmd.thermo`).
 
 All physics happens in C. This module hands the arguments (checked by
 :mod:`pyedmd._convert`) to the library, maps its status codes to exceptions
@@ -25,6 +26,7 @@ from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
 from . import errors
 from .errors import check, check_sim
+from .thermo import Stats  # noqa: F401  (pyedmd.gas.Stats, its old home)
 
 __all__ = ["Andersen", "CompressResult", "Gas", "RunResult", "Stats", "JAM_TOLERANCE"]
 
@@ -81,35 +83,6 @@ class Andersen:
     kT: float = 1.0
     rate: float = 10.0
     seed: int | None = 1
-
-
-@dataclass(frozen=True)
-class Stats:
-    """All the bookkeeping of a gas at one time, read in one C call (:meth:`Gas.stats`).
-
-    Same meaning and units as the :class:`Gas` properties of the same names. Arrays are
-    copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic + potential +
-    dissipated - injected = initial kinetic + P0, P0 the potential energy right after
-    creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual` gives
-    its relative residual.
-    """
-
-    time: float
-    kinetic_energy: float
-    initial_kinetic_energy: float
-    dissipated_energy: float
-    injected_energy: float
-    potential_energy: float
-    momentum: np.ndarray
-    wall_impulse: np.ndarray
-    virial: float
-    max_overlap: float
-    n_collisions: int
-    n_wall_collisions: int
-    n_tc_elastic: int
-    n_cell_crossings: int
-    n_invalid: int
-    n_events: int
 
 
 # ---------------------------------------------------------------------------------------------

@@ -48,8 +48,37 @@ import numpy as np
 
 from ._closing import Closing
 
-__all__ = ["Thermo", "measure", "temperature", "pressure", "collision_rate", "energy_residual",
-           "ThermoLog", "read_log"]
+__all__ = ["Stats", "Thermo", "measure", "temperature", "pressure", "collision_rate",
+           "energy_residual", "ThermoLog", "read_log"]
+
+
+@dataclass(frozen=True)
+class Stats:
+    """All the bookkeeping of a gas at one time, read in one C call (:meth:`pyedmd.Gas.stats`).
+
+    Same meaning and units as the :class:`pyedmd.Gas` properties of the same names. Arrays are
+    copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic + potential +
+    dissipated - injected = initial kinetic + P0, P0 the potential energy right after
+    creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual` gives
+    its relative residual.
+    """
+
+    time: float
+    kinetic_energy: float
+    initial_kinetic_energy: float
+    dissipated_energy: float
+    injected_energy: float
+    potential_energy: float
+    momentum: np.ndarray
+    wall_impulse: np.ndarray
+    virial: float
+    max_overlap: float
+    n_collisions: int
+    n_wall_collisions: int
+    n_tc_elastic: int
+    n_cell_crossings: int
+    n_invalid: int
+    n_events: int
 
 
 @dataclass(frozen=True)
@@ -79,8 +108,6 @@ def _creation(gas):
     """The accounts at creation, as a mark: time 0, no virial, no wall impulse (the
     potential energy at creation is not kept: NaN; nor is the momentum: the current one
     stands in, the same along the axes where it is conserved, all its temperature needs)."""
-    from .gas import Stats
-
     return Stats(time=0.0, kinetic_energy=gas.initial_kinetic_energy,
                  initial_kinetic_energy=gas.initial_kinetic_energy, dissipated_energy=0.0,
                  injected_energy=0.0, potential_energy=float("nan"),
@@ -98,8 +125,6 @@ def measure(gas, since=None, now=None) -> Thermo:
     """:class:`Thermo` of ``gas`` over the interval from the mark ``since`` (a
     :class:`pyedmd.Stats`; None: creation) to ``now`` (a Stats of the same gas; None: its
     current state)."""
-    from .gas import Stats
-
     a = _creation(gas) if since is None else since
     b = gas.stats() if now is None else now
     if not isinstance(a, Stats) or not isinstance(b, Stats):

@@ -628,28 +628,7 @@ class Gas:
 
     def stats(self) -> Stats:
         """All the bookkeeping at the current time, in one O(N) C call. Arrays are copies."""
-        st = self._stats()
-        return Stats(
-            time=float(st.time),
-            kinetic_energy=float(st.kinetic_energy),
-            initial_kinetic_energy=float(st.initial_kinetic_energy),
-            dissipated_energy=float(st.dissipated_energy),
-            injected_energy=float(st.injected_energy),
-            potential_energy=float(st.potential_energy),
-            momentum=np.array([st.momentum[0], st.momentum[1]], dtype=np.float64),
-            wall_impulse=np.array(
-                [[st.wall_impulse[w][0], st.wall_impulse[w][1]] for w in range(4)],
-                dtype=np.float64,
-            ),
-            virial=float(st.virial),
-            max_overlap=float(st.max_overlap),
-            n_collisions=int(st.n_collisions),
-            n_wall_collisions=int(st.n_wall_collisions),
-            n_tc_elastic=int(st.n_tc_elastic),
-            n_cell_crossings=int(st.n_cell_crossings),
-            n_invalid=int(st.n_invalid),
-            n_events=int(st.n_events),
-        )
+        return Stats.from_cdata(self._stats())
 
     @property
     def time(self) -> float:

@@ -42,43 +42,89 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 
 import numpy as np
 
 from ._closing import Closing
+from ._ffi import ffi
 
 __all__ = ["Stats", "Thermo", "measure", "temperature", "pressure", "collision_rate",
            "energy_residual", "ThermoLog", "read_log"]
 
 
-@dataclass(frozen=True)
-class Stats:
-    """All the bookkeeping of a gas at one time, read in one C call (:meth:`pyedmd.Gas.stats`).
+def _element_dtype(ctype):
+    """The numpy dtype of the C number type ``ctype`` (a cffi primitive type)."""
+    size = ffi.sizeof(ctype)
+    if ctype.cname in ("float", "double"):
+        return np.dtype(f"f{size}")
+    return np.dtype(("i" if int(ffi.cast(ctype, -1)) < 0 else "u") + str(size))
 
-    Same meaning and units as the :class:`pyedmd.Gas` properties of the same names. Arrays are
-    copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic + potential +
-    dissipated - injected = initial kinetic + P0, P0 the potential energy right after
-    creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual` gives
-    its relative residual.
-    """
 
-    time: float
-    kinetic_energy: float
-    initial_kinetic_energy: float
-    dissipated_energy: float
-    injected_energy: float
-    potential_energy: float
-    momentum: np.ndarray
-    wall_impulse: np.ndarray
-    virial: float
-    max_overlap: float
-    n_collisions: int
-    n_wall_collisions: int
-    n_tc_elastic: int
-    n_cell_crossings: int
-    n_invalid: int
-    n_events: int
+def struct_layout(ctype):
+    """Name, shape and element dtype of every member of the cffi struct type ``ctype``, in
+    order: shape () for a scalar, the array's dimensions for an array (``double v[2][2]``:
+    (2, 2))."""
+    layout = []
+    for name, field in ctype.fields:
+        t, shape = field.type, []
+        while t.kind == "array":
+            shape.append(t.length)
+            t = t.item
+        layout.append((name, tuple(shape), _element_dtype(t)))
+    return layout
+
+
+def accounts_class(ctype, name, doc):
+    """A frozen dataclass with one field per member of the cffi struct type ``ctype``, so
+    that the C declaration is the one list of them: a float or an int for a number, a numpy
+    array of the member's shape and type for an array. ``from_cdata(st)`` reads a struct
+    (or a pointer to one) of that type, arrays copied bit for bit; ``zeros(**given)`` gives
+    every field 0 but the given ones."""
+    layout = struct_layout(ctype)
+
+    def scalar(dtype):
+        return float if dtype.kind == "f" else int
+
+    def from_cdata(cls, st):
+        values = {}
+        for member, shape, dtype in layout:
+            if shape:
+                raw = ffi.buffer(ffi.addressof(st, member))
+                values[member] = np.frombuffer(raw, dtype=dtype).reshape(shape).copy()
+            else:
+                values[member] = scalar(dtype)(getattr(st, member))
+        return cls(**values)
+
+    def zeros(cls, **given):
+        values = {member: np.zeros(shape, dtype) if shape else scalar(dtype)(0)
+                  for member, shape, dtype in layout}
+        unknown = set(given) - set(values)
+        if unknown:
+            raise TypeError(f"{name} has no field {', '.join(sorted(unknown))}")
+        return cls(**{**values, **given})
+
+    cls = make_dataclass(
+        name, [(member, np.ndarray if shape else scalar(dtype)) for member, shape, dtype in layout],
+        frozen=True, namespace={"__doc__": doc, "from_cdata": classmethod(from_cdata),
+                                "zeros": classmethod(zeros)})
+    cls.__module__ = __name__
+    return cls
+
+
+Stats = accounts_class(ffi.typeof("edmd_stats"), "Stats", """\
+All the bookkeeping of a gas at one time, read in one C call (:meth:`pyedmd.Gas.stats`).
+
+    One field per member of ``edmd_stats`` (edmd.h), in its order and with its name, taken
+    from the C declaration: a float or an int for a number, a numpy array of the member's
+    shape for an array (``momentum`` (2,), ``wall_impulse`` (4, 2), rows left, right,
+    bottom, top). Same meaning and units as the :class:`pyedmd.Gas` properties of the same
+    names. Arrays are copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic +
+    potential + dissipated - injected = initial kinetic + P0, P0 the potential energy right
+    after creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual`
+    gives its relative residual. ``Stats.zeros(**given)`` gives every field 0 but the given
+    ones; ``Stats.from_cdata(st)`` reads an ``edmd_stats``.
+    """)
 
 
 @dataclass(frozen=True)
@@ -108,12 +154,9 @@ def _creation(gas):
     """The accounts at creation, as a mark: time 0, no virial, no wall impulse (the
     potential energy at creation is not kept: NaN; nor is the momentum: the current one
     stands in, the same along the axes where it is conserved, all its temperature needs)."""
-    return Stats(time=0.0, kinetic_energy=gas.initial_kinetic_energy,
-                 initial_kinetic_energy=gas.initial_kinetic_energy, dissipated_energy=0.0,
-                 injected_energy=0.0, potential_energy=float("nan"),
-                 momentum=gas.momentum, wall_impulse=np.zeros((4, 2)), virial=0.0, max_overlap=0.0,
-                 n_collisions=0, n_wall_collisions=0, n_tc_elastic=0, n_cell_crossings=0,
-                 n_invalid=0, n_events=0)
+    return Stats.zeros(kinetic_energy=gas.initial_kinetic_energy,
+                       initial_kinetic_energy=gas.initial_kinetic_energy,
+                       potential_energy=float("nan"), momentum=gas.momentum)
 
 
 def temperature(gas) -> float:

@@ -17,7 +17,8 @@
  * is a collision, a wall hit, a cell crossing or a discarded one, and the kinetic energy in
  * edmd_get_stats agrees with the one computed here, the getters report radii, masses and
  * species in the caller's order, and a run to an end time ends exactly at that time (also
- * after the engine rebased its internal times). E: as A, random polydisperse at 0.5 with
+ * after the engine rebased its internal times); edmd_get_counters agrees with edmd_get_stats
+ * on every member of EDMD_STATS_FIELDS but the sums over the discs, which it leaves NaN. E: as A, random polydisperse at 0.5 with
  * N = 10^4, where the engine renumbers discs spatially. B to E get 1/20 of the collisions
  * of A each.
  *
@@ -146,6 +147,29 @@ static void check_order(const edmd_sim *sim, const kept *keep, const char *name)
     free(sp);
 }
 
+/* Every row of EDMD_STATS_FIELDS, whatever rows there are: edmd_get_counters gives bit for bit
+ * what edmd_get_stats gives, but NaN in every element of a sum over the discs. */
+#define COUNTERS_DISCS(type, member)                                                            \
+    for (size_t k = 0; k < sizeof c.member / sizeof(type); ++k)                                  \
+        CHECK_MSG(isnan(((const type *)&c.member)[k]), "%s: counters' %s[%zu] is not NaN", name,   \
+                  #member, k);
+#define COUNTERS_SAME(type, member)                                                             \
+    CHECK_MSG(memcmp(&c.member, &st->member, sizeof c.member) == 0,                             \
+              "%s: counters' %s differs from the stats'", name, #member);
+#define COUNTERS_NOW COUNTERS_SAME
+#define COUNTERS_SUM COUNTERS_SAME
+#define COUNTERS_REAL COUNTERS_SAME
+#define COUNTERS_COUNT COUNTERS_SAME
+#define COUNTERS_ROW(type, member, shape, source, ledger) COUNTERS_##source(type, member)
+
+static void check_counters(const edmd_sim *sim, const edmd_stats *st, const char *name)
+{
+    edmd_stats c;
+    memset(&c, 0x5a, sizeof c); /* what edmd_get_counters leaves unwritten shows */
+    edmd_get_counters(sim, &c);
+    EDMD_STATS_FIELDS(COUNTERS_ROW)
+}
+
 static void run_scenario(const scenario *sc)
 {
     double t0 = check_seconds();
@@ -184,6 +208,7 @@ static void run_scenario(const scenario *sc)
             break;
         sums s = measure(sim);
         edmd_get_stats(sim, &st);
+        check_counters(sim, &st, sc->name);
         /* energy */
         long double de = elastic ? s.e - s0.e : s.e + (long double)st.dissipated_energy - s0.e;
         double rel_e = (double)(fabsl(de) / s0.e);

@@ -1,4 +1,5 @@
-"""The :class:`Gas`: a system of hard discs held by libedmd, and :class:`Stats`.
+"""The :class:`Gas`: a system of hard discs held by libedmd (its accounts, :class:`Stats`,
+live in :mod:`pyedmd.thermo`).
 
 All physics happens in C. This module hands the arguments (checked by
 :mod:`pyedmd._convert`) to the library, maps its status codes to exceptions
@@ -25,6 +26,7 @@ from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
 from . import errors
 from .errors import check, check_sim
+from .thermo import Stats  # noqa: F401  (pyedmd.gas.Stats, its old home)
 
 __all__ = ["Andersen", "CompressResult", "Gas", "RunResult", "Stats", "JAM_TOLERANCE"]
 
@@ -81,35 +83,6 @@ class Andersen:
     kT: float = 1.0
     rate: float = 10.0
     seed: int | None = 1
-
-
-@dataclass(frozen=True)
-class Stats:
-    """All the bookkeeping of a gas at one time, read in one C call (:meth:`Gas.stats`).
-
-    Same meaning and units as the :class:`Gas` properties of the same names. Arrays are
-    copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic + potential +
-    dissipated - injected = initial kinetic + P0, P0 the potential energy right after
-    creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual` gives
-    its relative residual.
-    """
-
-    time: float
-    kinetic_energy: float
-    initial_kinetic_energy: float
-    dissipated_energy: float
-    injected_energy: float
-    potential_energy: float
-    momentum: np.ndarray
-    wall_impulse: np.ndarray
-    virial: float
-    max_overlap: float
-    n_collisions: int
-    n_wall_collisions: int
-    n_tc_elastic: int
-    n_cell_crossings: int
-    n_invalid: int
-    n_events: int
 
 
 # ---------------------------------------------------------------------------------------------
@@ -599,28 +572,7 @@ class Gas:
 
     def stats(self) -> Stats:
         """All the bookkeeping at the current time, in one O(N) C call. Arrays are copies."""
-        st = self._stats()
-        return Stats(
-            time=float(st.time),
-            kinetic_energy=float(st.kinetic_energy),
-            initial_kinetic_energy=float(st.initial_kinetic_energy),
-            dissipated_energy=float(st.dissipated_energy),
-            injected_energy=float(st.injected_energy),
-            potential_energy=float(st.potential_energy),
-            momentum=np.array([st.momentum[0], st.momentum[1]], dtype=np.float64),
-            wall_impulse=np.array(
-                [[st.wall_impulse[w][0], st.wall_impulse[w][1]] for w in range(4)],
-                dtype=np.float64,
-            ),
-            virial=float(st.virial),
-            max_overlap=float(st.max_overlap),
-            n_collisions=int(st.n_collisions),
-            n_wall_collisions=int(st.n_wall_collisions),
-            n_tc_elastic=int(st.n_tc_elastic),
-            n_cell_crossings=int(st.n_cell_crossings),
-            n_invalid=int(st.n_invalid),
-            n_events=int(st.n_events),
-        )
+        return Stats.from_cdata(self._stats())
 
     @property
     def time(self) -> float:

@@ -42,14 +42,89 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 
 import numpy as np
 
 from ._closing import Closing
+from ._ffi import ffi
 
-__all__ = ["Thermo", "measure", "temperature", "pressure", "collision_rate", "energy_residual",
-           "ThermoLog", "read_log"]
+__all__ = ["Stats", "Thermo", "measure", "temperature", "pressure", "collision_rate",
+           "energy_residual", "ThermoLog", "read_log"]
+
+
+def _element_dtype(ctype):
+    """The numpy dtype of the C number type ``ctype`` (a cffi primitive type)."""
+    size = ffi.sizeof(ctype)
+    if ctype.cname in ("float", "double"):
+        return np.dtype(f"f{size}")
+    return np.dtype(("i" if int(ffi.cast(ctype, -1)) < 0 else "u") + str(size))
+
+
+def struct_layout(ctype):
+    """Name, shape and element dtype of every member of the cffi struct type ``ctype``, in
+    order: shape () for a scalar, the array's dimensions for an array (``double v[2][2]``:
+    (2, 2))."""
+    layout = []
+    for name, field in ctype.fields:
+        t, shape = field.type, []
+        while t.kind == "array":
+            shape.append(t.length)
+            t = t.item
+        layout.append((name, tuple(shape), _element_dtype(t)))
+    return layout
+
+
+def accounts_class(ctype, name, doc):
+    """A frozen dataclass with one field per member of the cffi struct type ``ctype``, so
+    that the C declaration is the one list of them: a float or an int for a number, a numpy
+    array of the member's shape and type for an array. ``from_cdata(st)`` reads a struct
+    (or a pointer to one) of that type, arrays copied bit for bit; ``zeros(**given)`` gives
+    every field 0 but the given ones."""
+    layout = struct_layout(ctype)
+
+    def scalar(dtype):
+        return float if dtype.kind == "f" else int
+
+    def from_cdata(cls, st):
+        values = {}
+        for member, shape, dtype in layout:
+            if shape:
+                raw = ffi.buffer(ffi.addressof(st, member))
+                values[member] = np.frombuffer(raw, dtype=dtype).reshape(shape).copy()
+            else:
+                values[member] = scalar(dtype)(getattr(st, member))
+        return cls(**values)
+
+    def zeros(cls, **given):
+        values = {member: np.zeros(shape, dtype) if shape else scalar(dtype)(0)
+                  for member, shape, dtype in layout}
+        unknown = set(given) - set(values)
+        if unknown:
+            raise TypeError(f"{name} has no field {', '.join(sorted(unknown))}")
+        return cls(**{**values, **given})
+
+    cls = make_dataclass(
+        name, [(member, np.ndarray if shape else scalar(dtype)) for member, shape, dtype in layout],
+        frozen=True, namespace={"__doc__": doc, "from_cdata": classmethod(from_cdata),
+                                "zeros": classmethod(zeros)})
+    cls.__module__ = __name__
+    return cls
+
+
+Stats = accounts_class(ffi.typeof("edmd_stats"), "Stats", """\
+All the bookkeeping of a gas at one time, read in one C call (:meth:`pyedmd.Gas.stats`).
+
+    One field per member of ``edmd_stats`` (edmd.h), in its order and with its name, taken
+    from the C declaration: a float or an int for a number, a numpy array of the member's
+    shape for an array (``momentum`` (2,), ``wall_impulse`` (4, 2), rows left, right,
+    bottom, top). Same meaning and units as the :class:`pyedmd.Gas` properties of the same
+    names. Arrays are copies. The energy identity (as ``edmd_stats`` in edmd.h): kinetic +
+    potential + dissipated - injected = initial kinetic + P0, P0 the potential energy right
+    after creation (0 without gravity), to round-off; :func:`pyedmd.thermo.energy_residual`
+    gives its relative residual. ``Stats.zeros(**given)`` gives every field 0 but the given
+    ones; ``Stats.from_cdata(st)`` reads an ``edmd_stats``.
+    """)
 
 
 @dataclass(frozen=True)
@@ -79,14 +154,9 @@ def _creation(gas):
     """The accounts at creation, as a mark: time 0, no virial, no wall impulse (the
     potential energy at creation is not kept: NaN; nor is the momentum: the current one
     stands in, the same along the axes where it is conserved, all its temperature needs)."""
-    from .gas import Stats
-
-    return Stats(time=0.0, kinetic_energy=gas.initial_kinetic_energy,
-                 initial_kinetic_energy=gas.initial_kinetic_energy, dissipated_energy=0.0,
-                 injected_energy=0.0, potential_energy=float("nan"),
-                 momentum=gas.momentum, wall_impulse=np.zeros((4, 2)), virial=0.0, max_overlap=0.0,
-                 n_collisions=0, n_wall_collisions=0, n_tc_elastic=0, n_cell_crossings=0,
-                 n_invalid=0, n_events=0)
+    return Stats.zeros(kinetic_energy=gas.initial_kinetic_energy,
+                       initial_kinetic_energy=gas.initial_kinetic_energy,
+                       potential_energy=float("nan"), momentum=gas.momentum)
 
 
 def temperature(gas) -> float:
@@ -98,8 +168,6 @@ def measure(gas, since=None, now=None) -> Thermo:
     """:class:`Thermo` of ``gas`` over the interval from the mark ``since`` (a
     :class:`pyedmd.Stats`; None: creation) to ``now`` (a Stats of the same gas; None: its
     current state)."""
-    from .gas import Stats
-
     a = _creation(gas) if since is None else since
     b = gas.stats() if now is None else now
     if not isinstance(a, Stats) or not isinstance(b, Stats):

@@ -8,6 +8,7 @@
  * the partner moved on: the event is discarded and the disc predicted afresh. A pair missed
  * this way is not lost: whichever of the two changed course last scanned the other. */
 #include "internal.h"
+#include "gravity.h"
 #include "collide.h"
 #include "grow.h"
 #include "predict.h"

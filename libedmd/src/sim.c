@@ -1,6 +1,7 @@
 /* Handle lifecycle (create, clone, free, memory usage), validation of input, parameter
  * changes, time keeping (sync, rebase). */
 #include "internal.h"
+#include "gravity.h"
 #include "hot.h"
 #include "predict.h"
 #include "prefetch.h"
@@ -721,80 +722,6 @@ int edmd_set_tc(edmd_sim *sim, double tc)
     if (s == EDMD_OK)
         sim->tc = tc;
     return s;
-}
-
-/* The range rule of edmd.h for g: with G its largest component, 2 G L^3 <= 1e200 and
- * G r_min^3 >= 1e-200, i.e. sqrt(2 G L) L (the speed of a fall from rest across the box,
- * times its side) and sqrt(G r) r inside the speed x length rule. */
-int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_t msg_size)
-{
-    static const char axis_name[2] = {'x', 'y'};
-    for (int a = 0; a < 2; ++a)
-        if (!isfinite(g[a]))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE,
-                                 "gravity g%c = %g is not finite", axis_name[a], g[a]);
-    double G = fabs(g[0]) > fabs(g[1]) ? fabs(g[0]) : fabs(g[1]);
-    if (G == 0.0)
-        return EDMD_OK;
-    double length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
-    double r_min = INFINITY;
-    for (size_t i = 0; i < sim->n; ++i)
-        r_min = sim->disc[i].r < r_min ? sim->disc[i].r : r_min;
-    if (!(2.0 * G * length * length * length <= RANGE_MAX * RANGE_MAX))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "gravity (%.17g, %.17g) times twice the cube of the box side %.17g is "
-                             "above the safe %g (a fall across the box would be too fast for the "
-                             "collision test); choose a time unit nearer the time of that fall",
-                             g[0], g[1], length, RANGE_MAX * RANGE_MAX);
-    if (!(G * r_min * r_min * r_min >= RANGE_MIN * RANGE_MIN))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "gravity (%.17g, %.17g) times the cube of the smallest radius %.17g "
-                             "is below the safe %g (a fall through one radius would be too slow "
-                             "for the collision test); choose a time unit nearer the time of "
-                             "that fall, or gravity 0",
-                             g[0], g[1], r_min, RANGE_MIN * RANGE_MIN);
-    return EDMD_OK;
-}
-
-void edmd__put_gravity(edmd_sim *sim, const double g[2])
-{
-    sim->gravity[0] = g[0];
-    sim->gravity[1] = g[1];
-    sim->falling = g[0] != 0.0 || g[1] != 0.0;
-}
-
-int edmd_set_gravity(edmd_sim *sim, const double g[2])
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    if (!g)
-        return edmd__fail(sim, EDMD_EINVAL, "edmd_set_gravity: g is NULL");
-    int s = edmd__check_gravity(sim, g, sim->err, sizeof sim->err);
-    if (s != EDMD_OK || (g[0] == sim->gravity[0] && g[1] == sim->gravity[1]))
-        return s;
-    if (sim->growth != 0.0 && (g[0] != 0.0 || g[1] != 0.0))
-        return edmd__fail(sim, EDMD_EINVAL,
-                          "edmd_set_gravity: gravity (%.17g, %.17g) together with growth (rate "
-                          "%.17g) is not supported: switch the growth off first", g[0], g[1],
-                          sim->growth);
-    /* every disc to now on its old path, whose predictions then no longer hold */
-    edmd__sync_all(sim, sim->time);
-    double before = edmd__potential(sim, sim->gravity);
-    edmd__put_gravity(sim, g);
-    /* the potential of the discs where they are changes with the field: its work */
-    edmd__ledger_inject(&sim->ledger, edmd__potential(sim, sim->gravity) - before);
-    for (size_t i = 0; i < sim->n; ++i)
-        edmd__predict(sim, (int32_t)i);
-    edmd__motion_changed(sim);
-    return EDMD_OK;
-}
-
-void edmd_get_gravity(const edmd_sim *sim, double g[2])
-{
-    if (!sim || !g)
-        return;
-    g[0] = sim->gravity[0];
-    g[1] = sim->gravity[1];
 }
 
 size_t edmd_memory_usage(const edmd_sim *sim)

@@ -1,6 +1,7 @@
 /* What the caller reads of a handle: its size and time, the per-disc getters (in the caller's
  * numbering), the accounts and statistics, the parameters and the state hash. */
 #include "internal.h"
+#include "gravity.h"
 #include "fnv.h"
 
 #include <math.h>
@@ -247,22 +248,6 @@ double edmd_temperature(const edmd_sim *sim, const edmd_stats *st)
         st = &now;
     }
     return edmd__temperature(sim, st->kinetic_energy, st->momentum);
-}
-
-double edmd__potential(const edmd_sim *sim, const double g[2])
-{
-    if (g[0] == 0.0 && g[1] == 0.0)
-        return 0.0;
-    edmd__sum u = {0, 0};
-    for (size_t i = 0; i < sim->n; ++i) {
-        edmd__disc d = sim->disc[i];
-        edmd__move(sim, &d, sim->time);
-        /* the unwrapped centre: continuous in time, so that the sum is the potential */
-        double x = d.x + (double)edmd__image(sim, i, 0) * sim->box[0];
-        double y = d.y + (double)edmd__image(sim, i, 1) * sim->box[1];
-        edmd__sum_add(&u, -sim->tally[i].mass * (g[0] * x + g[1] * y));
-    }
-    return edmd__sum_value(&u);
 }
 
 void edmd_get_params(const edmd_sim *sim, double *restitution, double *wall_restitution,

@@ -1,5 +1,6 @@
 /* The Andersen thermostat; see thermostat.h. */
 #include "internal.h"
+#include "gravity.h"
 #include "predict.h"
 
 #include <gsl/gsl_randist.h>

@@ -19,6 +19,7 @@
 #include "forge.h"
 #include "gas_fixture.h"
 #include "internal.h"
+#include "gravity.h"
 #include "predict.h"
 
 #include <stdlib.h>

@@ -245,12 +245,6 @@ int edmd__check_thermal(const edmd_sim *sim, double kT, const char *what, char *
 /* The densest packing of discs, the triangular one, pi / sqrt(12) (Thue; Fejes Toth 1940). */
 #define EDMD__CLOSE_PACKING 0.90689968211710892
 
-/* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
- * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
-gsl_rng *edmd__rng_make(uint64_t seed);
-/* Whether such a generator's state (restored from a snapshot) is one MT19937 can be in. */
-int edmd__rng_state_valid(const gsl_rng *rng);
-
 /* Allocate a handle and every per-disc array for n discs but the LAZY ones (not the queue or
  * the grid); NULL when memory runs out. */
 edmd_sim *edmd__alloc_sim(size_t n);

@@ -18,6 +18,7 @@
 #include "grow.h"
 #include "predict.h"
 #include "prefetch.h"
+#include "rng.h"
 
 #include <float.h>
 #include <math.h>

@@ -2,6 +2,7 @@
 #include "internal.h"
 #include "gravity.h"
 #include "predict.h"
+#include "rng.h"
 
 #include <gsl/gsl_randist.h>
 #include <math.h>

@@ -1,5 +1,6 @@
 /* Growth and rescaling; see grow.h. */
 #include "grow.h"
+#include "clock.h"
 #include "predict.h"
 #include "prefetch.h"
 

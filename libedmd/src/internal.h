@@ -279,19 +279,6 @@ static inline int edmd__image_step(edmd_sim *sim, int32_t i, int axis, int step)
     return *c == EDMD__IMAGE_NARROW || *c == -EDMD__IMAGE_NARROW ? edmd__image_widen(sim) : EDMD_OK;
 }
 
-/* Advance every disc to time t; no event may lie before t. */
-void edmd__sync_all(edmd_sim *sim, double t);
-
-/* The caller's current time. */
-static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->time; }
-
-/* Move the origin of internal times up to about the current time, every disc's time with it
- * (a disc whose time would not shift exactly brought to now first); O(N). */
-void edmd__rebase(edmd_sim *sim);
-/* Whether `origin` is one edmd__rebase can have set: 0, or a time >= 0 of 20 significant bits
- * (EDMD_OK); EDMD_ECORRUPT with a message naming it otherwise. */
-int edmd__check_origin(double origin, char *msg, size_t msg_size);
-
 /* The factor by which the radii at internal time t exceed the records' `r` (exactly 1
  * without growth). */
 static inline double edmd__grow_scale(const edmd_sim *sim, double t)

@@ -9,6 +9,7 @@
  * this way is not lost: whichever of the two changed course last scanned the other. */
 #include "internal.h"
 #include "gravity.h"
+#include "clock.h"
 #include "collide.h"
 #include "grow.h"
 #include "predict.h"

@@ -14,6 +14,7 @@
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
 #include "gravity.h"
+#include "clock.h"
 #include "fnv.h"
 #include "grow.h"
 #include "predict.h"

@@ -2,6 +2,7 @@
  * numbering), the accounts and statistics, the parameters and the state hash. */
 #include "internal.h"
 #include "gravity.h"
+#include "clock.h"
 #include "fnv.h"
 
 #include <math.h>

@@ -1,6 +1,7 @@
 /* The Andersen thermostat; see thermostat.h. */
 #include "internal.h"
 #include "gravity.h"
+#include "clock.h"
 #include "predict.h"
 #include "rng.h"
 

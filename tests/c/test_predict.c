@@ -36,6 +36,7 @@
  */
 #include "check.h"
 #include "internal.h"
+#include "clock.h"
 #include "predict.h"
 
 #include <float.h>

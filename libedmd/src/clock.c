@@ -31,6 +31,43 @@ int edmd__check_origin(double origin, char *msg, size_t msg_size)
     return EDMD_OK;
 }
 
+/* A disc record's time moved down by `shift` with the origin. Where predictions are rechecked
+ * (cells far wider than the discs), a disc whose own time shifts exactly keeps its point and
+ * time: a free flight past any number of rebases stays one step from its last event, not a
+ * sum of rounded steps. Any other disc is brought to now first, whose shift is exact.
+ * (Elsewhere cell crossings move every disc at least every few radii anyway, and runs keep
+ * the bits they had.) */
+static void shift_path(const edmd_sim *sim, edmd__disc *d, double shift)
+{
+    double t = d->t - shift, back = t - d->t;
+    if (!sim->recheck ||
+        (d->t - (t - back)) + (-shift - back) != 0.0) { /* (t's error: Knuth's TwoSum) */
+        edmd__move(sim, d, sim->time);
+        t = sim->time - shift;
+    }
+    d->t = t;
+}
+
+/* The rebase of disc i's entries of the per-disc table, by each row's clock (internal.h). */
+#define SHIFT_NONE(name, k)
+#define SHIFT_TIME(name, k)                                                                 \
+    if (sim->name) /* (a LAZY row may not be there) */                                      \
+        for (size_t e = 0; e < (k); ++e)                                                    \
+            sim->name[(k) * i + e] -= shift;
+#define SHIFT_PATH(name, k) shift_path(sim, &sim->name[i], shift);
+#define SHIFT_ARRAY(name, type, k, alloc, snap, dflt, clock) SHIFT_##clock(name, k)
+#define SHIFT_FIELD_NONE(array, member)
+#define SHIFT_FIELD_TIME(array, member) sim->array[i].member -= shift;
+#define SHIFT_FIELD(array, member, clock) SHIFT_FIELD_##clock(array, member)
+/* (a TIME row or field holds doubles; a negative size fails to compile) */
+#define TIME_IS_DOUBLE_NONE(what, type)
+#define TIME_IS_DOUBLE_PATH(what, type)
+#define TIME_IS_DOUBLE_TIME(what, type) typedef char time_##what[sizeof(type) == sizeof(double) ? 1 : -1];
+#define TIME_ARRAY(name, type, k, alloc, snap, dflt, clock) TIME_IS_DOUBLE_##clock(name, type)
+#define TIME_FIELD(array, member, clock)                                                    \
+    TIME_IS_DOUBLE_##clock(array##_##member, ((edmd_sim *)0)->array->member)
+EDMD__PER_DISC(TIME_ARRAY, TIME_FIELD)
+
 void edmd__rebase(edmd_sim *sim)
 {
     double origin = origin_for(edmd__now(sim));
@@ -38,22 +75,7 @@ void edmd__rebase(edmd_sim *sim)
         return;
     double shift = origin - sim->origin;
     for (size_t i = 0; i < sim->n; ++i) {
-        /* Where predictions are rechecked (cells far wider than the discs), a disc whose own
-         * time shifts exactly keeps its point and time: a free flight past any number of
-         * rebases stays one step from its last event, not a sum of rounded steps. Any other
-         * disc is brought to now first, whose shift is exact. (Elsewhere cell crossings move
-         * every disc at least every few radii anyway, and runs keep the bits they had.) */
-        edmd__disc *d = &sim->disc[i];
-        double t = d->t - shift, back = t - d->t;
-        if (!sim->recheck ||
-            (d->t - (t - back)) + (-shift - back) != 0.0) { /* (t's error: Knuth's TwoSum) */
-            edmd__move(sim, d, sim->time);
-            t = sim->time - shift;
-        }
-        d->t = t;
-        sim->tally[i].t_last -= shift;
-        if (sim->kick) /* (as the queue's keys: a kick's key stays its kick time) */
-            sim->kick[i] -= shift;
+        EDMD__PER_DISC(SHIFT_ARRAY, SHIFT_FIELD)
     }
     sim->time -= shift;
     sim->grow_t0 -= shift;

@@ -75,31 +75,35 @@ typedef struct edmd__event {
  *     fields, packed), FIELDS (nothing of its own: its FIELD rows store it), IMAGES (the
  *     counts as edmd__image reads them, int64_t);
  *     default: the value of every element of a LAZY row that is not allocated;
- *   FIELD(array, member): one member of an array of records, stored as an array of its own.
+ *     clock: what a move of the origin of internal times (edmd__rebase, clock.c) does to it:
+ *     NONE (it holds no time), TIME (every element is an internal time, shifted with the
+ *     origin), PATH (a disc record: its time shifted by the rule of the disc's path);
+ *   FIELD(array, member, clock): one member of an array of records, stored as an array of
+ *     its own; clock NONE or TIME as for a row.
  * The rows stand in the snapshot's order: a row added, moved or removed changes the snapshot
  * format (snapshot.c, SNAP_VERSION). */
-#define EDMD__PER_DISC(ARRAY, FIELD)                                                        \
-    ARRAY(disc, edmd__disc, 1, LINE, BYTES, 0)    /* the hot record */                      \
-    ARRAY(tally, edmd__tally, 1, HOT, FIELDS, 0)  /* mass and collision counters */         \
-    FIELD(tally, mass)                                                                      \
-    ARRAY(species, int32_t, 1, LAZY, BYTES, 0)    /* (while all 0: not allocated) */        \
-    ARRAY(id, int32_t, 1, PLAIN, BYTES, 0)        /* the caller's index (ours is spatial) */\
-    FIELD(tally, n_coll)                                                                    \
-    ARRAY(n_wall, uint64_t, 1, LAZY, BYTES, 0)    /* wall collisions (only with walls) */   \
-    ARRAY(image, int64_t, 2, LAZY, IMAGES, 0)     /* image counts once too wide for tally */\
-    FIELD(tally, t_last)                                                                    \
-    FIELD(tally, tiny_streak)                                                               \
-    ARRAY(kick, double, 1, LAZY, BYTES, INFINITY) /* next kick, internal time (when on) */  \
-    ARRAY(event, edmd__event, 1, HOT, EVENTS, 0)  /* the scheduled event */
+#define EDMD__PER_DISC(ARRAY, FIELD)                                                                \
+    ARRAY(disc, edmd__disc, 1, LINE, BYTES, 0, PATH)     /* the hot record */                       \
+    ARRAY(tally, edmd__tally, 1, HOT, FIELDS, 0, NONE)   /* mass and collision counters */          \
+    FIELD(tally, mass, NONE)                                                                        \
+    ARRAY(species, int32_t, 1, LAZY, BYTES, 0, NONE)     /* (while all 0: not allocated) */         \
+    ARRAY(id, int32_t, 1, PLAIN, BYTES, 0, NONE)         /* the caller's index (ours is spatial) */ \
+    FIELD(tally, n_coll, NONE)                                                                      \
+    ARRAY(n_wall, uint64_t, 1, LAZY, BYTES, 0, NONE)     /* wall collisions (only with walls) */    \
+    ARRAY(image, int64_t, 2, LAZY, IMAGES, 0, NONE)      /* image counts once too wide for tally */ \
+    FIELD(tally, t_last, TIME)                                                                      \
+    FIELD(tally, tiny_streak, NONE)                                                                 \
+    ARRAY(kick, double, 1, LAZY, BYTES, INFINITY, TIME)  /* next kick, internal time (when on) */   \
+    ARRAY(event, edmd__event, 1, HOT, EVENTS, 0, NONE)   /* the scheduled event */
 
 /* Expansions of the table used by more than one module: the handle's members, and the FIELD
  * rows skipped by the loops over whole arrays. */
-#define EDMD__MEMBER(name, type, k, alloc, snap, dflt) type *name; EDMD__BLOCK_##alloc(name)
+#define EDMD__MEMBER(name, type, k, alloc, snap, dflt, clock) type *name; EDMD__BLOCK_##alloc(name)
 #define EDMD__BLOCK_LINE(name) void *name##_block;
 #define EDMD__BLOCK_HOT(name)
 #define EDMD__BLOCK_PLAIN(name)
 #define EDMD__BLOCK_LAZY(name)
-#define EDMD__SKIP_FIELD(array, member)
+#define EDMD__SKIP_FIELD(array, member, clock)
 
 /* The decisions of a run that look back over many events (run.c): the no-progress window,
  * the reduced pressure's window, the collapse threshold and the crossing time of the last

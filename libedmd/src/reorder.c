@@ -34,7 +34,7 @@ static void permute(void *base, size_t size, size_t n, const int32_t *perm, unsi
 }
 
 /* permute's limit, for every row of the per-disc table (a negative size fails to compile) */
-#define FITS(name, type, k, alloc, snap, dflt) typedef char fits_##name[(k) * sizeof(type) <= 64 ? 1 : -1];
+#define FITS(name, type, k, alloc, snap, dflt, clock) typedef char fits_##name[(k) * sizeof(type) <= 64 ? 1 : -1];
 EDMD__PER_DISC(FITS, EDMD__SKIP_FIELD)
 #undef FITS
 
@@ -71,7 +71,7 @@ int edmd__reorder(edmd_sim *sim)
         if (e->pair_partner >= 0)
             e->pair_partner = perm[e->pair_partner];
     }
-#define PERMUTE_ARRAY(name, type, k, alloc, snap, dflt)                                     \
+#define PERMUTE_ARRAY(name, type, k, alloc, snap, dflt, clock)                                     \
     if (sim->name) /* (a LAZY row may not be there) */                                      \
         permute(sim->name, (k) * sizeof *sim->name, n, perm, done);
     EDMD__PER_DISC(PERMUTE_ARRAY, EDMD__SKIP_FIELD)

@@ -57,7 +57,7 @@ edmd_stop edmd_default_stop(void)
 #define IS_LAZY_HOT 0
 #define IS_LAZY_LINE 0
 #define IS_LAZY_LAZY 1
-#define ALLOC_ARRAY(name, type, k, alloc, snap, dflt)                                       \
+#define ALLOC_ARRAY(name, type, k, alloc, snap, dflt, clock)                                       \
     ALLOC_##alloc(name, (k) * n * sizeof *sim->name) ok = ok && (IS_LAZY_##alloc || sim->name);
 
 edmd_sim *edmd__alloc_sim(size_t n)
@@ -101,7 +101,7 @@ static void fill_image(edmd_sim *sim)
             sim->name[e] = (type)(dflt);                                                    \
         FILL_##name(sim)                                                                    \
     }
-#define WANT_ARRAY(name, type, k, alloc, snap, dflt) WANT_##alloc(name, type, k, dflt)
+#define WANT_ARRAY(name, type, k, alloc, snap, dflt, clock) WANT_##alloc(name, type, k, dflt)
 
 int edmd__lazy_want(edmd_sim *sim, unsigned mask)
 {
@@ -134,7 +134,7 @@ int edmd__image_widen(edmd_sim *sim)
             sim->name = NULL;                                                               \
         }                                                                                   \
     }
-#define SETTLE_ARRAY(name, type, k, alloc, snap, dflt) SETTLE_##alloc(name, type, k, dflt)
+#define SETTLE_ARRAY(name, type, k, alloc, snap, dflt, clock) SETTLE_##alloc(name, type, k, dflt)
 
 /* Whether every wide image count fits the tally's narrow ones (those are then filled, and
  * the wide array holds only zeros for SETTLE to drop). */
@@ -160,7 +160,7 @@ void edmd__lazy_settle(edmd_sim *sim)
 #define FREE_HOT(name) free(sim->name);
 #define FREE_LAZY(name) free(sim->name);
 #define FREE_LINE(name) free(sim->name##_block);
-#define FREE_ARRAY(name, type, k, alloc, snap, dflt) FREE_##alloc(name)
+#define FREE_ARRAY(name, type, k, alloc, snap, dflt, clock) FREE_##alloc(name)
 
 void edmd_free(edmd_sim *sim)
 {
@@ -612,7 +612,7 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
 #define KEEP_LAZY(name)
 #define KEEP_LINE(name) sim->name##_block = keep.name##_block;
 /* (a LAZY row is allocated as the source has it; out of memory, the clone is freed below) */
-#define COPY_ARRAY(name, type, k, alloc, snap, dflt)                                        \
+#define COPY_ARRAY(name, type, k, alloc, snap, dflt, clock)                                        \
     KEEP_##alloc(name) sim->name = keep.name;                                               \
     if (IS_LAZY_##alloc && src->name)                                                       \
         sim->name = malloc((k) * n * sizeof *src->name);                                    \
@@ -671,7 +671,7 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     if (!sim)
         return 0;
     size_t n = sim->n;
-#define ARRAY_BYTES(name, type, k, alloc, snap, dflt) + (sim->name ? (k) * sizeof *sim->name : 0)
+#define ARRAY_BYTES(name, type, k, alloc, snap, dflt, clock) + (sim->name ? (k) * sizeof *sim->name : 0)
     size_t per_disc = 0 EDMD__PER_DISC(ARRAY_BYTES, EDMD__SKIP_FIELD);
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);

@@ -194,12 +194,12 @@ static void get_event(cursor *c, edmd__event *e)
         get_event(c, &sim->name[i]);
 #define PUT_FIELDS(name, type, k, alloc, dflt)
 #define GET_FIELDS(name, type, k, alloc, dflt)
-#define PUT_ARRAY(name, type, k, alloc, snap, dflt) PUT_##snap(name, type, k, alloc, dflt)
-#define GET_ARRAY(name, type, k, alloc, snap, dflt) GET_##snap(name, type, k, alloc, dflt)
-#define PUT_FIELD(array, member)                                                            \
+#define PUT_ARRAY(name, type, k, alloc, snap, dflt, clock) PUT_##snap(name, type, k, alloc, dflt)
+#define GET_ARRAY(name, type, k, alloc, snap, dflt, clock) GET_##snap(name, type, k, alloc, dflt)
+#define PUT_FIELD(array, member, clock)                                                            \
     for (size_t i = 0; i < sim->n; ++i)                                                     \
         put(c, &sim->array[i].member, sizeof sim->array[i].member);
-#define GET_FIELD(array, member)                                                            \
+#define GET_FIELD(array, member, clock)                                                            \
     for (size_t i = 0; i < sim->n; ++i)                                                     \
         get(c, &sim->array[i].member, sizeof sim->array[i].member);
 
@@ -207,8 +207,8 @@ static void get_event(cursor *c, edmd__event *e)
 #define SIZE_EVENTS(type, k) + EVENT_BYTES
 #define SIZE_FIELDS(type, k)
 #define SIZE_IMAGES SIZE_BYTES
-#define SIZE_ARRAY(name, type, k, alloc, snap, dflt) SIZE_##snap(type, k)
-#define SIZE_FIELD(array, member) + sizeof(((edmd_sim *)0)->array->member)
+#define SIZE_ARRAY(name, type, k, alloc, snap, dflt, clock) SIZE_##snap(type, k)
+#define SIZE_FIELD(array, member, clock) + sizeof(((edmd_sim *)0)->array->member)
 /* kind u8 | sub u8 | partner i32 | partner version u32 (put_event) */
 #define EVENT_BYTES (2 + sizeof(int32_t) + sizeof(uint32_t))
 static const size_t disc_bytes = 0 EDMD__PER_DISC(SIZE_ARRAY, SIZE_FIELD);

@@ -42,11 +42,14 @@ int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_
     return EDMD_OK;
 }
 
+/* Whether the field g is on: the discs fly on parabolas. */
+static int falls(const double g[2]) { return g[0] != 0.0 || g[1] != 0.0; }
+
 void edmd__put_gravity(edmd_sim *sim, const double g[2])
 {
     sim->gravity[0] = g[0];
     sim->gravity[1] = g[1];
-    sim->falling = g[0] != 0.0 || g[1] != 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_GRAVITY, falls(g));
 }
 
 int edmd_set_gravity(edmd_sim *sim, const double g[2])
@@ -58,11 +61,9 @@ int edmd_set_gravity(edmd_sim *sim, const double g[2])
     int s = edmd__check_gravity(sim, g, sim->err, sizeof sim->err);
     if (s != EDMD_OK || (g[0] == sim->gravity[0] && g[1] == sim->gravity[1]))
         return s;
-    if (sim->growth != 0.0 && (g[0] != 0.0 || g[1] != 0.0))
-        return edmd__fail(sim, EDMD_EINVAL,
-                          "edmd_set_gravity: gravity (%.17g, %.17g) together with growth (rate "
-                          "%.17g) is not supported: switch the growth off first", g[0], g[1],
-                          sim->growth);
+    if ((s = edmd__check_features(sim, edmd__features_with(sim, EDMD__FEATURE_GRAVITY, falls(g)),
+                                  "edmd_set_gravity", sim->err, sizeof sim->err)) != EDMD_OK)
+        return s;
     /* every disc to now on its old path, whose predictions then no longer hold */
     edmd__sync_all(sim, sim->time);
     double before = edmd__potential(sim, sim->gravity);

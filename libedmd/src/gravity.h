@@ -4,6 +4,7 @@
 #define EDMD_GRAVITY_H
 
 #include "internal.h"
+#include "feature.h"
 
 /* The same along its parabola under the acceleration g: x += (v + g dt / 2) dt, v += g dt. */
 static inline void edmd__advance_falling(edmd__disc *d, double t, const double g[2])
@@ -20,7 +21,7 @@ static inline void edmd__advance_falling(edmd__disc *d, double t, const double g
  * bits as edmd__advance), the parabola with it. */
 static inline void edmd__move(const edmd_sim *sim, edmd__disc *d, double t)
 {
-    if (sim->falling)
+    if (edmd__on(sim, EDMD__FEATURE_GRAVITY))
         edmd__advance_falling(d, t, sim->gravity);
     else
         edmd__advance(d, t);

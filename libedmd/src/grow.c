@@ -1,6 +1,7 @@
 /* Growth and rescaling; see grow.h. */
 #include "grow.h"
 #include "clock.h"
+#include "feature.h"
 #include "predict.h"
 #include "prefetch.h"
 
@@ -215,7 +216,7 @@ void edmd__grow_rescale(edmd_sim *sim)
 void edmd__grow_put_rate(edmd_sim *sim, double rate)
 {
     sim->growth = rate;
-    sim->growing = rate != 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_GROWTH, rate != 0.0);
 }
 
 int edmd_set_growth_rate(edmd_sim *sim, double rate)
@@ -225,12 +226,9 @@ int edmd_set_growth_rate(edmd_sim *sim, double rate)
     int s = edmd__check_growth(rate, sim->err, sizeof sim->err);
     if (s != EDMD_OK || rate == sim->growth)
         return s;
-    /* (the pair and wall times of growth are for straight paths) */
-    if (rate != 0.0 && sim->falling)
-        return edmd__fail(sim, EDMD_EINVAL,
-                          "edmd_set_growth_rate: growth (rate %.17g) together with gravity "
-                          "(%.17g, %.17g) is not supported: switch gravity off first", rate,
-                          sim->gravity[0], sim->gravity[1]);
+    if ((s = edmd__check_features(sim, edmd__features_with(sim, EDMD__FEATURE_GROWTH, rate != 0.0),
+                                  "edmd_set_growth_rate", sim->err, sizeof sim->err)) != EDMD_OK)
+        return s;
     /* the radii reached at the old rate become the reference of the new one; a refusal
      * restores the old reference exactly, as the kept grid's margin is relative to it */
     double old = sim->growth, old_t0 = sim->grow_t0, scale = edmd__grow_scale(sim, sim->time);
@@ -263,7 +261,7 @@ double edmd_growth_rate(const edmd_sim *sim) { return sim ? sim->growth : 0.0; }
 
 double edmd_growth_rate_now(const edmd_sim *sim)
 {
-    return sim && sim->growing ? sim->growth / edmd__grow_scale(sim, sim->time) : 0.0;
+    return sim && edmd__on(sim, EDMD__FEATURE_GROWTH) ? sim->growth / edmd__grow_scale(sim, sim->time) : 0.0;
 }
 
 double edmd_packing_fraction(const edmd_sim *sim)

@@ -11,7 +11,7 @@
 int edmd__check_growth(double rate, char *msg, size_t msg_size);
 int edmd__check_rescale(double kT, double collisions_per_disc, char *msg, size_t msg_size);
 
-/* The growth rate into the handle with the flag the hot paths test (sim->growing), which is
+/* The growth rate into the handle with the feature bit the hot paths test (feature.h), which is
  * derived from it and not stored. */
 void edmd__grow_put_rate(edmd_sim *sim, double rate);
 

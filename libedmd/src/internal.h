@@ -137,9 +137,8 @@ struct edmd_sim {
     double restitution, wall_restitution, wall_tangential, tc;
     /* gravity */
     double gravity[2];    /* acceleration (edmd_set_gravity) */
-    int falling;          /* gravity is not 0: discs fly on parabolas (set with it) */
-    int growing;          /* growth is not 0 (set with it, grow.c; in the padding after
-                           * `falling`, beside what every prediction reads) */
+    unsigned features;    /* the EDMD__FEATURE_* that are on (feature.h; each set with its
+                           * parameters), beside what every prediction reads */
 
     /* Times inside the engine (disc times, queue keys, t_last) count from `origin`, which is
      * moved up now and then (edmd__rebase) so that their precision does not erode as the

@@ -5,6 +5,7 @@
  * offsets decide the periodic image of each neighbour exactly (no minimum-image rounding,
  * which can pick the wrong image for pairs that are still far apart). */
 #include "predict.h"
+#include "feature.h"
 
 #include <string.h>
 
@@ -453,7 +454,7 @@ static double find_falling(const edmd_sim *sim, int32_t i, edmd__event *ev)
 /* The one dispatch on gravity: the plain copy has none of its arithmetic. */
 static double find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return sim->falling ? find_falling(sim, i, ev) : find_on(sim, i, ev, NULL);
+    return edmd__on(sim, EDMD__FEATURE_GRAVITY) ? find_falling(sim, i, ev) : find_on(sim, i, ev, NULL);
 }
 
 void edmd__set_recheck(edmd_sim *sim)
@@ -566,15 +567,15 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
 
 double edmd__predict_find(const edmd_sim *sim, int32_t i, edmd__event *ev)
 {
-    return sim->growing ? find_grow(sim, i, ev) : find(sim, i, ev);
+    return edmd__on(sim, EDMD__FEATURE_GROWTH) ? find_grow(sim, i, ev) : find(sim, i, ev);
 }
 
 void edmd__predict(edmd_sim *sim, int32_t i)
 {
-    double t = sim->time + (sim->growing ? find_grow(sim, i, &sim->event[i])
+    double t = sim->time + (edmd__on(sim, EDMD__FEATURE_GROWTH) ? find_grow(sim, i, &sim->event[i])
                                               : find(sim, i, &sim->event[i]));
     /* the thermostat's kick when it comes first (off, the flag is a branch that never goes) */
-    if (sim->andersen.on && sim->kick[i] < t) {
+    if (edmd__on(sim, EDMD__FEATURE_THERMOSTAT) && sim->kick[i] < t) {
         t = sim->kick[i];
         sim->event[i].kind = EDMD__EV_KICK;
         sim->event[i].sub = 0;
@@ -602,7 +603,7 @@ static int overlaps(const edmd_sim *sim, int32_t i, int32_t j, double sx, double
     if (horizon) {
         double until = horizon[i] < horizon[j] ? horizon[i] : horizon[j];
         double grows = (di->r + dj->r) * sim->growth * (1.0 - tolerance);
-        double dt = sim->growing
+        double dt = edmd__on(sim, EDMD__FEATURE_GROWTH)
                         ? edmd__pair_dt_grow(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep,
                                              grows, until)
                         : edmd__pair_dt(dx, dy, dj->vx - di->vx, dj->vy - di->vy, deep, until);

@@ -9,6 +9,7 @@
  * this way is not lost: whichever of the two changed course last scanned the other. */
 #include "internal.h"
 #include "gravity.h"
+#include "feature.h"
 #include "clock.h"
 #include "collide.h"
 #include "grow.h"
@@ -153,7 +154,7 @@ static motion motion_scales(const edmd_sim *sim)
     out.crossing = v_max > 0.0 ? r_min / v_max : INFINITY;
     out.reach = r_min * v_max;
     out.kinetic = mv2 > 0.0 ? r_sum / (double)sim->n * sqrt(m_sum / mv2) : INFINITY;
-    if (sim->falling) {
+    if (edmd__on(sim, EDMD__FEATURE_GRAVITY)) {
         /* speeds change under gravity: the time of a fall from rest through a radius bounds
          * both times (a disc at rest now moves that far within it) */
         double G = fmax(fabs(sim->gravity[0]), fabs(sim->gravity[1]));
@@ -199,7 +200,7 @@ static int slowed_error(edmd_sim *sim, const motion *m, double start)
  * (edmd__check_range) on the discs' velocities, checked where the motion scales are taken. */
 static int free_fall(const edmd_sim *sim)
 {
-    return sim->falling && (((sim->periodic & EDMD_PERIODIC_X) && sim->gravity[0] != 0.0) ||
+    return edmd__on(sim, EDMD__FEATURE_GRAVITY) && (((sim->periodic & EDMD_PERIODIC_X) && sim->gravity[0] != 0.0) ||
                             ((sim->periodic & EDMD_PERIODIC_Y) && sim->gravity[1] != 0.0));
 }
 
@@ -284,7 +285,7 @@ static double temperature(const edmd_sim *sim)
 /* Growth without rescaling and without a reduced pressure stop: JAM_PRESSURE watches it. */
 static int heating_jam(const edmd_sim *sim, const goal *g)
 {
-    return sim->growing && !(sim->rescale_kT > 0.0) && !g->stop->use_reduced_pressure;
+    return edmd__on(sim, EDMD__FEATURE_GROWTH) && !(sim->rescale_kT > 0.0) && !g->stop->use_reduced_pressure;
 }
 
 /* Whether this run needs the reduced pressure's windows. */
@@ -388,8 +389,8 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                           "events fall below the spacing of doubles there (%s); keep the "
                           "speeds in a time unit nearer the time",
                           edmd__now(sim), now.crossing, EDMD__TIME_RESOLUTION,
-                          sim->andersen.on ? "the thermostat's kT heats them so far"
-                          : sim->growing ? "growth without rescaling heats them so far"
+                          edmd__on(sim, EDMD__FEATURE_THERMOSTAT) ? "the thermostat's kT heats them so far"
+                          : edmd__on(sim, EDMD__FEATURE_GROWTH) ? "growth without rescaling heats them so far"
                                          : "they were started or heated so fast");
     if (dissipated)
         return edmd__fail(sim, EDMD_ECOLLAPSE,
@@ -403,7 +404,7 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                           scale, involved, list, sim->restitution, sim->wall_restitution, sim->tc);
     /* Under gravity the likeliest cause comes first, and the text is short enough that the
      * whole of it, with STALL_NAMED ten-digit ids, fits the handle's message (EDMD__MSG). */
-    if (sim->falling)
+    if (edmd__on(sim, EDMD__FEATURE_GRAVITY))
         return edmd__fail(sim, EDMD_EJAMMED,
                           "no progress at t = %.17g: %llu events advanced the time by %.3g, "
                           "less than %.3g of the time scale %.3g; %zu discs collided (discs %s): "
@@ -413,7 +414,7 @@ static int stall_error(edmd_sim *sim, double t0, uint64_t events, double scale, 
                           edmd__now(sim), (unsigned long long)events, advance, STALL_FRACTION,
                           scale, involved, list);
     /* growing discs that jam have simply reached their densest state: the remedy is a stop */
-    if (sim->growing)
+    if (edmd__on(sim, EDMD__FEATURE_GROWTH))
         return edmd__fail(sim, EDMD_EJAMMED,
                           "no progress at t = %.17g: %llu events advanced the time by %.3g, "
                           "less than %.3g of the time scale %.3g; %zu discs collided (discs %s): "
@@ -477,7 +478,7 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     edmd__pair_outcome out;
     double R = di->r + dj->r;
     const double vi[2] = {di->vx, di->vy}, vj[2] = {dj->vx, dj->vy};
-    if (sim->growing) {
+    if (edmd__on(sim, EDMD__FEATURE_GROWTH)) {
         double Rd = R * sim->growth;
         double floor = edmd__separation_floor(sim->restitution != 1.0, vi, vj, Rd);
         double added = edmd__collide_pair_grow(dx, dv, sim->tally[i].mass, sim->tally[j].mass,
@@ -572,7 +573,7 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
         sim->ledger.n_tc_elastic++;
     }
     double v[2] = {d->vx, d->vy}, v_new[2], impulse[2], r = d->r, lost;
-    if (sim->growing) {
+    if (edmd__on(sim, EDMD__FEATURE_GROWTH)) {
         double injected;
         lost = edmd__collide_wall_grow(axis, wall & 1, v, sim->tally[i].mass, xi, tangential,
                                        r * sim->growth, v_new, impulse, &injected);
@@ -595,7 +596,7 @@ static int wall_event(edmd_sim *sim, int32_t i, int wall, double tiny)
     edmd__predict(sim, i);
     if (collapsed)
         return collapse_error(sim, i);
-    return sim->falling && resting(sim, wall, v_new, r) ? rest_error(sim, i, wall, v_new, xi)
+    return edmd__on(sim, EDMD__FEATURE_GRAVITY) && resting(sim, wall, v_new, r) ? rest_error(sim, i, wall, v_new, xi)
                                                         : EDMD_OK;
 }
 
@@ -753,7 +754,7 @@ static int validate_stop(edmd_sim *sim, const edmd_stop *stop)
         /* (a thermostat puts energy back, a fall turns potential energy into kinetic: then
          * the dissipated energy can exceed the initial kinetic energy) */
         if (stop->dissipated == 1.0 && sim->restitution > 0.0 && sim->wall_restitution > 0.0 &&
-            !sim->andersen.on && !sim->falling)
+            !edmd__on(sim, EDMD__FEATURE_THERMOSTAT) && !edmd__on(sim, EDMD__FEATURE_GRAVITY))
             return edmd__fail(sim, EDMD_ESTOP,
                               "edmd_run: dissipated = 1 is never reached with restitution > 0");
         /* (at rest at creation, e.g. a bed about to fall or a gas the thermostat will heat) */

@@ -2,6 +2,7 @@
  * changes. */
 #include "internal.h"
 #include "gravity.h"
+#include "feature.h"
 #include "hot.h"
 #include "predict.h"
 #include "prefetch.h"
@@ -119,7 +120,7 @@ int edmd__image_widen(edmd_sim *sim)
 /* Whether LAZY row `name` may go: every element its default and nothing needing it. */
 #define NEEDED_species(sim) 0
 #define NEEDED_n_wall(sim) ((sim)->periodic != (EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
-#define NEEDED_kick(sim) ((sim)->andersen.on)
+#define NEEDED_kick(sim) edmd__on(sim, EDMD__FEATURE_THERMOSTAT)
 #define NEEDED_image(sim) (!narrow_images(sim))
 #define SETTLE_PLAIN(name, type, k, dflt)
 #define SETTLE_HOT(name, type, k, dflt)
@@ -544,6 +545,8 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     if (status != EDMD_OK)
         goto fail;
     edmd__put_gravity(sim, def->gravity);
+    if ((status = edmd__check_features(sim, sim->features, "edmd_create", msg, msg_size)) != EDMD_OK)
+        goto fail;
 
     int g = edmd__grid_init(&sim->grid, n, radii, sim->box, sim->periodic, &sim->disc[0].cell,
                             sizeof *sim->disc, msg, msg_size);

@@ -15,6 +15,7 @@
 #include "internal.h"
 #include "gravity.h"
 #include "clock.h"
+#include "feature.h"
 #include "fnv.h"
 #include "grow.h"
 #include "predict.h"
@@ -125,8 +126,9 @@ static int check_andersen(edmd_sim *sim, char *msg, size_t msg_size)
     edmd__andersen *a = &sim->andersen;
     if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
-    a->on = a->rate > 0.0;
-    if (a->on != (a->rng != NULL) || (!a->on && a->kT != 0.0))
+    int on = a->rate > 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_THERMOSTAT, on);
+    if (on != (a->rng != NULL) || (!on && a->kT != 0.0))
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "thermostat kT = %.17g, rate = %.17g %s a generator", a->kT, a->rate,
                              a->rng ? "with" : "without");
@@ -136,10 +138,10 @@ static int check_andersen(edmd_sim *sim, char *msg, size_t msg_size)
     for (size_t i = 0; i < sim->n; ++i) {
         double kick = sim->kick[i];
         /* (a kick is drawn a finite exponential time ahead) */
-        if (a->on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
+        if (on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
-                                 a->on ? "before the time, never or not a number"
+                                 on ? "before the time, never or not a number"
                                        : "while the thermostat is off");
     }
     return EDMD_OK;
@@ -507,7 +509,6 @@ static int check_scalars(const edmd_sim *sim, char *msg, size_t msg_size)
         edmd__check_rescale(sim->rescale_kT, sim->rescale_every, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
     if (!(sim->grow_t0 <= sim->time && isfinite(sim->grow_t0)) ||
-        (sim->growth != 0.0 && (sim->gravity[0] != 0.0 || sim->gravity[1] != 0.0)) ||
         !(edmd__grow_scale(sim, sim->time) >= 1.0) ||
         !(sim->growth == 0.0 ? sim->grow_margin == 1.0
                              : sim->grow_margin >= 1.0 && sim->grow_margin <= 1e100) ||
@@ -582,6 +583,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
         edmd__check_range(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_growth_speed(sim, sim->growth, 1.0, msg, msg_size) != EDMD_OK ||
         check_andersen(sim, msg, msg_size) != EDMD_OK ||
+        edmd__check_features(sim, sim->features, NULL, msg, msg_size) != EDMD_OK ||
         (sim->rescale_kT > 0.0 &&
          edmd__check_thermal(sim, sim->rescale_kT, "rescale kT", msg, msg_size) != EDMD_OK))
         return EDMD_ECORRUPT;

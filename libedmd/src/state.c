@@ -2,6 +2,7 @@
  * numbering), the accounts and statistics, the parameters and the state hash. */
 #include "internal.h"
 #include "gravity.h"
+#include "feature.h"
 #include "clock.h"
 #include "fnv.h"
 
@@ -178,13 +179,13 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
     out->kinetic_energy = edmd__sum_value(&k);
     out->momentum[0] = edmd__sum_value(&px);
     out->momentum[1] = edmd__sum_value(&py);
-    out->potential_energy = sim->falling ? edmd__potential(sim, sim->gravity) : 0.0;
+    out->potential_energy = edmd__on(sim, EDMD__FEATURE_GRAVITY) ? edmd__potential(sim, sim->gravity) : 0.0;
 }
 
 unsigned edmd_conserved_momentum(const edmd_sim *sim)
 {
     /* a kick draws a fresh velocity from outside, whatever the axis */
-    if (!sim || sim->andersen.on)
+    if (!sim || edmd__on(sim, EDMD__FEATURE_THERMOSTAT))
         return 0u;
     unsigned mask = 0u;
     if ((sim->periodic & EDMD_PERIODIC_X) && sim->gravity[0] == 0.0)
@@ -297,9 +298,9 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &discs, sizeof discs);
     h = edmd__fnv1a(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
-    if (sim->falling) /* (only then: a run without gravity keeps its hash of old) */
+    if (edmd__on(sim, EDMD__FEATURE_GRAVITY)) /* (only then: a run without gravity keeps its hash of old) */
         h = edmd__fnv1a(h, sim->gravity, sizeof sim->gravity);
-    if (sim->andersen.on) { /* (off, the hash is what it was before the thermostat existed) */
+    if (edmd__on(sim, EDMD__FEATURE_THERMOSTAT)) { /* (off, the hash is what it was before the thermostat existed) */
         const edmd__andersen *a = &sim->andersen;
         h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
         h = edmd__fnv1a(h, &a->rate, sizeof a->rate);

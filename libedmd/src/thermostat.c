@@ -2,6 +2,7 @@
 #include "internal.h"
 #include "gravity.h"
 #include "clock.h"
+#include "feature.h"
 #include "predict.h"
 #include "rng.h"
 
@@ -18,7 +19,7 @@ static void schedule(edmd_sim *sim)
     edmd__andersen *a = &sim->andersen;
     for (size_t k = 0; k < sim->n; ++k) {
         int32_t i = (int32_t)k;
-        double kick = a->on ? sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate) : INFINITY;
+        double kick = edmd__on(sim, EDMD__FEATURE_THERMOSTAT) ? sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate) : INFINITY;
         if (sim->kick)
             sim->kick[i] = kick;
         if (sim->event[i].kind == EDMD__EV_KICK || kick < edmd__queue_key(&sim->queue, i)) {
@@ -81,6 +82,10 @@ int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed)
         return EDMD_EINVAL;
     sim->err[0] = '\0';
     int status = edmd__andersen_check(sim, kT, rate, sim->err, sizeof sim->err);
+    if (status == EDMD_OK)
+        status = edmd__check_features(sim, edmd__features_with(sim, EDMD__FEATURE_THERMOSTAT,
+                                                               rate > 0.0),
+                                      "edmd_set_andersen", sim->err, sizeof sim->err);
     if (status != EDMD_OK)
         return status;
     if (rate > 0.0 && (status = edmd__lazy_want(sim, EDMD__LAZY_kick)) != EDMD_OK)
@@ -90,8 +95,8 @@ int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed)
         return edmd__fail(sim, EDMD_ENOMEM, "out of memory for the thermostat's generator");
     edmd__andersen *a = &sim->andersen;
     edmd__andersen_free(a);
-    a->on = rate > 0.0;
-    a->kT = a->on ? kT : 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_THERMOSTAT, rate > 0.0);
+    a->kT = rate > 0.0 ? kT : 0.0;
     a->rate = rate;
     a->rng = rng;
     schedule(sim);

@@ -17,7 +17,6 @@
 #define EDMD__ANDERSEN_MAX_RATE 1e6
 
 typedef struct edmd__andersen {
-    int on;           /* rate > 0: kicks are scheduled */
     double kT;        /* energy (0 when off) */
     double rate;      /* kicks per disc per unit time (0 when off) */
     uint64_t n_kicks; /* kicks so far (events of kind EDMD__EV_KICK) */

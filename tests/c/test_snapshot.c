@@ -649,6 +649,28 @@ static void mutated_snapshots(void)
     CHECK(refused > 0 && loaded > 0);
 }
 
+/* A snapshot holding a combination of features that the setters refuse (gravity with
+ * growth) is refused on load too, naming both. */
+static void refused_features(void)
+{
+    base b;
+    memset(&b, 0, sizeof b);
+    const double g[2] = {0.0, -1.0};
+    b.sim = make_system(200, 0, 0.3, 0, 1.0, 17);
+    if (!b.sim || !CHECK(edmd_set_gravity(b.sim, g) == EDMD_OK)) {
+        edmd_free(b.sim);
+        return;
+    }
+    forge_run(b.sim, 20 * 200 + 7);
+    b.buf = forge_save(b.sim, &b.size);
+    if (CHECK(b.buf != NULL) && CHECK(forge_map_of(b.buf, b.size, &b.map) == 0)) {
+        field_f64 f = {b.map.growth, 1e-12};
+        expect_refused(&b, set_f64, &f, "growth with gravity", "growth");
+        expect_refused(&b, set_f64, &f, "growth with gravity", "gravity");
+    }
+    free_base(&b);
+}
+
 int main(void)
 {
     g_light = getenv("EDMD_TEST_LIGHT") != NULL;
@@ -656,6 +678,7 @@ int main(void)
     queue_links();
     scan_reach();
     values();
+    refused_features();
     clocks();
     files();
     late_impact(1e5);

@@ -1,0 +1,47 @@
+/* Which combinations of features are refused; see feature.h. */
+#include "feature.h"
+
+static const struct {
+    unsigned feature;
+    const char *name;
+} NAMES[] = {
+    {EDMD__FEATURE_GRAVITY, "gravity"},
+    {EDMD__FEATURE_GROWTH, "growth"},
+    {EDMD__FEATURE_THERMOSTAT, "the thermostat"},
+};
+
+/* Every refused pair, with the reason. */
+static const struct {
+    unsigned a, b;
+    const char *why;
+} REFUSED[] = {
+    {EDMD__FEATURE_GROWTH, EDMD__FEATURE_GRAVITY,
+     "the pair and wall times of growth are for straight paths"},
+};
+
+static const char *name_of(unsigned feature)
+{
+    for (size_t k = 0; k < sizeof NAMES / sizeof NAMES[0]; ++k)
+        if (NAMES[k].feature == feature)
+            return NAMES[k].name;
+    return "?";
+}
+
+int edmd__check_features(const edmd_sim *sim, unsigned features, const char *who, char *msg,
+                         size_t msg_size)
+{
+    for (size_t k = 0; k < sizeof REFUSED / sizeof REFUSED[0]; ++k) {
+        unsigned a = REFUSED[k].a, b = REFUSED[k].b;
+        if (!(features & a) || !(features & b))
+            continue;
+        /* the one to switch off first: the one on already (the other being switched on) */
+        unsigned old = (sim->features & a) && !(sim->features & b) ? a : b;
+        unsigned added = old == a ? b : a;
+        return edmd__message(msg, msg_size, EDMD_EINVAL,
+                             "%s%s%s together with %s is not supported (%s): switch %s off "
+                             "first",
+                             who ? who : "", who ? ": " : "", name_of(added), name_of(old),
+                             REFUSED[k].why, name_of(old));
+    }
+    return EDMD_OK;
+}

@@ -1,0 +1,39 @@
+/* The optional features of a handle (gravity, growth, the thermostat): which are on, as one
+ * bit mask in the handle beside what every prediction reads, and which combinations are
+ * refused, in one place that edmd_create, the setters and edmd_load all ask. */
+#ifndef EDMD_FEATURES_H
+#define EDMD_FEATURES_H
+
+#include "internal.h"
+
+enum {
+    EDMD__FEATURE_GRAVITY = 1u,    /* g != 0: parabolas (gravity.c) */
+    EDMD__FEATURE_GROWTH = 2u,     /* growth rate != 0 (grow.c) */
+    EDMD__FEATURE_THERMOSTAT = 4u  /* Andersen rate > 0: kicks (thermostat.c) */
+};
+
+/* Whether `feature` is on in `sim` (constant through a run). */
+static inline int edmd__on(const edmd_sim *sim, unsigned feature)
+{
+    return (sim->features & feature) != 0;
+}
+
+/* The mask `sim` would have with `feature` switched on or off. */
+static inline unsigned edmd__features_with(const edmd_sim *sim, unsigned feature, int on)
+{
+    return on ? sim->features | feature : sim->features & ~feature;
+}
+
+/* Switch `feature` on or off in `sim` (the feature's setter, with its parameters). */
+static inline void edmd__feature_put(edmd_sim *sim, unsigned feature, int on)
+{
+    sim->features = edmd__features_with(sim, feature, on);
+}
+
+/* Whether the mask `features` is a combination the engine runs: EDMD_OK, or EDMD_EINVAL with
+ * a message naming both features of a refused pair (after "who: ", unless NULL) and the one of them `sim`
+ * has on already as the one to switch off. */
+int edmd__check_features(const edmd_sim *sim, unsigned features, const char *who, char *msg,
+                         size_t msg_size);
+
+#endif

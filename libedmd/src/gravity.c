@@ -6,9 +6,6 @@
 
 #include <math.h>
 
-#define RANGE_MIN EDMD__RANGE_MIN
-#define RANGE_MAX EDMD__RANGE_MAX
-
 /* The range rule of edmd.h for g: with G its largest component, 2 G L^3 <= 1e200 and
  * G r_min^3 >= 1e-200, i.e. sqrt(2 G L) L (the speed of a fall from rest across the box,
  * times its side) and sqrt(G r) r inside the speed x length rule. */
@@ -26,19 +23,19 @@ int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_
     double r_min = INFINITY;
     for (size_t i = 0; i < sim->n; ++i)
         r_min = sim->disc[i].r < r_min ? sim->disc[i].r : r_min;
-    if (!(2.0 * G * length * length * length <= RANGE_MAX * RANGE_MAX))
+    if (!(2.0 * G * length * length * length <= EDMD__RANGE_MAX * EDMD__RANGE_MAX))
         return edmd__message(msg, msg_size, EDMD_ERANGE,
                              "gravity (%.17g, %.17g) times twice the cube of the box side %.17g is "
                              "above the safe %g (a fall across the box would be too fast for the "
                              "collision test); choose a time unit nearer the time of that fall",
-                             g[0], g[1], length, RANGE_MAX * RANGE_MAX);
-    if (!(G * r_min * r_min * r_min >= RANGE_MIN * RANGE_MIN))
+                             g[0], g[1], length, EDMD__RANGE_MAX * EDMD__RANGE_MAX);
+    if (!(G * r_min * r_min * r_min >= EDMD__RANGE_MIN * EDMD__RANGE_MIN))
         return edmd__message(msg, msg_size, EDMD_ERANGE,
                              "gravity (%.17g, %.17g) times the cube of the smallest radius %.17g "
                              "is below the safe %g (a fall through one radius would be too slow "
                              "for the collision test); choose a time unit nearer the time of "
                              "that fall, or gravity 0",
-                             g[0], g[1], r_min, RANGE_MIN * RANGE_MIN);
+                             g[0], g[1], r_min, EDMD__RANGE_MIN * EDMD__RANGE_MIN);
     return EDMD_OK;
 }
 

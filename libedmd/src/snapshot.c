@@ -555,7 +555,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
 {
     if (check_scalars(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
-    edmd__grow_put_rate(sim, sim->growth); /* (its flag is derived, not stored) */
+    edmd__grow_put_rate(sim, sim->growth); /* (its feature bit is derived, not stored) */
     /* what the file says of the grid and the queue; both are rebuilt around it */
     edmd__grid saved_grid = sim->grid;
     edmd__queue saved_queue = sim->queue;

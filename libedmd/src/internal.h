@@ -77,31 +77,35 @@ typedef struct edmd__event {
  *     fields, packed), FIELDS (nothing of its own: its FIELD rows store it), IMAGES (the
  *     counts as edmd__image reads them, int64_t);
  *     default: the value of every element of a LAZY row that is not allocated;
- *   FIELD(array, member): one member of an array of records, stored as an array of its own.
+ *     clock: what a move of the origin of internal times (edmd__rebase, clock.c) does to it:
+ *     NONE (it holds no time), TIME (every element is an internal time, shifted with the
+ *     origin), PATH (a disc record: its time shifted by the rule of the disc's path);
+ *   FIELD(array, member, clock): one member of an array of records, stored as an array of
+ *     its own; clock NONE or TIME as for a row.
  * The rows stand in the snapshot's order: a row added, moved or removed changes the snapshot
  * format (snapshot.c, SNAP_VERSION). */
-#define EDMD__PER_DISC(ARRAY, FIELD)                                                        \
-    ARRAY(disc, edmd__disc, 1, LINE, BYTES, 0)    /* the hot record */                      \
-    ARRAY(tally, edmd__tally, 1, HOT, FIELDS, 0)  /* mass and collision counters */         \
-    FIELD(tally, mass)                                                                      \
-    ARRAY(species, int32_t, 1, LAZY, BYTES, 0)    /* (while all 0: not allocated) */        \
-    ARRAY(id, int32_t, 1, PLAIN, BYTES, 0)        /* the caller's index (ours is spatial) */\
-    FIELD(tally, n_coll)                                                                    \
-    ARRAY(n_wall, uint64_t, 1, LAZY, BYTES, 0)    /* wall collisions (only with walls) */   \
-    ARRAY(image, int64_t, 2, LAZY, IMAGES, 0)     /* image counts once too wide for tally */\
-    FIELD(tally, t_last)                                                                    \
-    FIELD(tally, tiny_streak)                                                               \
-    ARRAY(kick, double, 1, LAZY, BYTES, INFINITY) /* next kick, internal time (when on) */  \
-    ARRAY(event, edmd__event, 1, HOT, EVENTS, 0)  /* the scheduled event */
+#define EDMD__PER_DISC(ARRAY, FIELD)                                                                \
+    ARRAY(disc, edmd__disc, 1, LINE, BYTES, 0, PATH)     /* the hot record */                       \
+    ARRAY(tally, edmd__tally, 1, HOT, FIELDS, 0, NONE)   /* mass and collision counters */          \
+    FIELD(tally, mass, NONE)                                                                        \
+    ARRAY(species, int32_t, 1, LAZY, BYTES, 0, NONE)     /* (while all 0: not allocated) */         \
+    ARRAY(id, int32_t, 1, PLAIN, BYTES, 0, NONE)         /* the caller's index (ours is spatial) */ \
+    FIELD(tally, n_coll, NONE)                                                                      \
+    ARRAY(n_wall, uint64_t, 1, LAZY, BYTES, 0, NONE)     /* wall collisions (only with walls) */    \
+    ARRAY(image, int64_t, 2, LAZY, IMAGES, 0, NONE)      /* image counts once too wide for tally */ \
+    FIELD(tally, t_last, TIME)                                                                      \
+    FIELD(tally, tiny_streak, NONE)                                                                 \
+    ARRAY(kick, double, 1, LAZY, BYTES, INFINITY, TIME)  /* next kick, internal time (when on) */   \
+    ARRAY(event, edmd__event, 1, HOT, EVENTS, 0, NONE)   /* the scheduled event */
 
 /* Expansions of the table used by more than one module: the handle's members, and the FIELD
  * rows skipped by the loops over whole arrays. */
-#define EDMD__MEMBER(name, type, k, alloc, snap, dflt) type *name; EDMD__BLOCK_##alloc(name)
+#define EDMD__MEMBER(name, type, k, alloc, snap, dflt, clock) type *name; EDMD__BLOCK_##alloc(name)
 #define EDMD__BLOCK_LINE(name) void *name##_block;
 #define EDMD__BLOCK_HOT(name)
 #define EDMD__BLOCK_PLAIN(name)
 #define EDMD__BLOCK_LAZY(name)
-#define EDMD__SKIP_FIELD(array, member)
+#define EDMD__SKIP_FIELD(array, member, clock)
 
 /* The decisions of a run that look back over many events (run.c): the no-progress window,
  * the reduced pressure's window, the collapse threshold and the crossing time of the last
@@ -135,9 +139,8 @@ struct edmd_sim {
     EDMD__PARAMS(EDMD__PARAM_MEMBER) /* the scalar parameters (param.h) */
     /* gravity */
     double gravity[2];    /* acceleration (edmd_set_gravity) */
-    int falling;          /* gravity is not 0: discs fly on parabolas (set with it) */
-    int growing;          /* growth is not 0 (set with it, grow.c; in the padding after
-                           * `falling`, beside what every prediction reads) */
+    unsigned features;    /* the EDMD__FEATURE_* that are on (feature.h; each set with its
+                           * parameters), beside what every prediction reads */
 
     /* Times inside the engine (disc times, queue keys, t_last) count from `origin`, which is
      * moved up now and then (edmd__rebase) so that their precision does not erode as the
@@ -205,12 +208,6 @@ int edmd__fail(edmd_sim *sim, int code, const char *fmt, ...)
 /* The densest packing of discs, the triangular one, pi / sqrt(12) (Thue; Fejes Toth 1940). */
 #define EDMD__CLOSE_PACKING 0.90689968211710892
 
-/* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
- * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
-gsl_rng *edmd__rng_make(uint64_t seed);
-/* Whether such a generator's state (restored from a snapshot) is one MT19937 can be in. */
-int edmd__rng_state_valid(const gsl_rng *rng);
-
 /* Allocate a handle and every per-disc array for n discs but the LAZY ones (not the queue or
  * the grid); NULL when memory runs out. */
 edmd_sim *edmd__alloc_sim(size_t n);
@@ -245,19 +242,6 @@ static inline int edmd__image_step(edmd_sim *sim, int32_t i, int axis, int step)
     return *c == EDMD__IMAGE_NARROW || *c == -EDMD__IMAGE_NARROW ? edmd__image_widen(sim) : EDMD_OK;
 }
 
-/* Advance every disc to time t; no event may lie before t. */
-void edmd__sync_all(edmd_sim *sim, double t);
-
-/* The caller's current time. */
-static inline double edmd__now(const edmd_sim *sim) { return sim->origin + sim->time; }
-
-/* Move the origin of internal times up to about the current time, every disc's time with it
- * (a disc whose time would not shift exactly brought to now first); O(N). */
-void edmd__rebase(edmd_sim *sim);
-/* Whether `origin` is one edmd__rebase can have set: 0, or a time >= 0 of 20 significant bits
- * (EDMD_OK); EDMD_ECORRUPT with a message naming it otherwise. */
-int edmd__check_origin(double origin, char *msg, size_t msg_size);
-
 /* The factor by which the radii at internal time t exceed the records' `r` (exactly 1
  * without growth). */
 static inline double edmd__grow_scale(const edmd_sim *sim, double t)
@@ -277,39 +261,11 @@ static inline void edmd__advance(edmd__disc *d, double t)
     d->t = t;
 }
 
-/* The same along its parabola under the acceleration g: x += (v + g dt / 2) dt, v += g dt. */
-static inline void edmd__advance_falling(edmd__disc *d, double t, const double g[2])
-{
-    double dt = t - d->t;
-    d->x += (d->vx + 0.5 * g[0] * dt) * dt;
-    d->y += (d->vy + 0.5 * g[1] * dt) * dt;
-    d->vx += g[0] * dt;
-    d->vy += g[1] * dt;
-    d->t = t;
-}
-
-/* Move disc d of `sim` to time t on its path: the straight line without gravity (the same
- * bits as edmd__advance), the parabola with it. */
-static inline void edmd__move(const edmd_sim *sim, edmd__disc *d, double t)
-{
-    if (sim->falling)
-        edmd__advance_falling(d, t, sim->gravity);
-    else
-        edmd__advance(d, t);
-}
-
-/* The checks of edmd_set_gravity, shared with edmd_create and edmd_load (sim.c): g finite,
- * and 0 or inside the safe range edmd.h states for the box and the radii of `sim`. */
-int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_t msg_size);
-/* The potential energy sum of -m g.x over the unwrapped centres at the current time (state.c). */
-double edmd__potential(const edmd_sim *sim, const double g[2]);
 /* The kinetic temperature of a kinetic energy and total momentum of `sim`'s discs, by
  * edmd_temperature's rule (state.c): the one place its degrees of freedom are counted. */
 double edmd__temperature(const edmd_sim *sim, double kinetic_energy, const double momentum[2]);
 /* The kinetic energy and momentum of the velocities the disc records hold, each at its disc's
  * own time (the current ones on straight paths, or after edmd__sync_all). */
 void edmd__kinetic_sums(const edmd_sim *sim, double *kinetic_energy, double momentum[2]);
-/* Store g in `sim` with its flag (checked already). */
-void edmd__put_gravity(edmd_sim *sim, const double g[2]);
 
 #endif

@@ -1,5 +1,7 @@
-/* Handle lifecycle (create, clone, free, memory usage), time keeping (sync, rebase). */
+/* Handle lifecycle (create, clone, free, memory usage). */
 #include "internal.h"
+#include "gravity.h"
+#include "feature.h"
 #include "hot.h"
 #include "predict.h"
 #include "prefetch.h"
@@ -48,7 +50,7 @@ edmd_stop edmd_default_stop(void)
 #define IS_LAZY_HOT 0
 #define IS_LAZY_LINE 0
 #define IS_LAZY_LAZY 1
-#define ALLOC_ARRAY(name, type, k, alloc, snap, dflt)                                       \
+#define ALLOC_ARRAY(name, type, k, alloc, snap, dflt, clock)                                       \
     ALLOC_##alloc(name, (k) * n * sizeof *sim->name) ok = ok && (IS_LAZY_##alloc || sim->name);
 
 edmd_sim *edmd__alloc_sim(size_t n)
@@ -92,7 +94,7 @@ static void fill_image(edmd_sim *sim)
             sim->name[e] = (type)(dflt);                                                    \
         FILL_##name(sim)                                                                    \
     }
-#define WANT_ARRAY(name, type, k, alloc, snap, dflt) WANT_##alloc(name, type, k, dflt)
+#define WANT_ARRAY(name, type, k, alloc, snap, dflt, clock) WANT_##alloc(name, type, k, dflt)
 
 int edmd__lazy_want(edmd_sim *sim, unsigned mask)
 {
@@ -110,7 +112,7 @@ int edmd__image_widen(edmd_sim *sim)
 /* Whether LAZY row `name` may go: every element its default and nothing needing it. */
 #define NEEDED_species(sim) 0
 #define NEEDED_n_wall(sim) ((sim)->periodic != (EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
-#define NEEDED_kick(sim) ((sim)->andersen.on)
+#define NEEDED_kick(sim) edmd__on(sim, EDMD__FEATURE_THERMOSTAT)
 #define NEEDED_image(sim) (!narrow_images(sim))
 #define SETTLE_PLAIN(name, type, k, dflt)
 #define SETTLE_HOT(name, type, k, dflt)
@@ -125,7 +127,7 @@ int edmd__image_widen(edmd_sim *sim)
             sim->name = NULL;                                                               \
         }                                                                                   \
     }
-#define SETTLE_ARRAY(name, type, k, alloc, snap, dflt) SETTLE_##alloc(name, type, k, dflt)
+#define SETTLE_ARRAY(name, type, k, alloc, snap, dflt, clock) SETTLE_##alloc(name, type, k, dflt)
 
 /* Whether every wide image count fits the tally's narrow ones (those are then filled, and
  * the wide array holds only zeros for SETTLE to drop). */
@@ -151,7 +153,7 @@ void edmd__lazy_settle(edmd_sim *sim)
 #define FREE_HOT(name) free(sim->name);
 #define FREE_LAZY(name) free(sim->name);
 #define FREE_LINE(name) free(sim->name##_block);
-#define FREE_ARRAY(name, type, k, alloc, snap, dflt) FREE_##alloc(name)
+#define FREE_ARRAY(name, type, k, alloc, snap, dflt, clock) FREE_##alloc(name)
 
 void edmd_free(edmd_sim *sim)
 {
@@ -163,10 +165,6 @@ void edmd_free(edmd_sim *sim)
     edmd__grid_free(&sim->grid);
     free(sim);
 }
-
-/* (the safe range's bounds, check.c) */
-#define RANGE_MIN EDMD__RANGE_MIN
-#define RANGE_MAX EDMD__RANGE_MAX
 
 void edmd__fill_grid(edmd_sim *sim)
 {
@@ -273,6 +271,8 @@ int edmd_create(const edmd_def *def, edmd_sim **out, char *msg, size_t msg_size)
     if (status != EDMD_OK)
         goto fail;
     edmd__put_gravity(sim, def->gravity);
+    if ((status = edmd__check_features(sim, sim->features, "edmd_create", msg, msg_size)) != EDMD_OK)
+        goto fail;
 
     int g = edmd__grid_init(&sim->grid, n, radii, sim->box, sim->periodic, &sim->disc[0].cell,
                             sizeof *sim->disc, msg, msg_size);
@@ -341,7 +341,7 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
 #define KEEP_LAZY(name)
 #define KEEP_LINE(name) sim->name##_block = keep.name##_block;
 /* (a LAZY row is allocated as the source has it; out of memory, the clone is freed below) */
-#define COPY_ARRAY(name, type, k, alloc, snap, dflt)                                        \
+#define COPY_ARRAY(name, type, k, alloc, snap, dflt, clock)                                        \
     KEEP_##alloc(name) sim->name = keep.name;                                               \
     if (IS_LAZY_##alloc && src->name)                                                       \
         sim->name = malloc((k) * n * sizeof *src->name);                                    \
@@ -363,136 +363,6 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
     return EDMD_OK;
 }
 
-/* Advance every disc to time t (no event lies before t). */
-void edmd__sync_all(edmd_sim *sim, double t)
-{
-    for (size_t i = 0; i < sim->n; ++i)
-        edmd__move(sim, &sim->disc[i], t);
-    sim->time = t;
-}
-
-/* The origin for the current time `now`: its 20 leading significant bits, so that for any
- * later time t < 2^32 origin both t - origin and (t - origin) + origin are exact. */
-static double origin_for(double now)
-{
-    int e;
-    double m = frexp(now, &e);
-    return ldexp(floor(ldexp(m, 20)), e - 20);
-}
-
-int edmd__check_origin(double origin, char *msg, size_t msg_size)
-{
-    if (!(origin >= 0.0 && origin_for(origin) == origin))
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "time origin %.17g is no origin a run sets: 0, or a time >= 0 of at "
-                             "most 20 significant bits",
-                             origin);
-    return EDMD_OK;
-}
-
-void edmd__rebase(edmd_sim *sim)
-{
-    double origin = origin_for(edmd__now(sim));
-    if (!(origin > sim->origin))
-        return;
-    double shift = origin - sim->origin;
-    for (size_t i = 0; i < sim->n; ++i) {
-        /* Where predictions are rechecked (cells far wider than the discs), a disc whose own
-         * time shifts exactly keeps its point and time: a free flight past any number of
-         * rebases stays one step from its last event, not a sum of rounded steps. Any other
-         * disc is brought to now first, whose shift is exact. (Elsewhere cell crossings move
-         * every disc at least every few radii anyway, and runs keep the bits they had.) */
-        edmd__disc *d = &sim->disc[i];
-        double t = d->t - shift, back = t - d->t;
-        if (!sim->recheck ||
-            (d->t - (t - back)) + (-shift - back) != 0.0) { /* (t's error: Knuth's TwoSum) */
-            edmd__move(sim, d, sim->time);
-            t = sim->time - shift;
-        }
-        d->t = t;
-        sim->tally[i].t_last -= shift;
-        if (sim->kick) /* (as the queue's keys: a kick's key stays its kick time) */
-            sim->kick[i] -= shift;
-    }
-    sim->time -= shift;
-    sim->grow_t0 -= shift;
-    sim->guard.stall_t0 -= shift;
-    sim->origin = origin;
-    edmd__queue_shift_keys(&sim->queue, shift);
-}
-
-/* The range rule of edmd.h for g: with G its largest component, 2 G L^3 <= 1e200 and
- * G r_min^3 >= 1e-200, i.e. sqrt(2 G L) L (the speed of a fall from rest across the box,
- * times its side) and sqrt(G r) r inside the speed x length rule. */
-int edmd__check_gravity(const edmd_sim *sim, const double g[2], char *msg, size_t msg_size)
-{
-    static const char axis_name[2] = {'x', 'y'};
-    for (int a = 0; a < 2; ++a)
-        if (!isfinite(g[a]))
-            return edmd__message(msg, msg_size, EDMD_ENONFINITE,
-                                 "gravity g%c = %g is not finite", axis_name[a], g[a]);
-    double G = fabs(g[0]) > fabs(g[1]) ? fabs(g[0]) : fabs(g[1]);
-    if (G == 0.0)
-        return EDMD_OK;
-    double length = sim->box[0] > sim->box[1] ? sim->box[0] : sim->box[1];
-    double r_min = INFINITY;
-    for (size_t i = 0; i < sim->n; ++i)
-        r_min = sim->disc[i].r < r_min ? sim->disc[i].r : r_min;
-    if (!(2.0 * G * length * length * length <= RANGE_MAX * RANGE_MAX))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "gravity (%.17g, %.17g) times twice the cube of the box side %.17g is "
-                             "above the safe %g (a fall across the box would be too fast for the "
-                             "collision test); choose a time unit nearer the time of that fall",
-                             g[0], g[1], length, RANGE_MAX * RANGE_MAX);
-    if (!(G * r_min * r_min * r_min >= RANGE_MIN * RANGE_MIN))
-        return edmd__message(msg, msg_size, EDMD_ERANGE,
-                             "gravity (%.17g, %.17g) times the cube of the smallest radius %.17g "
-                             "is below the safe %g (a fall through one radius would be too slow "
-                             "for the collision test); choose a time unit nearer the time of "
-                             "that fall, or gravity 0",
-                             g[0], g[1], r_min, RANGE_MIN * RANGE_MIN);
-    return EDMD_OK;
-}
-
-void edmd__put_gravity(edmd_sim *sim, const double g[2])
-{
-    sim->gravity[0] = g[0];
-    sim->gravity[1] = g[1];
-    sim->falling = g[0] != 0.0 || g[1] != 0.0;
-}
-
-int edmd_set_gravity(edmd_sim *sim, const double g[2])
-{
-    if (!sim)
-        return EDMD_EINVAL;
-    if (!g)
-        return edmd__fail(sim, EDMD_EINVAL, "edmd_set_gravity: g is NULL");
-    int s = edmd__check_gravity(sim, g, sim->err, sizeof sim->err);
-    if (s != EDMD_OK || (g[0] == sim->gravity[0] && g[1] == sim->gravity[1]))
-        return s;
-    if (sim->growth != 0.0 && (g[0] != 0.0 || g[1] != 0.0))
-        return edmd__fail(sim, EDMD_EINVAL,
-                          "edmd_set_gravity: gravity (%.17g, %.17g) together with growth (rate "
-                          "%.17g) is not supported: switch the growth off first", g[0], g[1],
-                          sim->growth);
-    /* every disc to now on its old path, whose predictions then no longer hold */
-    edmd__sync_all(sim, sim->time);
-    double before = edmd__potential(sim, sim->gravity);
-    edmd__put_gravity(sim, g);
-    /* the potential of the discs where they are changes with the field: its work */
-    edmd__ledger_inject(&sim->ledger, edmd__potential(sim, sim->gravity) - before);
-    for (size_t i = 0; i < sim->n; ++i)
-        edmd__predict(sim, (int32_t)i);
-    edmd__motion_changed(sim);
-    return EDMD_OK;
-}
-
-void edmd_get_gravity(const edmd_sim *sim, double g[2])
-{
-    if (!sim || !g)
-        return;
-    g[0] = sim->gravity[0];
-    g[1] = sim->gravity[1];
 }
 
 size_t edmd_memory_usage(const edmd_sim *sim)
@@ -500,7 +370,7 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     if (!sim)
         return 0;
     size_t n = sim->n;
-#define ARRAY_BYTES(name, type, k, alloc, snap, dflt) + (sim->name ? (k) * sizeof *sim->name : 0)
+#define ARRAY_BYTES(name, type, k, alloc, snap, dflt, clock) + (sim->name ? (k) * sizeof *sim->name : 0)
     size_t per_disc = 0 EDMD__PER_DISC(ARRAY_BYTES, EDMD__SKIP_FIELD);
     size_t queue = sizeof(edmd__qnode);
     size_t ring = sim->queue.nslot * sizeof(int32_t);

@@ -13,10 +13,14 @@
  * slots | big flags | queue nodes | queue ring. */
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
+#include "gravity.h"
+#include "clock.h"
+#include "feature.h"
 #include "fnv.h"
 #include "grow.h"
 #include "predict.h"
 #include "prefetch.h"
+#include "rng.h"
 
 #include <float.h>
 #include <math.h>
@@ -127,8 +131,9 @@ static int check_andersen(edmd_sim *sim, char *msg, size_t msg_size)
     edmd__andersen *a = &sim->andersen;
     if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
-    a->on = a->rate > 0.0;
-    if (a->on != (a->rng != NULL) || (!a->on && a->kT != 0.0))
+    int on = a->rate > 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_THERMOSTAT, on);
+    if (on != (a->rng != NULL) || (!on && a->kT != 0.0))
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                              "thermostat kT = %.17g, rate = %.17g %s a generator", a->kT, a->rate,
                              a->rng ? "with" : "without");
@@ -138,10 +143,10 @@ static int check_andersen(edmd_sim *sim, char *msg, size_t msg_size)
     for (size_t i = 0; i < sim->n; ++i) {
         double kick = sim->kick[i];
         /* (a kick is drawn a finite exponential time ahead) */
-        if (a->on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
+        if (on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
-                                 a->on ? "before the time, never or not a number"
+                                 on ? "before the time, never or not a number"
                                        : "while the thermostat is off");
     }
     return EDMD_OK;
@@ -196,12 +201,12 @@ static void get_event(cursor *c, edmd__event *e)
         get_event(c, &sim->name[i]);
 #define PUT_FIELDS(name, type, k, alloc, dflt)
 #define GET_FIELDS(name, type, k, alloc, dflt)
-#define PUT_ARRAY(name, type, k, alloc, snap, dflt) PUT_##snap(name, type, k, alloc, dflt)
-#define GET_ARRAY(name, type, k, alloc, snap, dflt) GET_##snap(name, type, k, alloc, dflt)
-#define PUT_FIELD(array, member)                                                            \
+#define PUT_ARRAY(name, type, k, alloc, snap, dflt, clock) PUT_##snap(name, type, k, alloc, dflt)
+#define GET_ARRAY(name, type, k, alloc, snap, dflt, clock) GET_##snap(name, type, k, alloc, dflt)
+#define PUT_FIELD(array, member, clock)                                                            \
     for (size_t i = 0; i < sim->n; ++i)                                                     \
         put(c, &sim->array[i].member, sizeof sim->array[i].member);
-#define GET_FIELD(array, member)                                                            \
+#define GET_FIELD(array, member, clock)                                                            \
     for (size_t i = 0; i < sim->n; ++i)                                                     \
         get(c, &sim->array[i].member, sizeof sim->array[i].member);
 
@@ -209,8 +214,8 @@ static void get_event(cursor *c, edmd__event *e)
 #define SIZE_EVENTS(type, k) + EVENT_BYTES
 #define SIZE_FIELDS(type, k)
 #define SIZE_IMAGES SIZE_BYTES
-#define SIZE_ARRAY(name, type, k, alloc, snap, dflt) SIZE_##snap(type, k)
-#define SIZE_FIELD(array, member) + sizeof(((edmd_sim *)0)->array->member)
+#define SIZE_ARRAY(name, type, k, alloc, snap, dflt, clock) SIZE_##snap(type, k)
+#define SIZE_FIELD(array, member, clock) + sizeof(((edmd_sim *)0)->array->member)
 /* kind u8 | sub u8 | partner i32 | partner version u32 (put_event) */
 #define EVENT_BYTES (2 + sizeof(int32_t) + sizeof(uint32_t))
 static const size_t disc_bytes = 0 EDMD__PER_DISC(SIZE_ARRAY, SIZE_FIELD);
@@ -508,7 +513,6 @@ static int check_scalars(const edmd_sim *sim, char *msg, size_t msg_size)
         edmd__check_rescale(sim->rescale_kT, sim->rescale_every, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
     if (!(sim->grow_t0 <= sim->time && isfinite(sim->grow_t0)) ||
-        (sim->growth != 0.0 && (sim->gravity[0] != 0.0 || sim->gravity[1] != 0.0)) ||
         !(edmd__grow_scale(sim, sim->time) >= 1.0) ||
         !(sim->growth == 0.0 ? sim->grow_margin == 1.0
                              : sim->grow_margin >= 1.0 && sim->grow_margin <= 1e100) ||
@@ -555,7 +559,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
 {
     if (check_scalars(sim, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
-    edmd__grow_put_rate(sim, sim->growth); /* (its flag is derived, not stored) */
+    edmd__grow_put_rate(sim, sim->growth); /* (its feature bit is derived, not stored) */
     /* what the file says of the grid and the queue; both are rebuilt around it */
     edmd__grid saved_grid = sim->grid;
     edmd__queue saved_queue = sim->queue;
@@ -583,6 +587,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
         edmd__check_range(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_growth_speed(sim, sim->growth, 1.0, msg, msg_size) != EDMD_OK ||
         check_andersen(sim, msg, msg_size) != EDMD_OK ||
+        edmd__check_features(sim, sim->features, NULL, msg, msg_size) != EDMD_OK ||
         (sim->rescale_kT > 0.0 &&
          edmd__check_thermal(sim, sim->rescale_kT, "rescale kT", msg, msg_size) != EDMD_OK))
         return EDMD_ECORRUPT;

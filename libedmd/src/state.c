@@ -1,6 +1,9 @@
 /* What the caller reads of a handle: its size and time, the per-disc getters (in the caller's
  * numbering), the accounts and statistics, the parameters and the state hash. */
 #include "internal.h"
+#include "gravity.h"
+#include "feature.h"
+#include "clock.h"
 #include "fnv.h"
 
 #include <math.h>
@@ -185,13 +188,13 @@ void edmd_get_stats(const edmd_sim *sim, edmd_stats *out)
     out->kinetic_energy = edmd__sum_value(&k);
     out->momentum[0] = edmd__sum_value(&px);
     out->momentum[1] = edmd__sum_value(&py);
-    out->potential_energy = sim->falling ? edmd__potential(sim, sim->gravity) : 0.0;
+    out->potential_energy = edmd__on(sim, EDMD__FEATURE_GRAVITY) ? edmd__potential(sim, sim->gravity) : 0.0;
 }
 
 unsigned edmd_conserved_momentum(const edmd_sim *sim)
 {
     /* a kick draws a fresh velocity from outside, whatever the axis */
-    if (!sim || sim->andersen.on)
+    if (!sim || edmd__on(sim, EDMD__FEATURE_THERMOSTAT))
         return 0u;
     unsigned mask = 0u;
     if ((sim->periodic & EDMD_PERIODIC_X) && sim->gravity[0] == 0.0)
@@ -258,20 +261,6 @@ double edmd_temperature(const edmd_sim *sim, const edmd_stats *st)
     return edmd__temperature(sim, st->kinetic_energy, st->momentum);
 }
 
-double edmd__potential(const edmd_sim *sim, const double g[2])
-{
-    if (g[0] == 0.0 && g[1] == 0.0)
-        return 0.0;
-    edmd__sum u = {0, 0};
-    for (size_t i = 0; i < sim->n; ++i) {
-        edmd__disc d = sim->disc[i];
-        edmd__move(sim, &d, sim->time);
-        /* the unwrapped centre: continuous in time, so that the sum is the potential */
-        double x = d.x + (double)edmd__image(sim, i, 0) * sim->box[0];
-        double y = d.y + (double)edmd__image(sim, i, 1) * sim->box[1];
-        edmd__sum_add(&u, -sim->tally[i].mass * (g[0] * x + g[1] * y));
-    }
-    return edmd__sum_value(&u);
 }
 
 uint64_t edmd_state_hash(const edmd_sim *sim)
@@ -305,9 +294,9 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &discs, sizeof discs);
     h = edmd__fnv1a(h, &sim->ledger.n_collisions, sizeof sim->ledger.n_collisions);
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
-    if (sim->falling) /* (only then: a run without gravity keeps its hash of old) */
+    if (edmd__on(sim, EDMD__FEATURE_GRAVITY)) /* (only then: a run without gravity keeps its hash of old) */
         h = edmd__fnv1a(h, sim->gravity, sizeof sim->gravity);
-    if (sim->andersen.on) { /* (off, the hash is what it was before the thermostat existed) */
+    if (edmd__on(sim, EDMD__FEATURE_THERMOSTAT)) { /* (off, the hash is what it was before the thermostat existed) */
         const edmd__andersen *a = &sim->andersen;
         h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
         h = edmd__fnv1a(h, &a->rate, sizeof a->rate);

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _convert as cv, _params, driver, io as _io
+from . import _atoms, _convert as cv, _params, driver
 from ._convert import periodic_mask  # noqa: F401  (pyedmd.gas.periodic_mask, as before)
 from ._ffi import ffi, lib, new_msg, MSG_SIZE
 from .driver import RunResult, sample_index, SAMPLE_RTOL  # noqa: F401  (their old home)
@@ -1023,7 +1023,7 @@ class Gas:
         ``info``: ``time``, ``n_collisions``, ``n_wall_collisions``, ``kinetic_energy``,
         ``dissipated_energy``.
         """
-        return _io.to_atoms(self)
+        return _atoms.to_atoms(self)
 
     @classmethod
     def from_atoms(cls, atoms, radii=None, masses=None, velocities=None, species=None,
@@ -1063,7 +1063,8 @@ class Gas:
         :attr:`growth_rate_now`, so the radii continue their course. A checkpoint
         (:meth:`save`, :meth:`load`) holds all of it.
         """
-        return _io.from_atoms(cls, atoms, radii, masses, velocities, species, **params)
+        return _atoms.from_atoms(cls, Andersen, atoms, radii, masses, velocities, species,
+                                 **params)
 
 
 def _scalar(param):

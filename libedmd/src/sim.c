@@ -363,8 +363,6 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
     return EDMD_OK;
 }
 
-}
-
 size_t edmd_memory_usage(const edmd_sim *sim)
 {
     if (!sim)

@@ -261,8 +261,6 @@ double edmd_temperature(const edmd_sim *sim, const edmd_stats *st)
     return edmd__temperature(sim, st->kinetic_energy, st->momentum);
 }
 
-}
-
 uint64_t edmd_state_hash(const edmd_sim *sim)
 {
     if (!sim)

@@ -3,7 +3,6 @@
 thermo, which owns them, imports nothing that imports it back."""
 
 import dataclasses
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -110,15 +109,3 @@ def test_a_tensor_member_of_an_x_macro_table_is_derived_with_its_shape():
     z = Acc.zeros(time=1.0)
     assert z.time == 1.0 and z.n_things == 0
     np.testing.assert_array_equal(z.virial_tensor, np.zeros((2, 2)))
-
-
-def test_thermo_is_in_no_import_cycle():
-    """Deferred imports count: scripts/import_cycles.py reads every import statement."""
-    spec = importlib.util.spec_from_file_location("import_cycles",
-                                                  ROOT / "scripts" / "import_cycles.py")
-    cycles = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(cycles)
-    graph = cycles.imports(str(ROOT / "pyedmd"))
-    assert "pyedmd.gas" not in graph["pyedmd.thermo"]
-    assert "pyedmd.thermo" in graph["pyedmd.gas"]  # the graph sees gas -> thermo
-    assert not [c for c in cycles.cycles(graph) if "pyedmd.thermo" in c]

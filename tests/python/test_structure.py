@@ -1,4 +1,5 @@
-"""The import graph of the pyedmd modules has no cycle, deferred imports included.
+"""The import graph of the pyedmd modules has no cycle, deferred imports included; nor has
+the call graph between libedmd's C modules (scripts/call_cycles.py).
 
 Every module of the package is parsed (not imported) and every import statement in it counts,
 at module level or inside a function: ``from . import x``, ``from .x import y``, ``import
@@ -10,6 +11,8 @@ without the other.
 
 import ast
 import os
+import subprocess
+import sys
 
 import pytest
 
@@ -139,11 +142,6 @@ def cycles(g):
     return sorted(out)
 
 
-# the Stats record lives in gas.py while thermo owns the accounts, and io writes thermo logs:
-# gas -> io -> thermo -> gas, held together by deferred imports until Stats moves to thermo
-KNOWN = ["pyedmd.gas", "pyedmd.io", "pyedmd.thermo"]
-
-
 @pytest.mark.parametrize("source, expected", [
     ("from ..io import Output", {"pyedmd.io"}),
     ("from ._maxwell import maxwell", {"pyedmd.experiments._maxwell"}),
@@ -171,12 +169,15 @@ def test_cycle_finder_finds_a_planted_cycle():
     assert cycles(g) == [["a", "b", "c"]]
 
 
-def test_no_import_cycle_apart_from_the_known_one():
-    found = [c for c in cycles(graph()) if c != KNOWN]
+def test_no_import_cycle():
+    found = cycles(graph())
     assert found == [], f"import cycles among pyedmd modules: {found}"
 
 
-@pytest.mark.xfail(strict=True, reason="gas -> io -> thermo -> gas: Stats still lives in gas.py "
-                   "(when that cycle goes, this test passes: drop this mark and KNOWN)")
-def test_no_import_cycle_at_all():
-    assert cycles(graph()) == []
+def test_no_call_cycle_between_the_c_modules():
+    """scripts/call_cycles.py: GCC's call graph of every libedmd source, header inlines
+    included, folded onto modules (a file's stem); it exits 1 and names the calls of a cycle."""
+    script = os.path.join(ROOT, os.pardir, "scripts", "call_cycles.py")
+    done = subprocess.run([sys.executable, script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "no call cycle" in done.stdout

@@ -9,10 +9,11 @@
  *   "EDMDSNAP" | u32 format version | u32 byte-order mark 0x01020304 | u64 payload bytes |
  *   u64 FNV-1a checksum of the payload | payload.
  * Payload: u64 N | u64 ring slots | the parameters (PARAMETERS) | the thermostat block
- * (put_andersen) | the other scalars (SCALARS) | the per-disc arrays (internal.h) | cell
+ * (edmd__andersen_put, thermostat.c) | the other scalars (SCALARS) | the per-disc arrays (internal.h) | cell
  * slots | big flags | queue nodes | queue ring. */
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
+#include "cursor.h"
 #include "fnv.h"
 #include "grow.h"
 #include "predict.h"
@@ -37,32 +38,6 @@
 #define SNAP_BOM 0x01020304u
 #define SNAP_HEADER (8 + 4 + 4 + 8 + 8)
 
-/* A cursor that writes (or, with no buffer, only counts) and reads with bounds checks. */
-typedef struct cursor {
-    unsigned char *w;
-    const unsigned char *r;
-    size_t pos, size;
-    int bad;
-} cursor;
-
-static void put(cursor *c, const void *p, size_t size)
-{
-    if (c->w)
-        memcpy(c->w + c->pos, p, size);
-    c->pos += size;
-}
-
-static void get(cursor *c, void *p, size_t size)
-{
-    if (c->bad || size > c->size - c->pos) {
-        c->bad = 1;
-        memset(p, 0, size);
-        return;
-    }
-    memcpy(p, c->r + c->pos, size);
-    c->pos += size;
-}
-
 /* Every scalar, in one order for writing and reading: the handle's parameters, (then the
  * thermostat's block,) the handle's clocks and accounts, the grid's and the queue's (each
  * module lists its own, grid.h and queue.h). */
@@ -77,70 +52,6 @@ static void get(cursor *c, void *p, size_t size)
     X(sim->origin) X(sim->time) X(sim->next_reorder)                                         \
     X(sim->ledger) EDMD__GRID_SAVED(X, sim->grid) EDMD__QUEUE_SAVED(X, sim->queue)           \
     X(sim->guard)
-
-/* thermostat: f64 kT | f64 rate | u64 kicks | u64 generator bytes g (0 when off) | g bytes of
- * the generator's state (gsl_rng_state). */
-static void put_andersen(cursor *c, const edmd_sim *sim)
-{
-    const edmd__andersen *a = &sim->andersen;
-    uint64_t g = a->rng ? gsl_rng_size(a->rng) : 0;
-    put(c, &a->kT, sizeof a->kT);
-    put(c, &a->rate, sizeof a->rate);
-    put(c, &a->n_kicks, sizeof a->n_kicks);
-    put(c, &g, sizeof g);
-    if (g)
-        put(c, gsl_rng_state(a->rng), (size_t)g);
-}
-
-/* The block into sim->andersen, with a generator of its own when the block has one (of the
- * size of this GSL's MT19937 state); the values are checked by check_andersen. */
-static int get_andersen(cursor *c, edmd_sim *sim, char *msg, size_t msg_size)
-{
-    edmd__andersen *a = &sim->andersen;
-    uint64_t g = 0;
-    get(c, &a->kT, sizeof a->kT);
-    get(c, &a->rate, sizeof a->rate);
-    get(c, &a->n_kicks, sizeof a->n_kicks);
-    get(c, &g, sizeof g);
-    if (c->bad || g == 0)
-        return EDMD_OK;
-    if (!(a->rng = edmd__rng_make(1)))
-        return edmd__message(msg, msg_size, EDMD_ENOMEM,
-                             "out of memory for the thermostat's generator");
-    if (g != gsl_rng_size(a->rng))
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "thermostat generator state of %llu bytes, where MT19937's has %zu",
-                             (unsigned long long)g, gsl_rng_size(a->rng));
-    get(c, gsl_rng_state(a->rng), (size_t)g);
-    return EDMD_OK;
-}
-
-/* The restored thermostat as edmd_set_andersen would accept it, on exactly when it has a
- * generator, whose state MT19937 can be in; every kick time not in the past (+inf when off). */
-static int check_andersen(edmd_sim *sim, char *msg, size_t msg_size)
-{
-    edmd__andersen *a = &sim->andersen;
-    if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
-        return EDMD_ECORRUPT;
-    a->on = a->rate > 0.0;
-    if (a->on != (a->rng != NULL) || (!a->on && a->kT != 0.0))
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "thermostat kT = %.17g, rate = %.17g %s a generator", a->kT, a->rate,
-                             a->rng ? "with" : "without");
-    if (a->rng && !edmd__rng_state_valid(a->rng))
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "thermostat generator state is not one MT19937 can be in");
-    for (size_t i = 0; i < sim->n; ++i) {
-        double kick = sim->kick[i];
-        /* (a kick is drawn a finite exponential time ahead) */
-        if (a->on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
-            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                                 "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
-                                 a->on ? "before the time, never or not a number"
-                                       : "while the thermostat is off");
-    }
-    return EDMD_OK;
-}
 
 static void put_event(cursor *c, const edmd__event *e)
 {
@@ -218,7 +129,7 @@ static void write_payload(const edmd_sim *sim, cursor *c)
     put(c, &nslot, sizeof nslot);
 #define PUT(f) put(c, &(f), sizeof(f));
     PARAMETERS(PUT)
-    put_andersen(c, sim);
+    edmd__andersen_put(c, sim);
     SCALARS(PUT)
 #undef PUT
     EDMD__PER_DISC(PUT_ARRAY, PUT_FIELD)
@@ -578,7 +489,7 @@ static int restore(edmd_sim *sim, cursor *c, uint64_t nslot, char *msg, size_t m
     if (check_discs(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_range(sim, msg, msg_size) != EDMD_OK ||
         edmd__check_growth_speed(sim, sim->growth, 1.0, msg, msg_size) != EDMD_OK ||
-        check_andersen(sim, msg, msg_size) != EDMD_OK ||
+        edmd__andersen_check_restored(sim, msg, msg_size) != EDMD_OK ||
         (sim->rescale_kT > 0.0 &&
          edmd__check_thermal(sim, sim->rescale_kT, "rescale kT", msg, msg_size) != EDMD_OK))
         return EDMD_ECORRUPT;
@@ -691,7 +602,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
                              (unsigned long long)n);
 #define GET(f) get(&c, &(f), sizeof(f));
     PARAMETERS(GET)
-    status = get_andersen(&c, sim, msg, msg_size);
+    status = edmd__andersen_get(&c, sim, msg, msg_size);
     SCALARS(GET)
 #undef GET
     if (status == EDMD_OK)

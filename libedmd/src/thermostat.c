@@ -1,5 +1,6 @@
 /* The Andersen thermostat; see thermostat.h. */
 #include "internal.h"
+#include "cursor.h"
 #include "predict.h"
 
 #include <gsl/gsl_randist.h>
@@ -137,4 +138,68 @@ void edmd__andersen_free(edmd__andersen *a)
     if (a->rng)
         gsl_rng_free(a->rng);
     a->rng = NULL;
+}
+
+/* thermostat: f64 kT | f64 rate | u64 kicks | u64 generator bytes g (0 when off) | g bytes of
+ * the generator's state (gsl_rng_state). */
+void edmd__andersen_put(cursor *c, const edmd_sim *sim)
+{
+    const edmd__andersen *a = &sim->andersen;
+    uint64_t g = a->rng ? gsl_rng_size(a->rng) : 0;
+    put(c, &a->kT, sizeof a->kT);
+    put(c, &a->rate, sizeof a->rate);
+    put(c, &a->n_kicks, sizeof a->n_kicks);
+    put(c, &g, sizeof g);
+    if (g)
+        put(c, gsl_rng_state(a->rng), (size_t)g);
+}
+
+/* The block into sim->andersen, with a generator of its own when the block has one (of the
+ * size of this GSL's MT19937 state); the values are checked by edmd__andersen_check_restored. */
+int edmd__andersen_get(cursor *c, edmd_sim *sim, char *msg, size_t msg_size)
+{
+    edmd__andersen *a = &sim->andersen;
+    uint64_t g = 0;
+    get(c, &a->kT, sizeof a->kT);
+    get(c, &a->rate, sizeof a->rate);
+    get(c, &a->n_kicks, sizeof a->n_kicks);
+    get(c, &g, sizeof g);
+    if (c->bad || g == 0)
+        return EDMD_OK;
+    if (!(a->rng = edmd__rng_make(1)))
+        return edmd__message(msg, msg_size, EDMD_ENOMEM,
+                             "out of memory for the thermostat's generator");
+    if (g != gsl_rng_size(a->rng))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat generator state of %llu bytes, where MT19937's has %zu",
+                             (unsigned long long)g, gsl_rng_size(a->rng));
+    get(c, gsl_rng_state(a->rng), (size_t)g);
+    return EDMD_OK;
+}
+
+/* The restored thermostat as edmd_set_andersen would accept it, on exactly when it has a
+ * generator, whose state MT19937 can be in; every kick time not in the past (+inf when off). */
+int edmd__andersen_check_restored(edmd_sim *sim, char *msg, size_t msg_size)
+{
+    edmd__andersen *a = &sim->andersen;
+    if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    a->on = a->rate > 0.0;
+    if (a->on != (a->rng != NULL) || (!a->on && a->kT != 0.0))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat kT = %.17g, rate = %.17g %s a generator", a->kT, a->rate,
+                             a->rng ? "with" : "without");
+    if (a->rng && !edmd__rng_state_valid(a->rng))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat generator state is not one MT19937 can be in");
+    for (size_t i = 0; i < sim->n; ++i) {
+        double kick = sim->kick[i];
+        /* (a kick is drawn a finite exponential time ahead) */
+        if (a->on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
+                                 a->on ? "before the time, never or not a number"
+                                       : "while the thermostat is off");
+    }
+    return EDMD_OK;
 }

@@ -41,4 +41,12 @@ int edmd__andersen_copy(edmd__andersen *dst, const edmd__andersen *src);
 /* Release the generator. */
 void edmd__andersen_free(edmd__andersen *a);
 
+/* The thermostat's block of the snapshot (snapshot.c): written into, and read from, the
+ * cursor (cursor.h); the restored values are checked by edmd__andersen_check_restored once
+ * the per-disc arrays are read, EDMD_ECORRUPT with a message naming the fault. */
+struct cursor;
+void edmd__andersen_put(struct cursor *c, const struct edmd_sim *sim);
+int edmd__andersen_get(struct cursor *c, struct edmd_sim *sim, char *msg, size_t msg_size);
+int edmd__andersen_check_restored(struct edmd_sim *sim, char *msg, size_t msg_size);
+
 #endif

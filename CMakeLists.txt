@@ -22,6 +22,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(GSL REQUIRED)
+# Random123 (header-only): the thermostat's counter-based generator, Philox4x32-10
+find_path(EDMD_RANDOM123_INCLUDE_DIR Random123/philox.h)
+if(NOT EDMD_RANDOM123_INCLUDE_DIR)
+  message(FATAL_ERROR "Random123's headers (Random123/philox.h) not found: install them "
+          "(Debian/Ubuntu: apt-get install librandom123-dev; or scripts/setup.sh), or point "
+          "EDMD_RANDOM123_INCLUDE_DIR at the directory holding Random123/")
+endif()
 
 # Flags every target of this project gets (strict C99 warnings, sanitizers, native).
 add_library(edmd_build_flags INTERFACE)

@@ -8,6 +8,7 @@ function(edmd_configure target)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PRIVATE GSL::gsl $<BUILD_INTERFACE:edmd_build_flags>)
+  target_include_directories(${target} SYSTEM PRIVATE ${EDMD_RANDOM123_INCLUDE_DIR})
   # the version edmd_version() reports: project(VERSION) is its one source
   target_compile_definitions(${target} PRIVATE EDMD_VERSION_STRING="${PROJECT_VERSION}")
   # The engine reads neither errno nor the floating-point exception flags: without these the

@@ -8,6 +8,8 @@ cd "$root"
 
 missing=()
 dpkg -s libgsl-dev >/dev/null 2>&1 || missing+=(libgsl-dev)
+# Random123's headers: the thermostat's counter-based generator (Philox4x32-10)
+dpkg -s librandom123-dev >/dev/null 2>&1 || missing+=(librandom123-dev)
 command -v cc >/dev/null 2>&1 || missing+=(gcc)
 command -v make >/dev/null 2>&1 || missing+=(make)
 command -v cmake >/dev/null 2>&1 || missing+=(cmake)

@@ -9,6 +9,7 @@
 #include "queue.h"
 #include "thermostat.h"
 
+#include <gsl/gsl_rng.h>
 #include <signal.h>
 #include <stdint.h>
 
@@ -90,6 +91,7 @@ typedef struct edmd__event {
     FIELD(tally, t_last)                                                                    \
     FIELD(tally, tiny_streak)                                                               \
     ARRAY(kick, double, 1, LAZY, BYTES, INFINITY) /* next kick, internal time (when on) */  \
+    ARRAY(n_kick, uint64_t, 1, LAZY, BYTES, 0)    /* kicks since the thermostat was set */  \
     ARRAY(event, edmd__event, 1, HOT, EVENTS, 0)  /* the scheduled event */
 
 /* Expansions of the table used by more than one module: the handle's members, and the FIELD
@@ -258,7 +260,7 @@ edmd_sim *edmd__alloc_sim(size_t n);
  * filled with its default (an `image` array with the narrow counts); EDMD_OK or EDMD_ENOMEM
  * with a message in the handle. */
 enum { EDMD__LAZY_species = 1, EDMD__LAZY_n_wall = 2, EDMD__LAZY_image = 4, EDMD__LAZY_kick = 8,
-       EDMD__LAZY_ALL = 15 };
+       EDMD__LAZY_n_kick = 16, EDMD__LAZY_ALL = 31 };
 int edmd__lazy_want(edmd_sim *sim, unsigned mask);
 /* Free the LAZY rows that hold nothing but their default and that nothing needs (kick times
  * with the thermostat on, wall counts on a box with walls); move image counts that all fit

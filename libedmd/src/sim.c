@@ -86,6 +86,7 @@ static void fill_image(edmd_sim *sim)
 #define FILL_species(sim)
 #define FILL_n_wall(sim)
 #define FILL_kick(sim)
+#define FILL_n_kick(sim)
 #define FILL_image(sim) fill_image(sim);
 #define WANT_PLAIN(name, type, k, dflt)
 #define WANT_HOT(name, type, k, dflt)
@@ -119,6 +120,7 @@ int edmd__image_widen(edmd_sim *sim)
 #define NEEDED_species(sim) 0
 #define NEEDED_n_wall(sim) ((sim)->periodic != (EDMD_PERIODIC_X | EDMD_PERIODIC_Y))
 #define NEEDED_kick(sim) ((sim)->andersen.on)
+#define NEEDED_n_kick(sim) ((sim)->andersen.on)
 #define NEEDED_image(sim) (!narrow_images(sim))
 #define SETTLE_PLAIN(name, type, k, dflt)
 #define SETTLE_HOT(name, type, k, dflt)
@@ -166,7 +168,6 @@ void edmd_free(edmd_sim *sim)
     if (!sim)
         return;
     EDMD__PER_DISC(FREE_ARRAY, EDMD__SKIP_FIELD)
-    edmd__andersen_free(&sim->andersen);
     edmd__queue_free(&sim->queue);
     edmd__grid_free(&sim->grid);
     free(sim);
@@ -599,13 +600,7 @@ int edmd_clone(const edmd_sim *src, edmd_sim **out)
     if (!sim)
         return EDMD_ENOMEM;
     edmd_sim keep = *sim;
-    *sim = *src; /* scalars, parameters, ledger */
-    if (edmd__andersen_copy(&sim->andersen, &src->andersen) != EDMD_OK) {
-        sim->andersen.rng = NULL;
-        *sim = keep;
-        edmd_free(sim);
-        return EDMD_ENOMEM;
-    }
+    *sim = *src; /* scalars, parameters, ledger, thermostat */
 #define KEEP_PLAIN(name)
 #define KEEP_HOT(name)
 #define KEEP_LAZY(name)
@@ -808,6 +803,5 @@ size_t edmd_memory_usage(const edmd_sim *sim)
     size_t ring = sim->queue.nslot * sizeof(int32_t);
     size_t grid = 1; /* is_big; cell chain links live in the disc records */
     size_t cells = (size_t)sim->grid.nx * (size_t)sim->grid.ny * (EDMD__CELL_SLOTS * sizeof(int32_t) + 1);
-    size_t rng = sim->andersen.rng ? gsl_rng_size(sim->andersen.rng) + sizeof(gsl_rng) : 0;
-    return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + rng + 63;
+    return sizeof *sim + n * (per_disc + queue + grid) + cells + ring + 63;
 }

@@ -32,7 +32,9 @@
 #include <unistd.h>
 
 #define SNAP_MAGIC "EDMDSNAP"
-#define SNAP_VERSION 5u /* 5: the run's guard (edmd__guard); 4: gravity, growth, thermostat,
+#define SNAP_VERSION 6u /* 6: the thermostat's counter-based draws (its seed and the discs'
+                          * kick counts in place of MT19937's state); 5: the run's guard
+                          * (edmd__guard); 4: gravity, growth, thermostat,
                           * injected energy (3: periodic image counts; 2: cells as slots; 1:
                           * linked lists) */
 #define SNAP_BOM 0x01020304u
@@ -602,7 +604,7 @@ int edmd_load(const void *buffer, size_t size, edmd_sim **out, char *msg, size_t
                              (unsigned long long)n);
 #define GET(f) get(&c, &(f), sizeof(f));
     PARAMETERS(GET)
-    status = edmd__andersen_get(&c, sim, msg, msg_size);
+    edmd__andersen_get(&c, sim);
     SCALARS(GET)
 #undef GET
     if (status == EDMD_OK)

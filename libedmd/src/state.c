@@ -313,13 +313,7 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
     if (sim->falling) /* (only then: a run without gravity keeps its hash of old) */
         h = edmd__fnv1a(h, sim->gravity, sizeof sim->gravity);
-    if (sim->andersen.on) { /* (off, the hash is what it was before the thermostat existed) */
-        const edmd__andersen *a = &sim->andersen;
-        h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
-        h = edmd__fnv1a(h, &a->rate, sizeof a->rate);
-        h = edmd__fnv1a(h, &a->n_kicks, sizeof a->n_kicks);
-        h = edmd__fnv1a(h, gsl_rng_state(a->rng), gsl_rng_size(a->rng));
-    }
+    h = edmd__andersen_hash(sim, h);
     if (growing) {
         const double p[3] = {sim->growth, sim->rescale_kT, sim->rescale_every};
         h = edmd__fnv1a(h, p, sizeof p);

@@ -1,12 +1,48 @@
 /* The Andersen thermostat; see thermostat.h. */
 #include "internal.h"
 #include "cursor.h"
+#include "fnv.h"
 #include "predict.h"
 
-#include <gsl/gsl_randist.h>
+#include <Random123/philox.h>
+#include <Random123/u01fixedpt.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The counter of a draw: the disc's caller id, its kick count (two words) and which draw of
+ * the kick it is; the key is the seed's two halves. */
+enum { DRAW_VELOCITY = 0, DRAW_INTERVAL = 1 };
+static philox4x32_ctr_t draw(uint64_t seed, uint32_t id, uint64_t count, uint32_t which)
+{
+    philox4x32_ctr_t ctr = {{id, (uint32_t)count, (uint32_t)(count >> 32), which}};
+    philox4x32_key_t key = {{(uint32_t)seed, (uint32_t)(seed >> 32)}};
+    return philox4x32(ctr, key);
+}
+
+/* 64 bits of a draw from words k and k + 1. */
+static uint64_t word64(philox4x32_ctr_t r, int k)
+{
+    return (uint64_t)r.v[k] << 32 | r.v[k + 1];
+}
+
+void edmd__andersen_velocity(uint64_t seed, uint32_t id, uint64_t count, double sigma,
+                             double v[2])
+{
+    /* Box-Muller: u in (0, 1] keeps the logarithm finite, the angle's in [0, 1) */
+    philox4x32_ctr_t r = draw(seed, id, count, DRAW_VELOCITY);
+    double radius = sigma * sqrt(-2.0 * log(u01fixedpt_open_closed_64_double(word64(r, 0))));
+    double angle = 6.283185307179586 * u01fixedpt_closed_open_64_double(word64(r, 2));
+    v[0] = radius * cos(angle);
+    v[1] = radius * sin(angle);
+}
+
+double edmd__andersen_interval(uint64_t seed, uint32_t id, uint64_t count, double rate)
+{
+    /* the exponential by inversion, of u in (0, 1]: finite, >= 0 */
+    philox4x32_ctr_t r = draw(seed, id, count, DRAW_INTERVAL);
+    return -log(u01fixedpt_open_closed_64_double(word64(r, 0))) / rate;
+}
 
 /* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off;
  * a disc whose scheduled event was a kick, or that now has a kick before its event, is
@@ -16,7 +52,11 @@ static void schedule(edmd_sim *sim)
     edmd__andersen *a = &sim->andersen;
     for (size_t k = 0; k < sim->n; ++k) {
         int32_t i = (int32_t)k;
-        double kick = a->on ? sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate) : INFINITY;
+        if (sim->n_kick)
+            sim->n_kick[i] = 0;
+        double kick = a->on ? sim->time + edmd__andersen_interval(a->seed, (uint32_t)sim->id[i],
+                                                                  0, a->rate)
+                            : INFINITY;
         if (sim->kick)
             sim->kick[i] = kick;
         if (sim->event[i].kind == EDMD__EV_KICK || kick < edmd__queue_key(&sim->queue, i)) {
@@ -81,17 +121,14 @@ int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed)
     int status = edmd__andersen_check(sim, kT, rate, sim->err, sizeof sim->err);
     if (status != EDMD_OK)
         return status;
-    if (rate > 0.0 && (status = edmd__lazy_want(sim, EDMD__LAZY_kick)) != EDMD_OK)
+    if (rate > 0.0 &&
+        (status = edmd__lazy_want(sim, EDMD__LAZY_kick | EDMD__LAZY_n_kick)) != EDMD_OK)
         return status;
-    gsl_rng *rng = NULL;
-    if (rate > 0.0 && !(rng = edmd__rng_make(seed)))
-        return edmd__fail(sim, EDMD_ENOMEM, "out of memory for the thermostat's generator");
     edmd__andersen *a = &sim->andersen;
-    edmd__andersen_free(a);
     a->on = rate > 0.0;
     a->kT = a->on ? kT : 0.0;
     a->rate = rate;
-    a->rng = rng;
+    a->seed = a->on ? seed : 0;
     schedule(sim);
     edmd__motion_changed(sim);
     edmd__lazy_settle(sim); /* (off, the kick times go) */
@@ -114,92 +151,88 @@ void edmd__andersen_kick(edmd_sim *sim, int32_t i)
     edmd__disc *d = &sim->disc[i];
     edmd__move(sim, d, sim->time);
     double m = sim->tally[i].mass, sigma = sqrt(a->kT / m);
-    double before = 0.5 * m * (d->vx * d->vx + d->vy * d->vy);
-    d->vx = gsl_ran_gaussian_ziggurat(a->rng, sigma);
-    d->vy = gsl_ran_gaussian_ziggurat(a->rng, sigma);
+    double before = 0.5 * m * (d->vx * d->vx + d->vy * d->vy), v[2];
+    uint32_t id = (uint32_t)sim->id[i];
+    uint64_t count = sim->n_kick[i]++;
+    edmd__andersen_velocity(a->seed, id, count, sigma, v);
+    d->vx = v[0];
+    d->vy = v[1];
     edmd__ledger_inject(&sim->ledger, 0.5 * m * (d->vx * d->vx + d->vy * d->vy) - before);
     d->version++; /* the partners' pair events with the old path are void */
     a->n_kicks++;
-    sim->kick[i] = sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate);
+    sim->kick[i] = sim->time + edmd__andersen_interval(a->seed, id, count + 1, a->rate);
     edmd__predict(sim, i);
 }
 
-int edmd__andersen_copy(edmd__andersen *dst, const edmd__andersen *src)
+uint64_t edmd__andersen_hash(const edmd_sim *sim, uint64_t h)
 {
-    *dst = *src;
-    dst->rng = NULL;
-    if (src->rng && !(dst->rng = gsl_rng_clone(src->rng)))
-        return EDMD_ENOMEM;
-    return EDMD_OK;
+    const edmd__andersen *a = &sim->andersen;
+    if (!a->on) /* (off, the hash is what it was before the thermostat existed) */
+        return h;
+    h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
+    h = edmd__fnv1a(h, &a->rate, sizeof a->rate);
+    h = edmd__fnv1a(h, &a->n_kicks, sizeof a->n_kicks);
+    h = edmd__fnv1a(h, &a->seed, sizeof a->seed);
+    /* each disc's count with its caller id, summed: the spatial order does not enter */
+    uint64_t counts = 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        uint64_t e = edmd__fnv1a(EDMD__FNV_OFFSET, &sim->id[i], sizeof sim->id[i]);
+        counts += edmd__fnv1a(e, &sim->n_kick[i], sizeof sim->n_kick[i]);
+    }
+    return edmd__fnv1a(h, &counts, sizeof counts);
 }
 
-void edmd__andersen_free(edmd__andersen *a)
-{
-    if (a->rng)
-        gsl_rng_free(a->rng);
-    a->rng = NULL;
-}
-
-/* thermostat: f64 kT | f64 rate | u64 kicks | u64 generator bytes g (0 when off) | g bytes of
- * the generator's state (gsl_rng_state). */
+/* thermostat: f64 kT | f64 rate | u64 kicks | u64 seed (its per-disc rows are the table's,
+ * internal.h) */
 void edmd__andersen_put(cursor *c, const edmd_sim *sim)
 {
     const edmd__andersen *a = &sim->andersen;
-    uint64_t g = a->rng ? gsl_rng_size(a->rng) : 0;
     put(c, &a->kT, sizeof a->kT);
     put(c, &a->rate, sizeof a->rate);
     put(c, &a->n_kicks, sizeof a->n_kicks);
-    put(c, &g, sizeof g);
-    if (g)
-        put(c, gsl_rng_state(a->rng), (size_t)g);
+    put(c, &a->seed, sizeof a->seed);
 }
 
-/* The block into sim->andersen, with a generator of its own when the block has one (of the
- * size of this GSL's MT19937 state); the values are checked by edmd__andersen_check_restored. */
-int edmd__andersen_get(cursor *c, edmd_sim *sim, char *msg, size_t msg_size)
+void edmd__andersen_get(cursor *c, edmd_sim *sim)
 {
     edmd__andersen *a = &sim->andersen;
-    uint64_t g = 0;
     get(c, &a->kT, sizeof a->kT);
     get(c, &a->rate, sizeof a->rate);
     get(c, &a->n_kicks, sizeof a->n_kicks);
-    get(c, &g, sizeof g);
-    if (c->bad || g == 0)
-        return EDMD_OK;
-    if (!(a->rng = edmd__rng_make(1)))
-        return edmd__message(msg, msg_size, EDMD_ENOMEM,
-                             "out of memory for the thermostat's generator");
-    if (g != gsl_rng_size(a->rng))
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "thermostat generator state of %llu bytes, where MT19937's has %zu",
-                             (unsigned long long)g, gsl_rng_size(a->rng));
-    get(c, gsl_rng_state(a->rng), (size_t)g);
-    return EDMD_OK;
+    get(c, &a->seed, sizeof a->seed);
 }
 
-/* The restored thermostat as edmd_set_andersen would accept it, on exactly when it has a
- * generator, whose state MT19937 can be in; every kick time not in the past (+inf when off). */
+/* The restored thermostat as edmd_set_andersen would accept it and its runs leave it: off,
+ * kT and the seed 0 and no disc with a kick count; on, the discs' counts summing to no more
+ * than the kicks of the handle (they count from the last setting); every kick time not in
+ * the past (+inf when off). */
 int edmd__andersen_check_restored(edmd_sim *sim, char *msg, size_t msg_size)
 {
     edmd__andersen *a = &sim->andersen;
     if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
         return EDMD_ECORRUPT;
     a->on = a->rate > 0.0;
-    if (a->on != (a->rng != NULL) || (!a->on && a->kT != 0.0))
+    if (!a->on && (a->kT != 0.0 || a->seed != 0))
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "thermostat kT = %.17g, rate = %.17g %s a generator", a->kT, a->rate,
-                             a->rng ? "with" : "without");
-    if (a->rng && !edmd__rng_state_valid(a->rng))
-        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
-                             "thermostat generator state is not one MT19937 can be in");
+                             "thermostat off (rate 0) with kT = %.17g and seed %llu", a->kT,
+                             (unsigned long long)a->seed);
+    uint64_t counted = 0;
     for (size_t i = 0; i < sim->n; ++i) {
         double kick = sim->kick[i];
+        uint64_t count = sim->n_kick[i];
         /* (a kick is drawn a finite exponential time ahead) */
         if (a->on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
                                  a->on ? "before the time, never or not a number"
                                        : "while the thermostat is off");
+        if (a->on ? count > a->n_kicks - counted : count != 0)
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %d: %llu thermostat kicks counted, %s", (int)sim->id[i],
+                                 (unsigned long long)count,
+                                 a->on ? "more than the handle's kicks with the other discs'"
+                                       : "while the thermostat is off");
+        counted += count;
     }
     return EDMD_OK;
 }

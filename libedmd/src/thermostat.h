@@ -3,11 +3,19 @@
  * Maxwell-Boltzmann distribution at kT (each component normal with variance kT / m). A kick
  * is an event of the disc (EDMD__EV_KICK): the disc's next kick time is a row of the
  * per-disc table (internal.h, `kick`; allocated only while the thermostat is on), and its scheduled
- * event is the earlier of that and its other events (edmd__predict). */
+ * event is the earlier of that and its other events (edmd__predict).
+ *
+ * The draws are counter-based (Philox4x32-10 of Random123: Salmon, Moraes, Dror and Shaw,
+ * SC'11): a kick's velocity and the interval before it are pure functions of the seed, the
+ * disc's caller id (edmd__sim.id, which the spatial renumbering carries along) and the disc's
+ * kick count since the thermostat was set (the row `n_kick`), never of the order in which the
+ * gas's events are taken; an event loop that takes them in another order, or in parallel,
+ * gives the same kicks. Kick k (from 0) of disc id comes edmd__andersen_interval(seed, id, k,
+ * rate) after the previous one (after the setting for k = 0) and gives the velocity
+ * edmd__andersen_velocity(seed, id, k, sqrt(kT / m)). */
 #ifndef EDMD_THERMOSTAT_H
 #define EDMD_THERMOSTAT_H
 
-#include <gsl/gsl_rng.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -21,7 +29,7 @@ typedef struct edmd__andersen {
     double kT;        /* energy (0 when off) */
     double rate;      /* kicks per disc per unit time (0 when off) */
     uint64_t n_kicks; /* kicks so far (events of kind EDMD__EV_KICK) */
-    gsl_rng *rng;     /* owned; NULL when off */
+    uint64_t seed;    /* the key of the draws (0 when off) */
 } edmd__andersen;
 
 struct edmd_sim;
@@ -35,18 +43,22 @@ int edmd__andersen_check(const struct edmd_sim *sim, double kT, double rate, cha
  * the version bumped, the next kick drawn and the disc predicted again. */
 void edmd__andersen_kick(struct edmd_sim *sim, int32_t i);
 
-/* Copy src's thermostat into dst (a generator of its own); EDMD_ENOMEM if memory runs out. */
-int edmd__andersen_copy(edmd__andersen *dst, const edmd__andersen *src);
+/* The velocity of kick `count` of the disc of caller id `id`: two normal components of
+ * standard deviation sigma, by the Box-Muller transform of one draw's two 64-bit words. */
+void edmd__andersen_velocity(uint64_t seed, uint32_t id, uint64_t count, double sigma,
+                             double v[2]);
+/* The interval before that kick: exponential of mean 1 / rate (by inversion). */
+double edmd__andersen_interval(uint64_t seed, uint32_t id, uint64_t count, double rate);
 
-/* Release the generator. */
-void edmd__andersen_free(edmd__andersen *a);
+/* h with the thermostat's state folded in (edmd_state_hash): nothing while it is off. */
+uint64_t edmd__andersen_hash(const struct edmd_sim *sim, uint64_t h);
 
 /* The thermostat's block of the snapshot (snapshot.c): written into, and read from, the
  * cursor (cursor.h); the restored values are checked by edmd__andersen_check_restored once
  * the per-disc arrays are read, EDMD_ECORRUPT with a message naming the fault. */
 struct cursor;
 void edmd__andersen_put(struct cursor *c, const struct edmd_sim *sim);
-int edmd__andersen_get(struct cursor *c, struct edmd_sim *sim, char *msg, size_t msg_size);
+void edmd__andersen_get(struct cursor *c, struct edmd_sim *sim);
 int edmd__andersen_check_restored(struct edmd_sim *sim, char *msg, size_t msg_size);
 
 #endif

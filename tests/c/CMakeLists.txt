@@ -11,6 +11,7 @@ function(edmd_c_test target source library)
   add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE ${library} edmd_build_flags GSL::gsl)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/libedmd/src)
+  target_include_directories(${target} SYSTEM PRIVATE ${EDMD_RANDOM123_INCLUDE_DIR})
   set_target_properties(${target} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                         C_EXTENSIONS OFF)
 endfunction()

@@ -1,5 +1,5 @@
 /* Forging snapshots for tests: where each field of an edmd snapshot lies (the layout of
- * libedmd/src/snapshot.c, format version 4), typed reads and writes of a field, and the
+ * libedmd/src/snapshot.c, format version 6), typed reads and writes of a field, and the
  * checksum recomputed after an edit, so that a test reaches the loader's checks behind it
  * (as someone editing a file on purpose would). Shared by tests/c/test_snapshot.c and the
  * structure-aware fuzz target tests/fuzz/fuzz_snapshot.c. Needs the internal headers. */
@@ -23,13 +23,13 @@ typedef struct forge_map {
     /* scalars */
     size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity, growth,
         grow_t0, grow_margin, rescale_kT, rescale_every, next_rescale, andersen_kT,
-        andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
+        andersen_rate, andersen_kicks, andersen_seed, origin, time,
         next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
         reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown, guard;
     /* arrays: element k of one at base + k * stride */
-    size_t andersen_size; /* bytes of the generator's state (0 when off) */
-    size_t disc, mass, species, id, n_coll, n_wall, image, t_last, tiny_streak, kick, event, slot,
+    size_t disc, mass, species, id, n_coll, n_wall, image, t_last, tiny_streak, kick, n_kick,
+        event, slot,
         is_big,
         node, ring, end;
 } forge_map;
@@ -57,20 +57,12 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     FORGE_STEP(growth, growth) FORGE_STEP(grow_t0, grow_t0) FORGE_STEP(grow_margin, grow_margin)
     FORGE_STEP(rescale_kT, rescale_kT) FORGE_STEP(rescale_every, rescale_every)
     FORGE_STEP(next_rescale, next_rescale)
-    /* the thermostat: kT, rate, kicks, generator bytes g, g bytes of state */
+    /* the thermostat: kT, rate, kicks, seed */
     m->andersen_kT = at;
     m->andersen_rate = at + 8;
     m->andersen_kicks = at + 16;
-    m->andersen_bytes = at + 24;
-    m->andersen_state = at + 32;
-    if (at + 32 > size)
-        return -1;
-    uint64_t g;
-    memcpy(&g, buf + m->andersen_bytes, 8);
-    if (g > size)
-        return -1;
-    m->andersen_size = (size_t)g;
-    at += 32 + (size_t)g;
+    m->andersen_seed = at + 24;
+    at += 32;
     FORGE_STEP(origin, origin) FORGE_STEP(time, time)
     FORGE_STEP(next_reorder, next_reorder) FORGE_STEP(ledger, ledger)
     FORGE_STEP(grid_nx, grid.nx) FORGE_STEP(grid_ny, grid.ny) FORGE_STEP(grid_wx, grid.wx)
@@ -109,6 +101,8 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     m->tiny_streak = at;
     at += m->n * 4;
     m->kick = at;
+    at += m->n * 8;
+    m->n_kick = at;
     at += m->n * 8;
     m->event = at; /* kind u8 | sub u8 | partner i32 | partner version u32 */
     at += m->n * 10;
@@ -295,11 +289,11 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     }
     case 2: {
         const size_t f[] = {m->q_to_spill, m->q_current, m->q_in_ring, m->q_countdown,
-                            m->next_reorder, m->andersen_kicks, m->andersen_bytes};
+                            m->next_reorder, m->andersen_kicks, m->andersen_seed};
         at = f[below(state, sizeof f / sizeof f[0])];
-        /* (with the thermostat on, as often a word of its generator's state) */
-        if (m->andersen_size >= 8 && below(state, 2))
-            at = m->andersen_state + 8 * below(state, m->andersen_size / 8);
+        /* (as often a disc's thermostat kick count) */
+        if (below(state, 2))
+            at = m->n_kick + 8 * below(state, n);
         kind = 2;
         break;
     }

@@ -165,8 +165,8 @@ static void feature_memory(void)
         CHECK_U64_EQ(restored_memory(all[h]), edmd_memory_usage(all[h]));
 
     CHECK_STATUS(edmd_set_andersen(plain, 1.0, 0.5, 7), EDMD_OK);
-    CHECK_U64_EQ(edmd_memory_usage(plain) - gsl_rng_size(plain->andersen.rng) - sizeof(gsl_rng),
-                 base + M * sizeof(double));
+    /* the kick times and counts; the generator is a pure function, no state of its own */
+    CHECK_U64_EQ(edmd_memory_usage(plain), base + M * (sizeof(double) + sizeof(uint64_t)));
     CHECK_U64_EQ(restored_memory(plain), edmd_memory_usage(plain));
     CHECK_STATUS(edmd_set_andersen(plain, 0.0, 0.0, 0), EDMD_OK);
     CHECK_U64_EQ(edmd_memory_usage(plain), base);

@@ -17,11 +17,20 @@
  *    stop with "no events"; dissipated = 1 is refused without the thermostat but reachable
  *    with it; a fast thermostat (1e4 kicks per disc per crossing of a radius) does not trip
  *    the no-progress guard.
+ *  - Order-free draws: the generator is Random123's Philox4x32-10 (its published known
+ *    answers); every kick the engine gives (velocity, and the time of the next) is the pure
+ *    function of (seed, caller id, kick count) edmd__andersen_velocity / _interval, through
+ *    the spatial renumbering; two gases of the same discs listed in opposite orders give
+ *    each caller id the same kicks at the same times, though its disc sits elsewhere and
+ *    the events come in another order.
  *  - Bad values: each refused with its code and a message naming it; snapshots with a kick
- *    time in the past or NaN, or a forged generator state, are EDMD_ECORRUPT. */
+ *    time in the past or NaN, a forged kick count, or a seed with the thermostat off, are
+ *    EDMD_ECORRUPT. */
 #include "check.h"
 #include "forge.h"
+#include "reorder.h"
 
+#include <Random123/philox.h>
 #include <gsl/gsl_cdf.h>
 #include <stdlib.h>
 #include <string.h>
@@ -469,8 +478,8 @@ static void bad_values(void)
                  {m.kick, 1, NAN, "kick"},
                  {m.andersen_rate, 1, -1.0, "rate"},
                  {m.andersen_kT, 1, 0.0, "kT"},
-                 {m.andersen_state + 8 * 624, 0, 700.0, "generator"}, /* mti */
-                 {m.andersen_state + 8 * 5, 0, 4294967296.0 * 8.0, "generator"}};
+                 {m.n_kick + 8 * 2, 0, 1e12, "kicks counted"},
+                 {m.andersen_kicks, 0, 0.0, "kicks counted"}};
     for (size_t k = 0; k < sizeof edits / sizeof edits[0]; ++k) {
         memcpy(copy, buf, size);
         if (edits[k].is_double)
@@ -485,14 +494,198 @@ static void bad_values(void)
         CHECK_MSG(strstr(msg, edits[k].word) != NULL, "edit %zu: \"%s\"", k, msg);
         edmd_free(out);
     }
-    CHECK(m.andersen_size > 0);
+    free(buf);
+    free(copy);
+    /* off: a seed or a kick count left behind is not a state a run leaves */
+    CHECK_STATUS(edmd_set_andersen(sim, 0.0, 0.0, 0), EDMD_OK);
+    buf = forge_save(sim, &size);
+    copy = malloc(size);
+    if (CHECK(buf && copy && forge_map_of(buf, size, &m) == 0)) {
+        const size_t at[2] = {m.andersen_seed, m.n_kick + 8 * 4};
+        const char *word[2] = {"seed", "kicks counted"};
+        for (int k = 0; k < 2; ++k) {
+            memcpy(copy, buf, size);
+            forge_set_i64(copy, at[k], 5);
+            forge_reseal(copy, size);
+            edmd_sim *out = NULL;
+            char msg[512] = "";
+            int st = edmd_load(copy, size, &out, msg, sizeof msg);
+            CHECK_MSG(st == EDMD_ECORRUPT && out == NULL, "off, edit %d: loaded with %d", k, st);
+            CHECK_MSG(strstr(msg, word[k]) != NULL, "off, edit %d: \"%s\"", k, msg);
+            edmd_free(out);
+        }
+    }
     free(buf);
     free(copy);
     edmd_free(sim);
 }
 
+/* Random123's known answers for Philox4x32-10 (its tests/kat_vectors: counter, key, result),
+ * which pin the generator the kicks are defined by. */
+static void known_answers(void)
+{
+    static const uint32_t kat[3][10] = {
+        {0, 0, 0, 0, 0, 0, 0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8},
+        {0xffffffff, 0xffffffff, 0xffffffff, 0xffffffff, 0xffffffff, 0xffffffff, 0x408f276d,
+         0x41c83b0e, 0xa20bc7c6, 0x6d5451fd},
+        {0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344, 0xa4093822, 0x299f31d0, 0xd16cfe09,
+         0x94fdcceb, 0x5001e420, 0x24126ea1}};
+    for (int k = 0; k < 3; ++k) {
+        philox4x32_ctr_t c = {{kat[k][0], kat[k][1], kat[k][2], kat[k][3]}};
+        philox4x32_key_t key = {{kat[k][4], kat[k][5]}};
+        philox4x32_ctr_t r = philox4x32(c, key);
+        for (int w = 0; w < 4; ++w)
+            CHECK_MSG(r.v[w] == kat[k][6 + w], "vector %d word %d: %08x, published %08x", k, w,
+                      (unsigned)r.v[w], (unsigned)kat[k][6 + w]);
+    }
+    /* the draws differ in every key: seed, id, count, and velocity vs interval */
+    double v0[2], v1[2], v2[2], v3[2];
+    edmd__andersen_velocity(1, 5, 7, 1.0, v0);
+    edmd__andersen_velocity(2, 5, 7, 1.0, v1);
+    edmd__andersen_velocity(1, 6, 7, 1.0, v2);
+    edmd__andersen_velocity((uint64_t)1 << 32 | 1, 5, (uint64_t)7 << 32 | 7, 1.0, v3);
+    CHECK(v0[0] != v1[0] && v0[0] != v2[0] && v0[0] != v3[0] && v0[0] != v0[1]);
+    CHECK(edmd__andersen_interval(1, 5, 7, 1.0) != edmd__andersen_interval(1, 5, 8, 1.0));
+}
+
+/* Every kick of a gas stepped one event at a time, through renumberings: the velocity it
+ * gives is edmd__andersen_velocity of (seed, caller id, the disc's kicks before it), the
+ * next kick edmd__andersen_interval of the count after it later, bit for bit. */
+static void draws_by_id(void)
+{
+    const size_t n = 60;
+    const uint64_t seed = 0x123456789abcdefull;
+    const double kT = 2.0, nu = 0.5;
+    edmd_sim *sim = make(n, 0.3, 1, 1.0, 1.0, 0, 61);
+    if (!sim)
+        return;
+    CHECK_STATUS(edmd_set_andersen(sim, kT, nu, seed), EDMD_OK);
+    int bad = 0;
+    for (size_t i = 0; i < n; ++i)
+        bad += sim->kick[i] != sim->time + edmd__andersen_interval(seed, (uint32_t)sim->id[i],
+                                                                    0, nu);
+    CHECK_MSG(bad == 0, "%d first kick times are not the draws of their ids", bad);
+    uint64_t first_reorder = sim->next_reorder, kicks = 0;
+    double mass[60];
+    edmd_get_masses(sim, mass);
+    while (sim->ledger.n_events < 3 * first_reorder && bad == 0) {
+        edmd__queue_flush(&sim->queue);
+        int32_t i = edmd__queue_top(&sim->queue);
+        int kick = sim->event[i].kind == EDMD__EV_KICK;
+        int32_t who = sim->id[i];
+        uint64_t count = sim->n_kick[i];
+        if (!CHECK_STATUS(forge_run(sim, 1), EDMD_OK) || !kick)
+            continue;
+        /* (a renumbering comes after an event: find the disc anew) */
+        size_t k = 0;
+        while (sim->id[k] != who)
+            ++k;
+        double v[2];
+        edmd__andersen_velocity(seed, (uint32_t)who, count, sqrt(kT / mass[who]), v);
+        bad += sim->n_kick[k] != count + 1 || sim->disc[k].vx != v[0] ||
+               sim->disc[k].vy != v[1] ||
+               sim->kick[k] != sim->time + edmd__andersen_interval(seed, (uint32_t)who,
+                                                                   count + 1, nu);
+        kicks++;
+    }
+    CHECK_MSG(bad == 0, "kick %llu: not the draw of its disc's (seed, id, count)",
+              (unsigned long long)kicks);
+    CHECK_MSG(kicks > 200 && sim->next_reorder > 2 * first_reorder,
+              "%llu kicks, renumbered up to %llu", (unsigned long long)kicks,
+              (unsigned long long)sim->next_reorder);
+    edmd_free(sim);
+}
+
+/* A gas and the same discs listed in the opposite order: caller id k is another disc in
+ * each, elsewhere, among other neighbours, its events in another order; its kicks (their
+ * times and velocities) are the same. */
+#define ORDER_N 80
+#define ORDER_KICKS 4
+static void record_kicks(edmd_sim *sim, double t_end, double rec[ORDER_N][ORDER_KICKS][3],
+                         int got[ORDER_N])
+{
+    while (edmd_time(sim) < t_end) {
+        edmd__queue_flush(&sim->queue);
+        int32_t i = edmd__queue_top(&sim->queue);
+        int kick = sim->event[i].kind == EDMD__EV_KICK;
+        int32_t who = sim->id[i];
+        if (!CHECK_STATUS(forge_run(sim, 1), EDMD_OK))
+            return;
+        if (!kick || got[who] == ORDER_KICKS)
+            continue;
+        double v[2 * ORDER_N];
+        edmd_get_velocities(sim, v);
+        double *r = rec[who][got[who]++];
+        r[0] = edmd_time(sim);
+        r[1] = v[2 * who];
+        r[2] = v[2 * who + 1];
+    }
+}
+
+static void order_free(void)
+{
+    const size_t n = ORDER_N;
+    double p[2 * ORDER_N], v[2 * ORDER_N], pr[2 * ORDER_N], vr[2 * ORDER_N];
+    double L = sqrt((double)n * CHECK_PI / 0.4), region[4] = {0.0, L, 0.0, L};
+    char msg[512];
+    unsigned periodic = EDMD_PERIODIC_X | EDMD_PERIODIC_Y;
+    if (!CHECK(edmd_place_random(n, NULL, 1.0, region, periodic, 71, p, msg, sizeof msg) ==
+                   EDMD_OK &&
+               edmd_velocities_maxwell(n, 1.0, NULL, 1.0, 72, v, msg, sizeof msg) == EDMD_OK))
+        return;
+    for (size_t k = 0; k < n; ++k)
+        for (int a = 0; a < 2; ++a) {
+            pr[2 * k + a] = p[2 * (n - 1 - k) + a];
+            vr[2 * k + a] = v[2 * (n - 1 - k) + a];
+        }
+    edmd_sim *sim[2] = {NULL, NULL};
+    static double rec[2][ORDER_N][ORDER_KICKS][3];
+    int got[2][ORDER_N];
+    memset(got, 0, sizeof got);
+    for (int g = 0; g < 2; ++g) {
+        edmd_def d = edmd_default_def();
+        d.n = n;
+        d.positions = g ? pr : p;
+        d.velocities = g ? vr : v;
+        d.radius = 1.0;
+        d.box[0] = d.box[1] = L;
+        d.periodic = periodic;
+        /* renumbered spatially as a large gas is (stable within a cell: so in each gas
+         * another internal order of the caller ids) */
+        if (!CHECK_MSG(edmd_create(&d, &sim[g], msg, sizeof msg) == EDMD_OK, "%s", msg) ||
+            !CHECK(edmd__reorder(sim[g]) == 0) ||
+            !CHECK_STATUS(edmd_set_andersen(sim[g], 1.0, 0.2, 99), EDMD_OK))
+            break;
+        record_kicks(sim[g], 40.0, rec[g], got[g]);
+    }
+    if (sim[0] && sim[1]) {
+        int moved = 0;
+        for (size_t k = 0; k < n; ++k)
+            moved += sim[0]->id[k] != sim[1]->id[k];
+        CHECK_MSG(moved > 0, "the two gases hold the caller ids in the same internal order");
+        int same = 0, full = 0;
+        for (size_t k = 0; k < n; ++k) {
+            full += got[0][k] == ORDER_KICKS;
+            same += got[0][k] == got[1][k] &&
+                    memcmp(rec[0][k], rec[1][k], sizeof(double) * 3 * (size_t)got[0][k]) == 0;
+        }
+        CHECK_MSG(same == (int)n && full > (int)n / 2,
+                  "%d of %zu caller ids got the same kicks in both orders (%d with %d kicks)",
+                  same, n, full, ORDER_KICKS);
+        /* and the discs themselves went elsewhere: the trajectories are the gases' own */
+        edmd_get_positions(sim[0], p);
+        edmd_get_positions(sim[1], pr);
+        CHECK(memcmp(p, pr, sizeof p) != 0);
+    }
+    edmd_free(sim[0]);
+    edmd_free(sim[1]);
+}
+
 int main(void)
 {
+    known_answers();
+    draws_by_id();
+    order_free();
     poisson_one_disc();
     gas_kicks();
     energy_identity();

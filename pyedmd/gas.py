@@ -73,9 +73,11 @@ class Andersen:
     :attr:`Gas.thermostat`: each disc, at the times of a Poisson process of ``rate`` of its
     own (kicks per disc per unit time, 1/time), gets a fresh velocity from the
     Maxwell-Boltzmann distribution at ``kT`` (energy): each component normal with variance
-    kT / m. The kicks draw from a generator seeded with ``seed`` (an integer in [0, 2**64);
-    None: a fresh seed from the operating system), which the gas owns and carries through
-    copies and snapshots, so that thermostatted runs stay bitwise reproducible. The values
+    kT / m. The kicks draw from a counter-based generator (Philox4x32-10) keyed by ``seed``
+    (an integer in [0, 2**64); None: a fresh seed from the operating system), the disc's
+    index and its kick count, so that a disc's kicks do not depend on the order of the gas's
+    events; the gas carries the seed and the counts through copies and snapshots, so that
+    thermostatted runs stay bitwise reproducible. The values
     are checked when the thermostat is set (``edmd_set_andersen``)."""
 
     kT: float = 1.0

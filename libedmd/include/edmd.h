@@ -425,14 +425,19 @@ EDMD_API void edmd_get_rescale(const edmd_sim *sim, double *kT, double *collisio
  * Poisson process of `rate` of its own (kicks per disc per unit time), gets a fresh velocity
  * from the Maxwell-Boltzmann distribution at temperature kT (energy): each component normal
  * with variance kT / m. The kicks are events of the run (counted in n_events); the energy
- * each puts in or takes out is booked in injected_energy. The random numbers come from a
- * generator owned by the handle (GSL's MT19937, seeded as the initial conditions below are),
- * part of its clone and its snapshot, so a thermostatted run stays bitwise reproducible and
- * restartable. Off at creation. */
+ * each puts in or takes out is booked in injected_energy. The random numbers are
+ * counter-based (Philox4x32-10 of Random123, Salmon et al., SC'11): kick k (counted from 0
+ * since the thermostat was last set) of the disc the caller numbers i, and the interval
+ * before it, are pure functions of (seed, i, k), the velocity by the Box-Muller transform
+ * and the interval (exponential, mean 1 / rate) by inversion; so a disc's kicks do not
+ * depend on the order in which the events of the gas are taken. The seed and each disc's
+ * kick count are part of the handle's clone and snapshot, so a thermostatted run stays
+ * bitwise reproducible and restartable. Off at creation. */
 
 /* Switch the thermostat on at kT (> 0) with `rate` kicks per disc per unit time, its
  * generator seeded with `seed`, or off with rate 0 (kT and seed then unused); between runs.
- * Every disc's next kick is drawn afresh from now (the process is memoryless). Refused:
+ * Every disc's next kick is drawn afresh from now (the process is memoryless), its kick
+ * count back to 0 (so setting the same seed again repeats the draws). Refused:
  * a rate or kT that is negative (EDMD_EINVAL), not finite (EDMD_ENONFINITE), kT 0 with a
  * rate > 0 (EDMD_EINVAL), and, with u = sqrt(kT / m) the thermal speeds, r the smallest
  * radius and L the larger box side, thermal speeds whose 1e3-fold margins leave the safe
@@ -440,8 +445,8 @@ EDMD_API void edmd_get_rescale(const edmd_sim *sim, double *kT, double *collisio
  * light disc at kT takes to move r, or a jump so hot that r / u_max falls below 2^-52 of the
  * time of the first kicks, now + 1 / (N rate), where a kicked disc's events would fall below
  * the spacing of doubles (EDMD_ERANGE, naming kT). On, the handle holds each disc's next
- * kick time (8 bytes per disc, freed again when it is switched off; EDMD_ENOMEM if they
- * cannot be allocated). */
+ * kick time and kick count (16 bytes per disc, freed again when it is switched off;
+ * EDMD_ENOMEM if they cannot be allocated). */
 EDMD_API int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed);
 
 /* The thermostat's kT (energy) and rate (kicks per disc per unit time); both 0 when it is
@@ -449,8 +454,8 @@ EDMD_API int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t s
 EDMD_API void edmd_get_andersen(const edmd_sim *sim, double *kT, double *rate);
 
 /* Bytes of memory the handle owns (all its arrays and the handle itself). Arrays of features
- * not in use are not allocated: the thermostat's kick times (while it is off), the wall
- * collision counts (a box periodic on both axes), the species (all 0), wide image counts
+ * not in use are not allocated: the thermostat's kick times and counts (while it is off), the
+ * wall collision counts (a box periodic on both axes), the species (all 0), wide image counts
  * (edmd_get_images). */
 EDMD_API size_t edmd_memory_usage(const edmd_sim *sim);
 

@@ -81,8 +81,7 @@ gsl_rng *edmd__rng_make(uint64_t seed)
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     if (!rng)
         return NULL;
-    /* (the state's padding too has a value: the thermostat's generator is hashed and saved
-     * as bytes) */
+    /* (every byte of the state defined, its padding too) */
     memset(gsl_rng_state(rng), 0, gsl_rng_size(rng));
     if (seed >= 1 && seed <= 0xffffffffu) {
         gsl_rng_set(rng, (unsigned long)seed);
@@ -95,24 +94,6 @@ gsl_rng *edmd__rng_make(uint64_t seed)
     uint32_t key[2] = {(uint32_t)(seed & 0xffffffffu), (uint32_t)(seed >> 32)};
     mt_init_by_array((mt_state *)gsl_rng_state(rng), key, 2);
     return rng;
-}
-
-int edmd__rng_state_valid(const gsl_rng *rng)
-{
-    if (gsl_rng_size(rng) != sizeof(mt_state))
-        return 0;
-    const mt_state *st = gsl_rng_state(rng);
-    /* mt_get reads word mti (regenerating the block at MT_N); the recurrence keeps 32 bits,
-     * and only an all-zero state (the top bit of word 0 aside, which it never reads) is stuck */
-    if (st->mti < 0 || st->mti > MT_N)
-        return 0;
-    unsigned long any = st->mt[0] & 0x80000000ul;
-    for (int k = 0; k < MT_N; ++k) {
-        if (st->mt[k] > 0xfffffffful)
-            return 0;
-        any |= k ? st->mt[k] : 0;
-    }
-    return any != 0;
 }
 
 /* What every helper here checks first, with the caller's message emptied: discs to work on

@@ -250,8 +250,6 @@ int edmd__check_thermal(const edmd_sim *sim, double kT, const char *what, char *
 /* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
  * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
 gsl_rng *edmd__rng_make(uint64_t seed);
-/* Whether such a generator's state (restored from a snapshot) is one MT19937 can be in. */
-int edmd__rng_state_valid(const gsl_rng *rng);
 
 /* Allocate a handle and every per-disc array for n discs but the LAZY ones (not the queue or
  * the grid); NULL when memory runs out. */

@@ -44,8 +44,8 @@ double edmd__andersen_interval(uint64_t seed, uint32_t id, uint64_t count, doubl
     return -log(u01fixedpt_open_closed_64_double(word64(r, 0))) / rate;
 }
 
-/* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off;
- * a disc whose scheduled event was a kick, or that now has a kick before its event, is
+/* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off,
+ * and its kick count back to 0 (the draws count from the setting); a disc whose scheduled event was a kick, or that now has a kick before its event, is
  * predicted again. The discs are at their own times: each is moved to now first. */
 static void schedule(edmd_sim *sim)
 {

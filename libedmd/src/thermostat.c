@@ -45,8 +45,9 @@ double edmd__andersen_interval(uint64_t seed, uint32_t id, uint64_t count, doubl
 }
 
 /* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off,
- * and its kick count back to 0 (the draws count from the setting); a disc whose scheduled event was a kick, or that now has a kick before its event, is
- * predicted again. The discs are at their own times: each is moved to now first. */
+ * and its kick count back to 0 (the draws count from the setting); a disc whose scheduled
+ * event was a kick, or that now has a kick before its event, is predicted again. The discs
+ * are at their own times: each is moved to now first. */
 static void schedule(edmd_sim *sim)
 {
     edmd__andersen *a = &sim->andersen;

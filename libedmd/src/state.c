@@ -313,7 +313,20 @@ uint64_t edmd_state_hash(const edmd_sim *sim)
     h = edmd__fnv1a(h, &sim->ledger.n_events, sizeof sim->ledger.n_events);
     if (sim->falling) /* (only then: a run without gravity keeps its hash of old) */
         h = edmd__fnv1a(h, sim->gravity, sizeof sim->gravity);
-    h = edmd__andersen_hash(sim, h);
+    if (sim->andersen.on) { /* (off, the hash is what it was before the thermostat existed) */
+        const edmd__andersen *a = &sim->andersen;
+        h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
+        h = edmd__fnv1a(h, &a->rate, sizeof a->rate);
+        h = edmd__fnv1a(h, &a->n_kicks, sizeof a->n_kicks);
+        h = edmd__fnv1a(h, &a->seed, sizeof a->seed);
+        /* each disc's kick count with its caller id, summed: the spatial order does not enter */
+        uint64_t counts = 0;
+        for (size_t i = 0; i < sim->n; ++i) {
+            uint64_t e = edmd__fnv1a(EDMD__FNV_OFFSET, &sim->id[i], sizeof sim->id[i]);
+            counts += edmd__fnv1a(e, &sim->n_kick[i], sizeof sim->n_kick[i]);
+        }
+        h = edmd__fnv1a(h, &counts, sizeof counts);
+    }
     if (growing) {
         const double p[3] = {sim->growth, sim->rescale_kT, sim->rescale_every};
         h = edmd__fnv1a(h, p, sizeof p);

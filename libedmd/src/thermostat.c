@@ -1,7 +1,6 @@
 /* The Andersen thermostat; see thermostat.h. */
 #include "internal.h"
 #include "cursor.h"
-#include "fnv.h"
 #include "predict.h"
 
 #include <Random123/philox.h>
@@ -163,24 +162,6 @@ void edmd__andersen_kick(edmd_sim *sim, int32_t i)
     a->n_kicks++;
     sim->kick[i] = sim->time + edmd__andersen_interval(a->seed, id, count + 1, a->rate);
     edmd__predict(sim, i);
-}
-
-uint64_t edmd__andersen_hash(const edmd_sim *sim, uint64_t h)
-{
-    const edmd__andersen *a = &sim->andersen;
-    if (!a->on) /* (off, the hash is what it was before the thermostat existed) */
-        return h;
-    h = edmd__fnv1a(h, &a->kT, sizeof a->kT);
-    h = edmd__fnv1a(h, &a->rate, sizeof a->rate);
-    h = edmd__fnv1a(h, &a->n_kicks, sizeof a->n_kicks);
-    h = edmd__fnv1a(h, &a->seed, sizeof a->seed);
-    /* each disc's count with its caller id, summed: the spatial order does not enter */
-    uint64_t counts = 0;
-    for (size_t i = 0; i < sim->n; ++i) {
-        uint64_t e = edmd__fnv1a(EDMD__FNV_OFFSET, &sim->id[i], sizeof sim->id[i]);
-        counts += edmd__fnv1a(e, &sim->n_kick[i], sizeof sim->n_kick[i]);
-    }
-    return edmd__fnv1a(h, &counts, sizeof counts);
 }
 
 /* thermostat: f64 kT | f64 rate | u64 kicks | u64 seed (its per-disc rows are the table's,

@@ -50,9 +50,6 @@ void edmd__andersen_velocity(uint64_t seed, uint32_t id, uint64_t count, double 
 /* The interval before that kick: exponential of mean 1 / rate (by inversion). */
 double edmd__andersen_interval(uint64_t seed, uint32_t id, uint64_t count, double rate);
 
-/* h with the thermostat's state folded in (edmd_state_hash): nothing while it is off. */
-uint64_t edmd__andersen_hash(const struct edmd_sim *sim, uint64_t h);
-
 /* The thermostat's block of the snapshot (snapshot.c): written into, and read from, the
  * cursor (cursor.h); the restored values are checked by edmd__andersen_check_restored once
  * the per-disc arrays are read, EDMD_ECORRUPT with a message naming the fault. */

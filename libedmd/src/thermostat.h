@@ -7,7 +7,7 @@
  *
  * The draws are counter-based (Philox4x32-10 of Random123: Salmon, Moraes, Dror and Shaw,
  * SC'11): a kick's velocity and the interval before it are pure functions of the seed, the
- * disc's caller id (edmd__sim.id, which the spatial renumbering carries along) and the disc's
+ * disc's caller id (the row `id`, which the spatial renumbering carries along) and the disc's
  * kick count since the thermostat was set (the row `n_kick`), never of the order in which the
  * gas's events are taken; an event loop that takes them in another order, or in parallel,
  * gives the same kicks. Kick k (from 0) of disc id comes edmd__andersen_interval(seed, id, k,

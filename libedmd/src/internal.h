@@ -96,6 +96,7 @@ typedef struct edmd__event {
     FIELD(tally, t_last, TIME)                                                                      \
     FIELD(tally, tiny_streak, NONE)                                                                 \
     ARRAY(kick, double, 1, LAZY, BYTES, INFINITY, TIME)  /* next kick, internal time (when on) */   \
+    ARRAY(n_kick, uint64_t, 1, LAZY, BYTES, 0, NONE)     /* kicks since the thermostat was set */   \
     ARRAY(event, edmd__event, 1, HOT, EVENTS, 0, NONE)   /* the scheduled event */
 
 /* Expansions of the table used by more than one module: the handle's members, and the FIELD
@@ -215,7 +216,7 @@ edmd_sim *edmd__alloc_sim(size_t n);
  * filled with its default (an `image` array with the narrow counts); EDMD_OK or EDMD_ENOMEM
  * with a message in the handle. */
 enum { EDMD__LAZY_species = 1, EDMD__LAZY_n_wall = 2, EDMD__LAZY_image = 4, EDMD__LAZY_kick = 8,
-       EDMD__LAZY_ALL = 15 };
+       EDMD__LAZY_n_kick = 16, EDMD__LAZY_ALL = 31 };
 int edmd__lazy_want(edmd_sim *sim, unsigned mask);
 /* Free the LAZY rows that hold nothing but their default and that nothing needs (kick times
  * with the thermostat on, wall counts on a box with walls); move image counts that all fit

@@ -80,21 +80,3 @@ gsl_rng *edmd__rng_make(uint64_t seed)
     mt_init_by_array((mt_state *)gsl_rng_state(rng), key, 2);
     return rng;
 }
-
-int edmd__rng_state_valid(const gsl_rng *rng)
-{
-    if (gsl_rng_size(rng) != sizeof(mt_state))
-        return 0;
-    const mt_state *st = gsl_rng_state(rng);
-    /* mt_get reads word mti (regenerating the block at MT_N); the recurrence keeps 32 bits,
-     * and only an all-zero state (the top bit of word 0 aside, which it never reads) is stuck */
-    if (st->mti < 0 || st->mti > MT_N)
-        return 0;
-    unsigned long any = st->mt[0] & 0x80000000ul;
-    for (int k = 0; k < MT_N; ++k) {
-        if (st->mt[k] > 0xfffffffful)
-            return 0;
-        any |= k ? st->mt[k] : 0;
-    }
-    return any != 0;
-}

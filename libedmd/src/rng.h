@@ -1,5 +1,5 @@
-/* The random-number factory: the generators of the initial conditions and the thermostat,
- * seeded by the one rule edmd.h states. */
+/* The random-number factory: the generators of the initial conditions, seeded by the one rule
+ * edmd.h states (the thermostat's draws are counter-based, thermostat.h). */
 #ifndef EDMD_RNG_H
 #define EDMD_RNG_H
 
@@ -9,7 +9,5 @@
 /* A GSL MT19937 generator seeded by the rule edmd.h states for the initial conditions
  * (init.c); NULL when memory runs out. The caller frees it (gsl_rng_free). */
 gsl_rng *edmd__rng_make(uint64_t seed);
-/* Whether such a generator's state (restored from a snapshot) is one MT19937 can be in. */
-int edmd__rng_state_valid(const gsl_rng *rng);
 
 #endif

@@ -3,23 +3,63 @@
 #include "gravity.h"
 #include "clock.h"
 #include "feature.h"
+#include "cursor.h"
 #include "predict.h"
-#include "rng.h"
 
-#include <gsl/gsl_randist.h>
+#include <Random123/philox.h>
+#include <Random123/u01fixedpt.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off;
- * a disc whose scheduled event was a kick, or that now has a kick before its event, is
- * predicted again. The discs are at their own times: each is moved to now first. */
+/* The counter of a draw: the disc's caller id, its kick count (two words) and which draw of
+ * the kick it is; the key is the seed's two halves. */
+enum { DRAW_VELOCITY = 0, DRAW_INTERVAL = 1 };
+static philox4x32_ctr_t draw(uint64_t seed, uint32_t id, uint64_t count, uint32_t which)
+{
+    philox4x32_ctr_t ctr = {{id, (uint32_t)count, (uint32_t)(count >> 32), which}};
+    philox4x32_key_t key = {{(uint32_t)seed, (uint32_t)(seed >> 32)}};
+    return philox4x32(ctr, key);
+}
+
+/* 64 bits of a draw from words k and k + 1. */
+static uint64_t word64(philox4x32_ctr_t r, int k)
+{
+    return (uint64_t)r.v[k] << 32 | r.v[k + 1];
+}
+
+void edmd__andersen_velocity(uint64_t seed, uint32_t id, uint64_t count, double sigma,
+                             double v[2])
+{
+    /* Box-Muller: u in (0, 1] keeps the logarithm finite, the angle's in [0, 1) */
+    philox4x32_ctr_t r = draw(seed, id, count, DRAW_VELOCITY);
+    double radius = sigma * sqrt(-2.0 * log(u01fixedpt_open_closed_64_double(word64(r, 0))));
+    double angle = 6.283185307179586 * u01fixedpt_closed_open_64_double(word64(r, 2));
+    v[0] = radius * cos(angle);
+    v[1] = radius * sin(angle);
+}
+
+double edmd__andersen_interval(uint64_t seed, uint32_t id, uint64_t count, double rate)
+{
+    /* the exponential by inversion, of u in (0, 1]: finite, >= 0 */
+    philox4x32_ctr_t r = draw(seed, id, count, DRAW_INTERVAL);
+    return -log(u01fixedpt_open_closed_64_double(word64(r, 0))) / rate;
+}
+
+/* Every disc's kick time drawn afresh from now (the process is memoryless), +inf when off,
+ * and its kick count back to 0 (the draws count from the setting); a disc whose scheduled
+ * event was a kick, or that now has a kick before its event, is predicted again. The discs
+ * are at their own times: each is moved to now first. */
 static void schedule(edmd_sim *sim)
 {
     edmd__andersen *a = &sim->andersen;
     for (size_t k = 0; k < sim->n; ++k) {
         int32_t i = (int32_t)k;
-        double kick = edmd__on(sim, EDMD__FEATURE_THERMOSTAT) ? sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate) : INFINITY;
+        if (sim->n_kick)
+            sim->n_kick[i] = 0;
+        double kick = edmd__on(sim, EDMD__FEATURE_THERMOSTAT) ? sim->time + edmd__andersen_interval(a->seed, (uint32_t)sim->id[i],
+                                                                  0, a->rate)
+                            : INFINITY;
         if (sim->kick)
             sim->kick[i] = kick;
         if (sim->event[i].kind == EDMD__EV_KICK || kick < edmd__queue_key(&sim->queue, i)) {
@@ -88,17 +128,15 @@ int edmd_set_andersen(edmd_sim *sim, double kT, double rate, uint64_t seed)
                                       "edmd_set_andersen", sim->err, sizeof sim->err);
     if (status != EDMD_OK)
         return status;
-    if (rate > 0.0 && (status = edmd__lazy_want(sim, EDMD__LAZY_kick)) != EDMD_OK)
+    if (rate > 0.0 &&
+        (status = edmd__lazy_want(sim, EDMD__LAZY_kick | EDMD__LAZY_n_kick)) != EDMD_OK)
         return status;
-    gsl_rng *rng = NULL;
-    if (rate > 0.0 && !(rng = edmd__rng_make(seed)))
-        return edmd__fail(sim, EDMD_ENOMEM, "out of memory for the thermostat's generator");
     edmd__andersen *a = &sim->andersen;
-    edmd__andersen_free(a);
-    edmd__feature_put(sim, EDMD__FEATURE_THERMOSTAT, rate > 0.0);
-    a->kT = rate > 0.0 ? kT : 0.0;
+    int on = rate > 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_THERMOSTAT, on);
+    a->kT = on ? kT : 0.0;
     a->rate = rate;
-    a->rng = rng;
+    a->seed = on ? seed : 0;
     schedule(sim);
     edmd__motion_changed(sim);
     edmd__lazy_settle(sim); /* (off, the kick times go) */
@@ -121,28 +159,71 @@ void edmd__andersen_kick(edmd_sim *sim, int32_t i)
     edmd__disc *d = &sim->disc[i];
     edmd__move(sim, d, sim->time);
     double m = sim->tally[i].mass, sigma = sqrt(a->kT / m);
-    double before = 0.5 * m * (d->vx * d->vx + d->vy * d->vy);
-    d->vx = gsl_ran_gaussian_ziggurat(a->rng, sigma);
-    d->vy = gsl_ran_gaussian_ziggurat(a->rng, sigma);
+    double before = 0.5 * m * (d->vx * d->vx + d->vy * d->vy), v[2];
+    uint32_t id = (uint32_t)sim->id[i];
+    uint64_t count = sim->n_kick[i]++;
+    edmd__andersen_velocity(a->seed, id, count, sigma, v);
+    d->vx = v[0];
+    d->vy = v[1];
     edmd__ledger_inject(&sim->ledger, 0.5 * m * (d->vx * d->vx + d->vy * d->vy) - before);
     d->version++; /* the partners' pair events with the old path are void */
     a->n_kicks++;
-    sim->kick[i] = sim->time + gsl_ran_exponential(a->rng, 1.0 / a->rate);
+    sim->kick[i] = sim->time + edmd__andersen_interval(a->seed, id, count + 1, a->rate);
     edmd__predict(sim, i);
 }
 
-int edmd__andersen_copy(edmd__andersen *dst, const edmd__andersen *src)
+/* thermostat: f64 kT | f64 rate | u64 kicks | u64 seed (its per-disc rows are the table's,
+ * internal.h) */
+void edmd__andersen_put(cursor *c, const edmd_sim *sim)
 {
-    *dst = *src;
-    dst->rng = NULL;
-    if (src->rng && !(dst->rng = gsl_rng_clone(src->rng)))
-        return EDMD_ENOMEM;
-    return EDMD_OK;
+    const edmd__andersen *a = &sim->andersen;
+    put(c, &a->kT, sizeof a->kT);
+    put(c, &a->rate, sizeof a->rate);
+    put(c, &a->n_kicks, sizeof a->n_kicks);
+    put(c, &a->seed, sizeof a->seed);
 }
 
-void edmd__andersen_free(edmd__andersen *a)
+void edmd__andersen_get(cursor *c, edmd_sim *sim)
 {
-    if (a->rng)
-        gsl_rng_free(a->rng);
-    a->rng = NULL;
+    edmd__andersen *a = &sim->andersen;
+    get(c, &a->kT, sizeof a->kT);
+    get(c, &a->rate, sizeof a->rate);
+    get(c, &a->n_kicks, sizeof a->n_kicks);
+    get(c, &a->seed, sizeof a->seed);
+}
+
+/* The restored thermostat as edmd_set_andersen would accept it and its runs leave it: off,
+ * kT and the seed 0 and no disc with a kick count; on, the discs' counts summing to no more
+ * than the kicks of the handle (they count from the last setting); every kick time not in
+ * the past (+inf when off). */
+int edmd__andersen_check_restored(edmd_sim *sim, char *msg, size_t msg_size)
+{
+    edmd__andersen *a = &sim->andersen;
+    if (edmd__andersen_check(sim, a->kT, a->rate, msg, msg_size) != EDMD_OK)
+        return EDMD_ECORRUPT;
+    int on = a->rate > 0.0;
+    edmd__feature_put(sim, EDMD__FEATURE_THERMOSTAT, on);
+    if (!on && (a->kT != 0.0 || a->seed != 0))
+        return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                             "thermostat off (rate 0) with kT = %.17g and seed %llu", a->kT,
+                             (unsigned long long)a->seed);
+    uint64_t counted = 0;
+    for (size_t i = 0; i < sim->n; ++i) {
+        double kick = sim->kick[i];
+        uint64_t count = sim->n_kick[i];
+        /* (a kick is drawn a finite exponential time ahead) */
+        if (on ? !(kick >= sim->time && kick < INFINITY) : kick != INFINITY)
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %d: thermostat kick at %.17g, %s", (int)sim->id[i], kick,
+                                 on ? "before the time, never or not a number"
+                                       : "while the thermostat is off");
+        if (on ? count > a->n_kicks - counted : count != 0)
+            return edmd__message(msg, msg_size, EDMD_ECORRUPT,
+                                 "disc %d: %llu thermostat kicks counted, %s", (int)sim->id[i],
+                                 (unsigned long long)count,
+                                 on ? "more than the handle's kicks with the other discs'"
+                                       : "while the thermostat is off");
+        counted += count;
+    }
+    return EDMD_OK;
 }

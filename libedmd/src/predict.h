@@ -3,6 +3,7 @@
 #define EDMD_PREDICT_H
 
 #include "internal.h"
+#include "bc.h"
 
 #include <math.h>
 

@@ -1,23 +1,67 @@
-/* Boundary conditions: the image and wrap rules of the box. */
+/* Boundary conditions: what the edges of the box do, in one room (after DynamO's
+ * BoundaryCondition classes, whose PBC and LEBC each answer the same few questions).
+ *
+ * The box and its periodic mask are the handle's (edmd_sim's `box` and `periodic`, stored once:
+ * the grid keeps no copy and asks here). Every rule that depends on what lies beyond an edge
+ * goes through these functions:
+ *   - leaving:       edmd__bc_periodic (a disc meets a wall, or leaves into the image on the
+ *                    far side), edmd__bc_has_wall and edmd__bc_may_cross (which events a disc
+ *                    may have at the edge of the grid);
+ *   - image choice:  edmd__bc_cell (a cell beyond the edge: which cell and which image shift),
+ *                    the block walk edmd__bc_block_next over it (every neighbour scan),
+ *                    edmd__bc_cell_offset (the nearest image by cells), edmd__bc_near (a big
+ *                    disc's) and edmd__bc_pair_image (the image a pair collision meets);
+ *   - crossing:      edmd__bc_cross (a disc into the neighbouring cell, across the edge into
+ *                    the image on the far side, its image count stepped);
+ *   - wrap:          edmd__bc_wrap (positions as the caller reads them), edmd__bc_fold (input
+ *                    positions into the box, with the image counts they add).
+ * They are static inline where the event loop calls them (the scans, crossings and pair
+ * collisions), so the rules cost what the code written in place cost.
+ *
+ * Lees-Edwards shear (an x offset of the +-y images, growing with time) is a change of these
+ * functions, plus one state: the offset (a member beside `box`, with its clock, in the handle
+ * and in the snapshot's parameters). Exactly:
+ *   - edmd__bc_cell: beyond the y edge the image shift gains the offset in x, and the cell of
+ *     a +-y image row is the x cell shifted by it;
+ *   - edmd__bc_block_next: the grid's sliding cells: a row beyond the y edge is shifted by a
+ *     fraction of a cell, so it walks one more column there (reach + 1 on the shifted side);
+ *   - edmd__bc_cell_offset / edmd__bc_near / edmd__bc_pair_image: the x offset of a pair
+ *     across the y edge taken in the sheared frame (the y image first, then x with the offset);
+ *   - edmd__bc_cross: across the y edge also x -= offset (wrapped in x), vx -= shear rate
+ *     times L_y, and the x cell recomputed from the new x (not the neighbour's);
+ *   - edmd__bc_wrap and edmd__bc_fold: y first, the x shift that it brings, then x (fold then
+ *     takes both coordinates; its one caller is edmd__check_disc);
+ *   - edmd__bc_periodic, edmd__bc_has_wall, edmd__bc_may_cross: unchanged.
+ * The event kinds, the queue, the collision rules and the grid's cell bookkeeping stay as
+ * they are; predictions see the shift through the (sx, sy) of the block walk. */
 #ifndef EDMD_BC_H
 #define EDMD_BC_H
 
-#include "grid.h"
+#include "internal.h"
 
-/* Cell coordinate c on axis `axis` (0: x, 1: y) of the grid: 0 if it lies outside a walled
- * axis; else 1, with the coordinate wrapped into the grid in *out and the image shift (0 or
- * +-L) that brings that cell's discs next to coordinate c in *shift. */
-static inline int edmd__grid_wrap(const edmd__grid *g, int axis, int32_t c, int32_t *out,
-                                  double *shift)
+#include <stdint.h>
+
+/* Whether axis `axis` (0: x, 1: y) is periodic: a disc reaching the edge leaves into the
+ * image on the far side; else the axis ends in walls. */
+static inline int edmd__bc_periodic(const edmd_sim *sim, int axis)
 {
-    int32_t n = axis ? g->ny : g->nx;
+    return (sim->periodic & (1u << axis)) != 0;
+}
+
+/* Cell coordinate c on axis `axis` of the grid: 0 if it lies outside a walled axis; else 1,
+ * with the coordinate wrapped into the grid in *out and the image shift (0 or +-L) that brings
+ * that cell's discs next to coordinate c in *shift. */
+static inline int edmd__bc_cell(const edmd_sim *sim, int axis, int32_t c, int32_t *out,
+                                double *shift)
+{
+    int32_t n = axis ? sim->grid.ny : sim->grid.nx;
     *shift = 0.0;
     *out = c;
     if (c >= 0 && c < n)
         return 1;
-    if (!(g->periodic & (1u << axis)))
+    if (!(sim->periodic & (1u << axis)))
         return 0;
-    *shift = c < 0 ? -g->box[axis] : g->box[axis];
+    *shift = c < 0 ? -sim->box[axis] : sim->box[axis];
     *out = c < 0 ? c + n : c - n;
     return 1;
 }
@@ -25,9 +69,9 @@ static inline int edmd__grid_wrap(const edmd__grid *g, int axis, int32_t c, int3
 /* Walk over the block of cells within `reach` cells on each axis of cell (cx, cy), row by row
  * from the lowest, each cell as often as it appears in the block: one beyond a walled edge is
  * left out, one beyond a periodic edge is the wrapped cell with the image shift (sx, sy) that
- * brings its discs next to (cx, cy) (edmd__grid_wrap):
- *   edmd__cell_block b = edmd__grid_block(cx, cy, reach);
- *   for (size_t c; edmd__grid_block_next(g, &b, &c, &sx, &sy);) ...
+ * brings its discs next to (cx, cy) (edmd__bc_cell):
+ *   edmd__cell_block b = edmd__bc_block(cx, cy, reach);
+ *   for (size_t c; edmd__bc_block_next(sim, &b, &c, &sx, &sy);) ...
  * (Inlined, the walk's state stays in registers: as fast as two nested loops.) */
 typedef struct edmd__cell_block {
     int32_t cx, cy, reach;
@@ -36,15 +80,15 @@ typedef struct edmd__cell_block {
     double sy;      /* row oy's image shift */
 } edmd__cell_block;
 
-static inline edmd__cell_block edmd__grid_block(int32_t cx, int32_t cy, int32_t reach)
+static inline edmd__cell_block edmd__bc_block(int32_t cx, int32_t cy, int32_t reach)
 {
     /* as if just past the end of the row before the first */
     edmd__cell_block b = {cx, cy, reach, reach, -reach - 1, 0, 0.0};
     return b;
 }
 
-static inline int edmd__grid_block_next(const edmd__grid *g, edmd__cell_block *b, size_t *cell,
-                                        double *sx, double *sy)
+static inline int edmd__bc_block_next(const edmd_sim *sim, edmd__cell_block *b, size_t *cell,
+                                      double *sx, double *sy)
 {
     for (;;) {
         if (b->ox >= b->reach) { /* the row is done: the next row inside the grid */
@@ -52,22 +96,23 @@ static inline int edmd__grid_block_next(const edmd__grid *g, edmd__cell_block *b
                 if (b->oy >= b->reach)
                     return 0;
                 ++b->oy;
-            } while (!edmd__grid_wrap(g, 1, b->cy + b->oy, &b->y, &b->sy));
+            } while (!edmd__bc_cell(sim, 1, b->cy + b->oy, &b->y, &b->sy));
             b->ox = -b->reach - 1;
         }
         int32_t x;
-        if (edmd__grid_wrap(g, 0, b->cx + ++b->ox, &x, sx)) {
-            *cell = (size_t)b->y * (size_t)g->nx + (size_t)x;
+        if (edmd__bc_cell(sim, 0, b->cx + ++b->ox, &x, sx)) {
+            *cell = (size_t)b->y * (size_t)sim->grid.nx + (size_t)x;
             *sy = b->sy;
             return 1;
         }
     }
 }
 
-/* Cell offset b - a on an axis of n cells, wrapped into [-n/2, n/2] when periodic; the image
- * shift (in cells, a multiple of n) that was applied is stored in *wrap. */
-static inline int32_t edmd__grid_offset(int32_t a, int32_t b, int32_t n, int periodic,
-                                        int32_t *wrap)
+/* Cell offset b - a on an axis of n cells, wrapped into [-n/2, n/2] when periodic (the
+ * nearest image by cells); the image shift (in cells, a multiple of n) that was applied is
+ * stored in *wrap. */
+static inline int32_t edmd__bc_cell_offset(int32_t a, int32_t b, int32_t n, int periodic,
+                                           int32_t *wrap)
 {
     int32_t d = b - a;
     *wrap = 0;
@@ -83,34 +128,92 @@ static inline int32_t edmd__grid_offset(int32_t a, int32_t b, int32_t n, int per
     return d;
 }
 
-/* The image shift (in cells: 0 or +-n, edmd__grid_offset) from the cell of disc i to the
- * nearest periodic image of the cell of disc j, on axis 0 (x) or 1 (y); 0 on a walled axis. */
-static inline int32_t edmd__grid_wrap_between(const edmd__grid *g, int32_t i, int32_t j, int axis)
-{
-    const edmd__cell_member *a = edmd__grid_member(g, i), *b = edmd__grid_member(g, j);
-    int32_t wrap;
-    edmd__grid_offset(axis ? a->cy : a->cx, axis ? b->cy : b->cx, axis ? g->ny : g->nx,
-                      (g->periodic & (1u << axis)) != 0, &wrap);
-    return wrap;
-}
-
-/* Whether the cell of membership b (a big disc's: the others are found by edmd__grid_block)
+/* Whether the cell of membership b (a big disc's: the others are found by the block walk)
  * lies within `reach` cells on each axis of a's, seen through the nearest periodic image
- * (edmd__grid_offset); if so, the image shift that brings b's disc next to a's in (*sx, *sy).
- * (The records, not disc indices: a caller holding a disc's record has its membership at
- * hand, where edmd__grid_member would load the grid's base and stride.) */
-static inline int edmd__grid_near(const edmd__grid *g, const edmd__cell_member *a,
-                                  const edmd__cell_member *b, int32_t reach, double *sx,
-                                  double *sy)
+ * (edmd__bc_cell_offset); if so, the image shift that brings b's disc next to a's in
+ * (*sx, *sy). (The records, not disc indices: a caller holding a disc's record has its
+ * membership at hand.) */
+static inline int edmd__bc_near(const edmd_sim *sim, const edmd__cell_member *a,
+                                const edmd__cell_member *b, int32_t reach, double *sx,
+                                double *sy)
 {
     int32_t wx, wy;
-    int32_t ox = edmd__grid_offset(a->cx, b->cx, g->nx, (g->periodic & 1u) != 0, &wx);
-    int32_t oy = edmd__grid_offset(a->cy, b->cy, g->ny, (g->periodic & 2u) != 0, &wy);
+    int32_t ox = edmd__bc_cell_offset(a->cx, b->cx, sim->grid.nx, (sim->periodic & 1u) != 0, &wx);
+    int32_t oy = edmd__bc_cell_offset(a->cy, b->cy, sim->grid.ny, (sim->periodic & 2u) != 0, &wy);
     if (ox > reach || ox < -reach || oy > reach || oy < -reach)
         return 0;
-    *sx = wx == 0 ? 0.0 : (wx < 0 ? -g->box[0] : g->box[0]);
-    *sy = wy == 0 ? 0.0 : (wy < 0 ? -g->box[1] : g->box[1]);
+    *sx = wx == 0 ? 0.0 : (wx < 0 ? -sim->box[0] : sim->box[0]);
+    *sy = wy == 0 ? 0.0 : (wy < 0 ? -sim->box[1] : sim->box[1]);
     return 1;
 }
+
+/* Add to dx = (x_j - x_i, y_j - y_i) the image shift of the image of j that i meets: the one
+ * the offset of their cells says (the nearest by cells, as the scans found it; exact where
+ * rounding a minimum image of the positions could pick the wrong one). */
+static inline void edmd__bc_pair_image(const edmd_sim *sim, int32_t i, int32_t j, double dx[2])
+{
+    const edmd__cell_member *a = &sim->disc[i].cell, *b = &sim->disc[j].cell;
+    for (int axis = 0; axis < 2; ++axis) {
+        int32_t wrap;
+        edmd__bc_cell_offset(axis ? a->cy : a->cx, axis ? b->cy : b->cx,
+                             axis ? sim->grid.ny : sim->grid.nx,
+                             (sim->periodic & (1u << axis)) != 0, &wrap);
+        if (wrap)
+            dx[axis] += wrap < 0 ? -sim->box[axis] : sim->box[axis];
+    }
+}
+
+/* Disc i, its record at the crossing, moves into the neighbouring cell across side `side` of
+ * its own (edmd__grid_side); across the edge of the grid (a periodic axis: the crossing was
+ * predicted because edmd__bc_may_cross allows it) that is the cell on the far side, where its
+ * centre moves to the image and its image count steps (*status: EDMD_OK, or EDMD_ENOMEM from
+ * edmd__image_step). Returns the step: -1 across the lower edge, +1 the upper, 0 inside. */
+static inline int edmd__bc_cross(edmd_sim *sim, int32_t i, int side, int *status)
+{
+    edmd__disc *d = &sim->disc[i];
+    int axis = side / 2;
+    int32_t dx, dy;
+    edmd__grid_side(side, &dx, &dy);
+    int32_t c[2] = {d->cell.cx + dx, d->cell.cy + dy};
+    double shift;
+    (void)edmd__bc_cell(sim, axis, c[axis], &c[axis], &shift);
+    edmd__grid_move(&sim->grid, i, c[0], c[1]);
+    *status = EDMD_OK;
+    if (shift == 0.0)
+        return 0;
+    double *x = axis ? &d->y : &d->x;
+    *x -= shift;
+    int step = shift < 0.0 ? -1 : 1;
+    *status = edmd__image_step(sim, i, axis, step);
+    return step;
+}
+
+/* Whether a disc may have a wall event on side `side` (0 -x, 1 +x, 2 -y, 3 +y). */
+static inline int edmd__bc_has_wall(const edmd_sim *sim, int side)
+{
+    return side >= 0 && side < 4 && !(sim->periodic & (1u << (side / 2)));
+}
+
+/* Whether a disc in cell `cell` may cross side `side` of it: inside the grid always, at its
+ * edge only on a periodic axis. */
+static inline int edmd__bc_may_cross(const edmd_sim *sim, const edmd__cell_member *cell, int side)
+{
+    if (side < 0 || side >= 4)
+        return 0;
+    int axis = side / 2, outward = side % 2;
+    int32_t c = axis ? cell->cy : cell->cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
+    int leaves = outward ? c == last : c == 0;
+    return !leaves || (sim->periodic & (1u << axis));
+}
+
+/* Centre (*x, *y), at most one side outside the box on each periodic axis (as a disc is
+ * between its crossing and the event that moves it), wrapped into the box on its periodic
+ * axes; shift[a] (if not NULL) the image count the wrap adds on axis a. */
+void edmd__bc_wrap(const edmd_sim *sim, double *x, double *y, int shift[2]);
+
+/* x, anywhere on a periodic axis of side L, folded into [0, L) (the input rule of
+ * edmd_create and edmd_load); *k the number of sides subtracted, the image count that adds,
+ * a double since it may exceed int64_t (the caller refuses that). */
+double edmd__bc_fold(double L, double x, double *k);
 
 #endif

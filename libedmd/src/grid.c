@@ -54,9 +54,6 @@ int edmd__grid_plan(edmd__grid *g, size_t n, const double *radii, const double b
 {
     memset(g, 0, sizeof *g);
     g->n = n;
-    g->box[0] = box[0];
-    g->box[1] = box[1];
-    g->periodic = periodic;
 
     /* Split off big discs: among the largest few, the cut with the largest radius ratio, if
      * that ratio exceeds BIG_GAP. At most n/64 of them, so the list stays negligible. */
@@ -374,24 +371,6 @@ void edmd__grid_renumber(edmd__grid *g, const int32_t *perm, unsigned char *scra
     }
 }
 
-int edmd__grid_cross(edmd__grid *g, int32_t i, int side)
-{
-    const edmd__cell_member *m = edmd__grid_member(g, i);
-    int32_t dx, dy, cx, cy;
-    edmd__grid_side(side, &dx, &dy);
-    cx = m->cx + dx;
-    cy = m->cy + dy;
-    int wrap = 0;
-    if (cx < 0 || cy < 0)
-        wrap = -1;
-    else if (cx >= g->nx || cy >= g->ny)
-        wrap = 1;
-    cx = cx < 0 ? g->nx - 1 : (cx >= g->nx ? 0 : cx);
-    cy = cy < 0 ? g->ny - 1 : (cy >= g->ny ? 0 : cy);
-    edmd__grid_move(g, i, cx, cy);
-    return wrap;
-}
-
 int edmd__grid_same_plan(const edmd__grid *want, const edmd__grid *saved, char *msg,
                          size_t msg_size)
 {
@@ -406,9 +385,8 @@ int edmd__grid_same_plan(const edmd__grid *want, const edmd__grid *saved, char *
         return edmd__message(msg, msg_size, EDMD_ECORRUPT,                                  \
                              "grid " #f " = %.17g, where the radii and the box give %.17g", \
                              saved->f, want->f);
-    SAME_INT(nx) SAME_INT(ny) SAME_DBL(wx) SAME_DBL(wy) SAME_DBL(box[0]) SAME_DBL(box[1])
-    SAME_INT(periodic) SAME_INT(reach_small) SAME_INT(reach_big) SAME_DBL(r_cut)
-    SAME_INT(nbig)
+    SAME_INT(nx) SAME_INT(ny) SAME_DBL(wx) SAME_DBL(wy) SAME_INT(reach_small)
+    SAME_INT(reach_big) SAME_DBL(r_cut) SAME_INT(nbig)
 #undef SAME_INT
 #undef SAME_DBL
     return EDMD_OK;

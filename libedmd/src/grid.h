@@ -42,9 +42,8 @@ static inline int32_t edmd__cell_chain(int32_t head) { return -2 - head; }
 
 typedef struct edmd__grid {
     int32_t nx, ny;       /* cells per axis */
-    double wx, wy;        /* cell widths */
-    double box[2];        /* the box the grid covers, and */
-    unsigned periodic;    /* its periodic axes (EDMD_PERIODIC_*): edmd__grid_wrap */
+    double wx, wy;        /* cell widths (the box and its periodic axes are the handle's:
+                           * what lies beyond the grid's edges is bc.h's) */
     int32_t reach_small;  /* block half-width (cells) a big disc scans for small discs */
     int32_t reach_big;    /* largest cell offset at which two big discs can touch */
     double r_cut;         /* largest radius of a small disc */
@@ -62,8 +61,8 @@ typedef struct edmd__grid {
 /* The scalars of grid g that a snapshot stores, in its order (the cell slots and big flags
  * follow the per-disc arrays; the rest is derived): X(field) for each. */
 #define EDMD__GRID_SAVED(X, g)                                                              \
-    X((g).nx) X((g).ny) X((g).wx) X((g).wy) X((g).box) X((g).periodic) X((g).reach_small)    \
-    X((g).reach_big) X((g).r_cut) X((g).big) X((g).nbig)
+    X((g).nx) X((g).ny) X((g).wx) X((g).wy) X((g).reach_small) X((g).reach_big) X((g).r_cut) \
+    X((g).big) X((g).nbig)
 
 /* Choose the big discs and the cell size for these radii and this box; allocate. Disc i's
  * membership record is at (char *)members + i * stride (owned by the caller). Discs are not
@@ -147,12 +146,6 @@ static inline void edmd__grid_side(int side, int32_t *dx, int32_t *dy)
     *dx = side == 0 ? -1 : side == 1;
     *dy = side == 2 ? -1 : side == 3;
 }
-
-/* Move disc i into the neighbouring cell across side `side` of its own (edmd__grid_side),
- * which across the edge of the grid (an axis the caller knows is periodic) is the cell on the
- * far side. Returns the step of the disc's periodic image that this takes: -1 across the
- * lower edge, +1 across the upper one, 0 inside the grid. */
-int edmd__grid_cross(edmd__grid *g, int32_t i, int side);
 
 /* The index (row-major) of the cell of disc i. */
 static inline size_t edmd__grid_cell_of(const edmd__grid *g, int32_t i)

@@ -2,8 +2,8 @@
  *
  * Neighbours are found through the cell grid (grid.h): a small disc scans the 3 x 3 block of
  * cells around its own and the short list of big discs; a big disc scans a wider block. Cell
- * offsets decide the periodic image of each neighbour exactly (no minimum-image rounding,
- * which can pick the wrong image for pairs that are still far apart). */
+ * offsets decide the periodic image of each neighbour exactly (bc.h's block walk: no
+ * minimum-image rounding, which can pick the wrong image for pairs that are still far apart). */
 #include "predict.h"
 
 #include <string.h>
@@ -210,10 +210,10 @@ void scan_block(const edmd_sim *sim, int32_t i, int32_t reach, const double *gra
         n = gather_run(g, first + 2 * (size_t)nx, 3, cand, n);
         test_gathered(disc, cand, n, i, xi, yi, vxi, vyi, ti, ri, grav, &best, &partner);
     } else {
-        edmd__cell_block block = edmd__grid_block(cx, cy, reach);
+        edmd__cell_block block = edmd__bc_block(cx, cy, reach);
         size_t c;
         double sx, sy;
-        while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+        while (edmd__bc_block_next(sim, &block, &c, &sx, &sy)) {
             if (g->nchained == 0) {
                 const int32_t *slot = edmd__grid_slots(g, c);
                 for (int k = 0; k < g->count[c]; ++k)
@@ -255,7 +255,7 @@ static void scan_big(const edmd_sim *sim, int32_t i, int32_t reach, const double
     for (int32_t k = 0; k < g->nbig; ++k) {
         int32_t j = g->big[k];
         double sx, sy;
-        if (j == i || !edmd__grid_near(g, &di->cell, &sim->disc[j].cell, reach, &sx, &sy))
+        if (j == i || !edmd__bc_near(sim, &di->cell, &sim->disc[j].cell, reach, &sx, &sy))
             continue;
         test_pair(&sim->disc[j], j, 1, sx, sy, di->x, di->y, di->vx, di->vy, di->t, di->r, grav,
                   &b->pair_dt, &b->pair_partner);
@@ -299,7 +299,7 @@ static double boundary_event(const edmd_sim *sim, const edmd__disc *di, uint8_t 
         if (v == 0.0)
             continue;
         int up = v > 0.0;
-        int periodic = (sim->periodic & (1u << axis)) != 0;
+        int periodic = edmd__bc_periodic(sim, axis);
         int s = 2 * axis + up;
         int32_t edge_cell = cell[axis] + up; /* the cell boundary ahead, 0..ncell */
         if (!periodic) {
@@ -348,7 +348,7 @@ static double boundary_falling(const edmd_sim *sim, const edmd__disc *di, const 
         double v = vel[axis], a = g[axis], x = pos[axis], L = sim->box[axis];
         if (v == 0.0 && a == 0.0)
             continue;
-        int periodic = (sim->periodic & (1u << axis)) != 0;
+        int periodic = edmd__bc_periodic(sim, axis);
         if (!periodic) {
             earlier(first_reach(x - di->r, v, a), EDMD__EV_WALL * 4 + 2 * axis, &best, &code);
             earlier(first_reach((L - di->r) - x, -v, -a), EDMD__EV_WALL * 4 + 2 * axis + 1,
@@ -499,7 +499,7 @@ static double boundary_grow(const edmd_sim *sim, const edmd__disc *di, double s,
     int code = EDMD__EV_NONE * 4;
     for (int axis = 0; axis < 2; ++axis) {
         double v = vel[axis], x = pos[axis], L = sim->box[axis];
-        int periodic = (sim->periodic & (1u << axis)) != 0;
+        int periodic = edmd__bc_periodic(sim, axis);
         if (!periodic) {
             if (rd - v > 0.0)
                 earlier((x - r) / (rd - v), EDMD__EV_WALL * 4 + 2 * axis, &best, &code);
@@ -547,8 +547,8 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
         for (int k = 0; k < n; ++k)
             test_pair_grow(di, &sim->disc[cand[k]], cand[k], 0.0, 0.0, s, rate, &best, &partner);
     } else {
-        edmd__cell_block block = edmd__grid_block(cx, cy, big ? g->reach_small : 1);
-        while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+        edmd__cell_block block = edmd__bc_block(cx, cy, big ? g->reach_small : 1);
+        while (edmd__bc_block_next(sim, &block, &c, &sx, &sy)) {
             edmd__cell_walk w = edmd__grid_walk(g, c);
             for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
                 if (j != i)
@@ -558,7 +558,7 @@ static double find_grow(const edmd_sim *sim, int32_t i, edmd__event *ev)
     int32_t reach_big = big ? g->reach_big : g->reach_small;
     for (int32_t k = 0; k < g->nbig; ++k) {
         int32_t j = g->big[k];
-        if (j != i && edmd__grid_near(g, &di->cell, &sim->disc[j].cell, reach_big, &sx, &sy))
+        if (j != i && edmd__bc_near(sim, &di->cell, &sim->disc[j].cell, reach_big, &sx, &sy))
             test_pair_grow(di, &sim->disc[j], j, sx, sy, s, rate, &best, &partner);
     }
     return settle(sim, di, best, kind, sub, partner, ev);
@@ -621,10 +621,10 @@ static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
     int big = g->is_big[i];
     int32_t reach = big ? g->reach_small : 1;
     const edmd__cell_member *own = edmd__grid_member(g, i);
-    edmd__cell_block block = edmd__grid_block(own->cx, own->cy, reach);
+    edmd__cell_block block = edmd__bc_block(own->cx, own->cy, reach);
     size_t c;
     double sx, sy;
-    while (edmd__grid_block_next(g, &block, &c, &sx, &sy)) {
+    while (edmd__bc_block_next(sim, &block, &c, &sx, &sy)) {
         edmd__cell_walk w = edmd__grid_walk(g, c);
         for (int32_t j; (j = edmd__grid_step(g, &w)) >= 0;)
             if ((big || j > i) && overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
@@ -635,7 +635,7 @@ static int32_t find_overlap(const edmd_sim *sim, int32_t i, double tolerance,
         if (j == i || (big && j < i))
             continue;
         int32_t reach_j = big ? g->reach_big : g->reach_small;
-        if (!edmd__grid_near(g, own, edmd__grid_member(g, j), reach_j, &sx, &sy))
+        if (!edmd__bc_near(sim, own, edmd__grid_member(g, j), reach_j, &sx, &sy))
             continue;
         if (overlaps(sim, i, j, sx, sy, tolerance, horizon, dist))
             return j;

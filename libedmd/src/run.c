@@ -459,12 +459,7 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     edmd__move(sim, di, sim->time);
     edmd__move(sim, dj, sim->time);
     double dx[2] = {dj->x - di->x, dj->y - di->y};
-    /* The image of j that i hits: the one its cell offset says (see predict.c). */
-    for (int axis = 0; axis < 2; ++axis) {
-        int32_t wrap = edmd__grid_wrap_between(&sim->grid, i, j, axis);
-        if (wrap)
-            dx[axis] += wrap < 0 ? -sim->box[axis] : sim->box[axis];
-    }
+    edmd__bc_pair_image(sim, i, j, dx);
     double dv[2] = {dj->vx - di->vx, dj->vy - di->vy};
     double xi = sim->restitution;
     if (edmd__tc_elastic(xi != 1.0, sim->time - sim->tally[i].t_last,
@@ -625,15 +620,8 @@ static int cross_event(edmd_sim *sim, int32_t i, int side)
 {
     edmd__disc *d = &sim->disc[i], kept = *d;
     edmd__move(sim, d, sim->time);
-    int axis = side / 2;
-    int wrap = edmd__grid_cross(&sim->grid, i, side);
-    /* across a periodic edge the centre moves to the image on the far side */
-    double *x = axis ? &d->y : &d->x;
-    if (wrap < 0)
-        *x += sim->box[axis];
-    else if (wrap > 0)
-        *x -= sim->box[axis];
-    int status = wrap ? edmd__image_step(sim, i, axis, wrap) : EDMD_OK;
+    int status;
+    int wrap = edmd__bc_cross(sim, i, side, &status);
     sim->ledger.n_cell_crossings++;
     edmd__predict(sim, i);
     /* where cells are far wider than the discs (see recheck_event), a crossing inside the box

@@ -268,23 +268,14 @@ int edmd__check_disc(const double box[2], unsigned periodic, size_t i, edmd__dis
                                 "disc %zu: diameter %.17g is not smaller than the periodic box "
                                 "side L%c = %.17g",
                                 i, 2.0 * d->r, axis_name[a], L);
-            double x = pos[a];
-            if (x < 0.0 || x >= L) {
-                double k = floor(x / L);
-                x -= L * k;
-                if (x >= L) { /* x was a hair below a multiple of L */
-                    x = 0.0;
-                    k += 1.0;
-                } else if (x < 0.0) {
-                    x = 0.0;
-                }
-                if (!(fabs(k) < 9.0e18))
-                    return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
-                                    "disc %zu: centre %c = %.17g is %.3g periodic boxes away "
-                                    "from the box (the image count would overflow)",
-                                    i, axis_name[a], pos[a], k);
-                image[a] += (int64_t)k;
-            }
+            double k;
+            double x = edmd__bc_fold(L, pos[a], &k);
+            if (!(fabs(k) < 9.0e18))
+                return edmd__message(msg, msg_size, EDMD_EOUTSIDE,
+                                "disc %zu: centre %c = %.17g is %.3g periodic boxes away "
+                                "from the box (the image count would overflow)",
+                                i, axis_name[a], pos[a], k);
+            image[a] += (int64_t)k;
             pos[a] = x;
             continue;
         }

@@ -399,8 +399,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
                    (size_t)e->pair_partner != i && e->sub == 0;
             break;
         case EDMD__EV_WALL: /* walls 0, 1 on x, 2, 3 on y, and only where the axis has them */
-            fine = e->sub < 4 && !(sim->periodic & (1u << (e->sub / 2))) &&
-                   e->pair_partner == -1;
+            fine = edmd__bc_has_wall(sim, e->sub) && e->pair_partner == -1;
             break;
         case EDMD__EV_RECHECK: /* a prediction made again from nearer (no partner, no side) */
             fine = e->sub == 0 && e->pair_partner == -1;
@@ -408,14 +407,9 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
         case EDMD__EV_KICK: /* the thermostat's, at the disc's kick time */
             fine = e->sub == 0 && e->pair_partner == -1 && key == sim->kick[i];
             break;
-        case EDMD__EV_CROSS: { /* into a cell of the grid, or across a periodic side */
-            int axis = e->sub / 2, outward = e->sub % 2;
-            int32_t c = axis ? cell->cy : cell->cx, last = (axis ? sim->grid.ny : sim->grid.nx) - 1;
-            int leaves = outward ? c == last : c == 0;
-            fine = e->sub < 4 && e->pair_partner == -1 &&
-                   (!leaves || (sim->periodic & (1u << axis)));
+        case EDMD__EV_CROSS: /* into a cell of the grid, or across a periodic side */
+            fine = edmd__bc_may_cross(sim, cell, e->sub) && e->pair_partner == -1;
             break;
-        }
         default:
             fine = 0;
         }

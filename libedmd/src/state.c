@@ -1,6 +1,7 @@
 /* What the caller reads of a handle: its size and time, the per-disc getters (in the caller's
  * numbering), the accounts and statistics, the parameters and the state hash. */
 #include "internal.h"
+#include "bc.h"
 #include "fnv.h"
 
 #include <math.h>
@@ -22,38 +23,18 @@ void edmd_get_box(const edmd_sim *sim, double box[2], unsigned *periodic)
         *periodic = sim->periodic;
 }
 
-/* x (at most one side outside [0, L), as a disc is between its crossing and the event that
- * moves it) wrapped into [0, L); *shift is the image count that the wrap adds. */
-static inline double wrap(double x, double L, int *shift)
-{
-    *shift = 0;
-    if (x < 0.0) {
-        x += L;
-        if (x >= L)
-            x = 0.0; /* -x below round-off of L: the disc is at 0 in its own image */
-        else
-            *shift = -1;
-    } else if (x >= L) {
-        x -= L;
-        *shift = 1;
-    }
-    return x;
-}
-
 void edmd_get_positions(const edmd_sim *sim, double *out)
 {
     if (!sim || !out)
         return;
     const double t = sim->time;
-    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     for (size_t i = 0; i < sim->n; ++i) {
         edmd__disc d = sim->disc[i];
         edmd__move(sim, &d, t);
-        double x = d.x, y = d.y;
+        edmd__bc_wrap(sim, &d.x, &d.y, NULL);
         size_t k = (size_t)sim->id[i];
-        int shift;
-        out[2 * k] = px ? wrap(x, sim->box[0], &shift) : x;
-        out[2 * k + 1] = py ? wrap(y, sim->box[1], &shift) : y;
+        out[2 * k] = d.x;
+        out[2 * k + 1] = d.y;
     }
 }
 
@@ -62,19 +43,15 @@ void edmd_get_images(const edmd_sim *sim, int64_t *out)
     if (!sim || !out)
         return;
     const double t = sim->time;
-    const int px = (sim->periodic & EDMD_PERIODIC_X) != 0, py = (sim->periodic & EDMD_PERIODIC_Y) != 0;
     for (size_t i = 0; i < sim->n; ++i) {
         edmd__disc d = sim->disc[i];
         edmd__move(sim, &d, t);
         size_t k = (size_t)sim->id[i];
-        int sx = 0, sy = 0;
+        int shift[2];
         /* the same wrap as edmd_get_positions, so that the two agree */
-        if (px)
-            (void)wrap(d.x, sim->box[0], &sx);
-        if (py)
-            (void)wrap(d.y, sim->box[1], &sy);
-        out[2 * k] = edmd__image(sim, i, 0) + sx;
-        out[2 * k + 1] = edmd__image(sim, i, 1) + sy;
+        edmd__bc_wrap(sim, &d.x, &d.y, shift);
+        out[2 * k] = edmd__image(sim, i, 0) + shift[0];
+        out[2 * k + 1] = edmd__image(sim, i, 1) + shift[1];
     }
 }
 

@@ -24,8 +24,8 @@ typedef struct forge_map {
     size_t box, periodic, restitution, wall_restitution, wall_tangential, tc, gravity, growth,
         grow_t0, grow_margin, rescale_kT, rescale_every, next_rescale, andersen_kT,
         andersen_rate, andersen_kicks, andersen_bytes, andersen_state, origin, time,
-        next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, grid_box, grid_periodic,
-        reach_small, reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
+        next_reorder, ledger, grid_nx, grid_ny, grid_wx, grid_wy, reach_small,
+        reach_big, r_cut, big, nbig, q_root, q_overflow, q_to_spill, q_never,
         q_delta, q_inv_delta, q_current, q_in_ring, q_countdown, guard;
     /* arrays: element k of one at base + k * stride */
     size_t andersen_size; /* bytes of the generator's state (0 when off) */
@@ -74,8 +74,7 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     FORGE_STEP(origin, origin) FORGE_STEP(time, time)
     FORGE_STEP(next_reorder, next_reorder) FORGE_STEP(ledger, ledger)
     FORGE_STEP(grid_nx, grid.nx) FORGE_STEP(grid_ny, grid.ny) FORGE_STEP(grid_wx, grid.wx)
-    FORGE_STEP(grid_wy, grid.wy) FORGE_STEP(grid_box, grid.box)
-    FORGE_STEP(grid_periodic, grid.periodic) FORGE_STEP(reach_small, grid.reach_small)
+    FORGE_STEP(grid_wy, grid.wy) FORGE_STEP(reach_small, grid.reach_small)
     FORGE_STEP(reach_big, grid.reach_big) FORGE_STEP(r_cut, grid.r_cut)
     FORGE_STEP(big, grid.big) FORGE_STEP(nbig, grid.nbig) FORGE_STEP(q_root, queue.root)
     FORGE_STEP(q_overflow, queue.overflow) FORGE_STEP(q_to_spill, queue.to_spill)
@@ -279,14 +278,14 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
         const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
                             m->wall_tangential, m->tc, m->gravity, m->gravity + 8,
                             m->andersen_kT, m->andersen_rate, m->origin, m->time, m->grid_wx,
-                            m->grid_wy, m->grid_box, m->grid_box + 8, m->r_cut, m->q_delta,
+                            m->grid_wy, m->r_cut, m->q_delta,
                             m->q_inv_delta};
         at = f[below(state, sizeof f / sizeof f[0])];
         kind = 0;
         break;
     }
     case 1: { /* a scalar index or count */
-        const size_t f[] = {m->periodic, m->grid_nx, m->grid_ny, m->grid_periodic,
+        const size_t f[] = {m->periodic, m->grid_nx, m->grid_ny,
                             m->reach_small, m->reach_big, m->nbig, m->q_root, m->q_overflow,
                             m->q_never, m->big, m->big + 4};
         at = f[below(state, sizeof f / sizeof f[0])];

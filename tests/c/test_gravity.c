@@ -303,9 +303,9 @@ static void test_predictions(void)
                         if (j == i)
                             continue;
                         int32_t wx, wy;
-                        int32_t ox = edmd__grid_offset(sim->disc[i].cell.cx, sim->disc[j].cell.cx,
+                        int32_t ox = edmd__bc_cell_offset(sim->disc[i].cell.cx, sim->disc[j].cell.cx,
                                                        sim->grid.nx, periodic & 1u, &wx);
-                        int32_t oy = edmd__grid_offset(sim->disc[i].cell.cy, sim->disc[j].cell.cy,
+                        int32_t oy = edmd__bc_cell_offset(sim->disc[i].cell.cy, sim->disc[j].cell.cy,
                                                        sim->grid.ny, (periodic >> 1) & 1u, &wy);
                         if (abs(ox) > 1 || abs(oy) > 1)
                             continue;

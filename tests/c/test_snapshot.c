@@ -274,9 +274,9 @@ static void values(void)
     f.at = m->box;
     f.value = -forge_get_f64(b.buf, m->box);
     expect_refused(&b, set_f64, &f, "negative box side", "box side Lx");
-    f.at = m->grid_box + 8;
-    f.value = -forge_get_f64(b.buf, m->grid_box + 8);
-    expect_refused(&b, set_f64, &f, "negative grid box side", "box[1]");
+    f.at = m->box + 8;
+    f.value = -forge_get_f64(b.buf, m->box + 8);
+    expect_refused(&b, set_f64, &f, "negative box side Ly", "box side Ly");
     f.at = m->restitution;
     f.value = 7.0;
     expect_refused(&b, set_f64, &f, "restitution 7", "restitution");

@@ -18,22 +18,28 @@
  * They are static inline where the event loop calls them (the scans, crossings and pair
  * collisions), so the rules cost what the code written in place cost.
  *
- * Lees-Edwards shear (an x offset of the +-y images, growing with time) is a change of these
- * functions, plus one state: the offset (a member beside `box`, with its clock, in the handle
- * and in the snapshot's parameters). Exactly:
- *   - edmd__bc_cell: beyond the y edge the image shift gains the offset in x, and the cell of
- *     a +-y image row is the x cell shifted by it;
+ * Lees-Edwards shear (the +-y images moved by an x offset growing with time, and moving with
+ * the shear velocity) is a change of these functions, plus one state: the shear rate and the
+ * time its offset counts from (members beside `box` in the handle, parameters of the
+ * snapshot). Exactly:
+ *   - edmd__bc_cell: beyond the y edge the image shift gains the offset in x (at the time
+ *     asked for), and the cell of a +-y image row is the x cell shifted by it;
  *   - edmd__bc_block_next: the grid's sliding cells: a row beyond the y edge is shifted by a
- *     fraction of a cell, so it walks one more column there (reach + 1 on the shifted side);
- *   - edmd__bc_cell_offset / edmd__bc_near / edmd__bc_pair_image: the x offset of a pair
- *     across the y edge taken in the sheared frame (the y image first, then x with the offset);
- *   - edmd__bc_cross: across the y edge also x -= offset (wrapped in x), vx -= shear rate
- *     times L_y, and the x cell recomputed from the new x (not the neighbour's);
- *   - edmd__bc_wrap and edmd__bc_fold: y first, the x shift that it brings, then x (fold then
- *     takes both coordinates; its one caller is edmd__check_disc);
+ *     fraction of a cell, so the walk takes one more column there; it also yields the image's
+ *     velocity shift (the shear velocity) beside (sx, sy);
+ *   - edmd__bc_near and edmd__bc_pair_image: across the y edge the x offset taken in the
+ *     sheared frame (y image first, then the nearest x with the offset), and the velocity
+ *     shift with it; edmd__bc_cell_offset stays the per-axis rule they build on;
+ *   - edmd__bc_cross: across the y edge also x moved by the offset (wrapped in x), vx by the
+ *     shear velocity, and the x cell found from the new x instead of the neighbour's;
+ *   - edmd__bc_wrap and edmd__bc_fold: y first, then x with the shift that brings (fold then
+ *     takes both coordinates: its one caller, edmd__check_disc, passes the pair);
  *   - edmd__bc_periodic, edmd__bc_has_wall, edmd__bc_may_cross: unchanged.
- * The event kinds, the queue, the collision rules and the grid's cell bookkeeping stay as
- * they are; predictions see the shift through the (sx, sy) of the block walk. */
+ * Outside the room that takes one call-site change, no rule: the pair tests of predict.c
+ * (test_pair, test_pair_grow, overlaps) take the velocity shift where they take (sx, sy) (a
+ * shift of 0 added there now would cost the scans an addition and turn a -0 velocity into
+ * +0). The event kinds, the queue, the collision rules and the grid's cell bookkeeping stay
+ * as they are. */
 #ifndef EDMD_BC_H
 #define EDMD_BC_H
 
@@ -149,9 +155,13 @@ static inline int edmd__bc_near(const edmd_sim *sim, const edmd__cell_member *a,
 
 /* Add to dx = (x_j - x_i, y_j - y_i) the image shift of the image of j that i meets: the one
  * the offset of their cells says (the nearest by cells, as the scans found it; exact where
- * rounding a minimum image of the positions could pick the wrong one). */
-static inline void edmd__bc_pair_image(const edmd_sim *sim, int32_t i, int32_t j, double dx[2])
+ * rounding a minimum image of the positions could pick the wrong one); and to the relative
+ * velocity dv that image's velocity shift (none with these rules: the images of a periodic
+ * box move as the disc does). */
+static inline void edmd__bc_pair_image(const edmd_sim *sim, int32_t i, int32_t j, double dx[2],
+                                       double dv[2])
 {
+    (void)dv;
     const edmd__cell_member *a = &sim->disc[i].cell, *b = &sim->disc[j].cell;
     for (int axis = 0; axis < 2; ++axis) {
         int32_t wrap;

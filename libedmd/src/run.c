@@ -459,8 +459,8 @@ static int pair_event(edmd_sim *sim, int32_t i, int32_t j, double tiny)
     edmd__move(sim, di, sim->time);
     edmd__move(sim, dj, sim->time);
     double dx[2] = {dj->x - di->x, dj->y - di->y};
-    edmd__bc_pair_image(sim, i, j, dx);
     double dv[2] = {dj->vx - di->vx, dj->vy - di->vy};
+    edmd__bc_pair_image(sim, i, j, dx, dv);
     double xi = sim->restitution;
     if (edmd__tc_elastic(xi != 1.0, sim->time - sim->tally[i].t_last,
                          sim->time - sim->tally[j].t_last, sim->tc)) {

@@ -106,9 +106,11 @@ static void pair_image(void)
         return;
     int32_t i = slot_of(sim, 0), j = slot_of(sim, 1);
     double dx[2] = {sim->disc[j].x - sim->disc[i].x, sim->disc[j].y - sim->disc[i].y};
-    edmd__bc_pair_image(sim, i, j, dx);
+    double dv[2] = {0.5, -0.25};
+    edmd__bc_pair_image(sim, i, j, dx, dv);
     CHECK_NEAR(dx[0], -0.6, 1e-12);
     CHECK_NEAR(dx[1], 7.4, 1e-12);
+    CHECK(dv[0] == 0.5 && dv[1] == -0.25); /* a periodic image moves as its disc */
     double sx, sy;
     CHECK(edmd__bc_near(sim, &sim->disc[i].cell, &sim->disc[j].cell, 1, &sx, &sy) == 0);
     CHECK(edmd__bc_near(sim, &sim->disc[i].cell, &sim->disc[j].cell, sim->grid.ny, &sx, &sy));

@@ -8,6 +8,9 @@ project(edmd VERSION 0.1.0 DESCRIPTION "Event-driven molecular dynamics of hard 
 
 option(EDMD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EDMD_NATIVE "Optimise for this machine's processor (-march=native)" OFF)
+# Test builds only: edmd_run checks the grid, the queue and the schedule every few thousand
+# events (libedmd/src/invariants.c); off, the event loop is compiled without the call.
+option(EDMD_CHECK_INVARIANTS "Check the engine's invariants during runs (slow; for tests)" OFF)
 if(DEFINED SKBUILD)
   set(_edmd_extras OFF)
 else()
@@ -34,6 +37,10 @@ if(EDMD_SANITIZE)
 endif()
 if(EDMD_NATIVE)
   target_compile_options(edmd_build_flags INTERFACE -march=native)
+endif()
+if(EDMD_CHECK_INVARIANTS)
+  # (on the tests too, which expect the run's own checks only where they are compiled in)
+  target_compile_definitions(edmd_build_flags INTERFACE EDMD_CHECK_INVARIANTS=1)
 endif()
 
 add_subdirectory(libedmd)

@@ -4,7 +4,10 @@
  * queue's own checks, every few thousand events of edmd_run (invariants.h). */
 #include "internal.h"
 #include "invariants.h"
+#include "message.h"
 #include "predict.h"
+
+#include <inttypes.h>
 
 #include <float.h>
 #include <math.h>
@@ -83,11 +86,13 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
                                      "cell (%d, %d) or the box: centre (%.17g, %.17g)", who, then,
                                      (int)cell->cx, (int)cell->cy, at.x, at.y);
         }
-        /* the event is the disc's earliest, its next kick included */
-        if (!(key <= sim->kick[i]))
+        /* the event is the disc's earliest, its next kick included (a row not allocated
+         * while the thermostat is off: +inf) */
+        double kick = sim->kick ? sim->kick[i] : INFINITY;
+        if (!(key <= kick))
             return edmd__message(msg, msg_size, EDMD_ECORRUPT,
                                  "disc %zu: event at %.17g after its thermostat kick at %.17g",
-                                 who, key, sim->kick[i]);
+                                 who, key, kick);
         int fine;
         switch (e->kind) {
         case EDMD__EV_NONE:
@@ -105,7 +110,7 @@ static int check_places(const edmd_sim *sim, char *msg, size_t msg_size)
             fine = e->sub == 0 && e->pair_partner == -1;
             break;
         case EDMD__EV_KICK: /* the thermostat's, at the disc's kick time */
-            fine = e->sub == 0 && e->pair_partner == -1 && key == sim->kick[i];
+            fine = e->sub == 0 && e->pair_partner == -1 && key == kick;
             break;
         case EDMD__EV_CROSS: { /* into a cell of the grid, or across a periodic side */
             int axis = e->sub / 2, outward = e->sub % 2;
@@ -195,4 +200,28 @@ int edmd__check_places(const edmd_sim *sim, char *msg, size_t msg_size)
 int edmd__check_overlaps(edmd_sim *sim, char *msg, size_t msg_size)
 {
     return check_overlaps(sim, msg, msg_size);
+}
+
+int edmd__check_invariants(edmd_sim *sim)
+{
+    char what[EDMD__MSG - 96];
+    const char *part = "grid";
+    int status = edmd__grid_check(&sim->grid, what, sizeof what);
+    if (status == EDMD_OK) {
+        part = "event queue";
+        status = edmd__queue_check(&sim->queue, what, sizeof what) ? EDMD_ECORRUPT : EDMD_OK;
+    }
+    if (status == EDMD_OK) {
+        part = "schedule";
+        status = check_places(sim, what, sizeof what);
+    }
+    if (status == EDMD_OK) {
+        part = "contacts";
+        status = check_overlaps(sim, what, sizeof what);
+    }
+    if (status == EDMD_OK)
+        return EDMD_OK;
+    return edmd__fail(sim, status == EDMD_ENOMEM ? EDMD_ENOMEM : EDMD_ECORRUPT,
+                      "invariant broken (%s) after %" PRIu64 " events, at t = %.17g: %s", part,
+                      sim->ledger.n_events, sim->origin + sim->time, what);
 }

@@ -18,4 +18,21 @@ int edmd__check_places(const edmd_sim *sim, char *msg, size_t msg_size);
  * pair, EDMD_ENOMEM. */
 int edmd__check_overlaps(edmd_sim *sim, char *msg, size_t msg_size);
 
+/* Every invariant of a handle between two events: the grid's (edmd__grid_check), the
+ * queue's (edmd__queue_check), the places and events of the discs (edmd__check_places) and
+ * the contacts (edmd__check_overlaps), in that order. EDMD_OK, or EDMD_ECORRUPT with the
+ * handle's message naming the part, the event count and the time (EDMD_ENOMEM if a check
+ * could not allocate). The state is left as it was. O(N). */
+int edmd__check_invariants(edmd_sim *sim);
+
+/* Builds with EDMD_CHECK_INVARIANTS (a CMake option, for tests) check them every this many
+ * events of edmd_run, or every 2 N events if more (each check costs O(N)). */
+#define EDMD__CHECK_EVERY 4096u
+static inline int edmd__check_due(const edmd_sim *sim)
+{
+    uint64_t every = 2u * (uint64_t)sim->n > EDMD__CHECK_EVERY ? 2u * (uint64_t)sim->n
+                                                                 : EDMD__CHECK_EVERY;
+    return sim->ledger.n_events % every == 0;
+}
+
 #endif

@@ -582,6 +582,24 @@ int edmd__queue_check(const edmd__queue *q, char *msg, size_t msg_size)
     }
     if (in_ring != q->in_ring)
         FAULT("queue ring holds %zu nodes, its count says %zu", in_ring, q->in_ring);
+    /* the inserts held back (edmd__queue_defer), each a bucket of the ring ahead of the
+     * heap's until it is linked in */
+    if (q->npending < 0 || q->npending > EDMD__Q_DEFER ||
+        (q->npending > 0 && !(q->defer && q->delta > 0.0)))
+        FAULT("queue holds %d deferred inserts (deferring %s, bucket width %.17g)",
+              (int)q->npending, q->defer ? "on" : "off", q->delta);
+    for (int32_t k = 0; k < q->npending; ++k) {
+        int32_t i = q->pending[k];
+        if (!IN(i) || seen[i] || q->node[i].where != EDMD__Q_PENDING)
+            FAULT("queue deferred insert %d: node %d out of range, shared or not marked "
+                  "deferred", (int)k, (int)i);
+        seen[i] = 1;
+        double key = q->node[i].key;
+        int64_t ahead = key < INFINITY ? bucket_of(q, key) - q->current : 0;
+        if (!(ahead > 0 && ahead < (int64_t)q->nslot))
+            FAULT("queue deferred node %d: key %.17g does not belong in the ring ahead of "
+                  "bucket %lld", (int)i, key, (long long)q->current);
+    }
     for (size_t i = 0; i < n; ++i)
         if (!seen[i])
             FAULT("queue node %zu is in no heap or list", i);

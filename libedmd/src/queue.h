@@ -72,10 +72,11 @@ int edmd__queue_copy(edmd__queue *dst, const edmd__queue *src);
  * node and slot arrays), into q fresh from edmd__queue_init for as many nodes. -1 if the ring
  * sizes differ. Check the result with edmd__queue_check. */
 int edmd__queue_adopt(edmd__queue *q, const edmd__queue *saved);
-/* The queue's invariants, for a queue between operations (nothing deferred): every index in
- * range, every node exactly once in the heap, a ring bucket, the overflow or the never list
- * as its `where` says, every link consistent in both directions (heap: a child's prev is its
- * parent or left sibling; lists: prev is the predecessor), the heap ordered, each key in the
+/* The queue's invariants, for a queue between operations: every index in range, every node
+ * exactly once in the heap, a ring bucket, the overflow, the never list or the deferred
+ * inserts (these in the ring ahead of the heap's bucket) as its `where` says, every link
+ * consistent in both directions (heap: a child's prev is its parent or left sibling; lists:
+ * prev is the predecessor), the heap ordered, each key in the
  * bucket of its list (finite ones nowhere but in the heap, ring and overflow, +inf only in
  * the never list), the calendar's width, bucket and counters in range. 0, or 1 with the first
  * fault in msg. O(n). */

@@ -10,6 +10,7 @@
 #include "internal.h"
 #include "collide.h"
 #include "grow.h"
+#include "invariants.h"
 #include "predict.h"
 #include "prefetch.h"
 #include "reorder.h"
@@ -836,6 +837,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         goto done;
     }
     for (;;) {
+#if EDMD_CHECK_INVARIANTS
+        if (edmd__check_due(sim) && (status = edmd__check_invariants(sim)) != EDMD_OK)
+            goto done;
+#endif
         if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE) {
             if (reason == STOP_JAMMED) {
                 reason = EDMD_STOP_NONE;

@@ -5,7 +5,7 @@
 # test exits nonzero when any check failed.
 
 set(EDMD_C_TESTS queue predict collide ledger run tc errors init determinism prefetch images
-    snapshot guard range discs gravity growth thermostat temperature)
+    invariants snapshot guard range discs gravity growth thermostat temperature)
 
 function(edmd_c_test target source library)
   add_executable(${target} ${source})

@@ -349,6 +349,29 @@ static long run_size(size_t n, long ops, uint64_t seed, int defer)
     return mismatches;
 }
 
+/* A queue holding back inserts (edmd__queue_defer) is whole between operations: the held
+ * nodes pass edmd__queue_check, and a held node marked otherwise does not. */
+static void deferred_inserts_check(void)
+{
+    enum { N = 64 };
+    edmd__queue q;
+    if (!CHECK(edmd__queue_init(&q, N) == 0))
+        return;
+    double keys[N];
+    for (int i = 0; i < N; ++i)
+        keys[i] = 1.0 + (double)i;
+    edmd__queue_reset(&q, keys);
+    edmd__queue_defer(&q, 1);
+    edmd__queue_update(&q, 0, 0.5 * (keys[N / 2] + keys[N / 2 + 1])); /* far ahead: held */
+    char msg[256] = "";
+    if (CHECK_INT_EQ(q.npending, 1))
+        CHECK_MSG(edmd__queue_check(&q, msg, sizeof msg) == 0, "%s", msg);
+    q.node[0].where = EDMD__Q_OUT;
+    CHECK(edmd__queue_check(&q, msg, sizeof msg) == 1);
+    CHECK_CONTAINS(msg, "deferred insert");
+    edmd__queue_free(&q);
+}
+
 /* The lookahead over a queue that is only popped: each node it names is still queued, none is
  * named twice, and it names nearly every node before that node's pop (what the prefetching
  * relies on), taking one step per pop. */
@@ -483,6 +506,7 @@ int main(int argc, char **argv)
     heap_sort(1, 7);
     heap_sort(100000, 8);
     lookahead_coverage(100000, 9);
+    deferred_inserts_check();
     printf("test_queue: %ld random operations (%ld mismatches) in %.2f s\n", done, bad,
            check_seconds() - t0);
     return check_summary("test_queue");

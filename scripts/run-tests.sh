@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every test: the C tests (ctest) in a release build, in an EDMD_NATIVE build, again under AddressSanitizer +
-# UndefinedBehaviorSanitizer and under valgrind, bounded libFuzzer runs (the C API, and edited
-# snapshots), then the Python tests (pytest), which include the quick validation checks, and
-# the quick validation on deliberately broken copies of the library (validation/mutants.py).
+# UndefinedBehaviorSanitizer (with the engine's invariants checked during runs) and under
+# valgrind, bounded libFuzzer runs (the C API, and edited snapshots), then the Python tests
+# (pytest), which include the quick validation checks, and the quick validation on
+# deliberately broken copies of the library (validation/mutants.py).
 # Installs what is missing first (scripts/setup.sh). Every stage runs, even after one failed;
 # the summary at the end lists each stage as passed or FAILED, and the exit status is non-zero
 # if any failed. No stage skips: one that cannot run (a tool missing) fails and says why.
@@ -41,10 +42,11 @@ ctest_build() { # build-dir ctest-environment... -- cmake-options...
 stage "C tests (release)" ctest_build build/release -- -DCMAKE_BUILD_TYPE=Release
 stage "C tests (EDMD_NATIVE: -march=native)" ctest_build build/native -- \
   -DCMAKE_BUILD_TYPE=Release -DEDMD_NATIVE=ON -DEDMD_BUILD_BENCH=OFF -DEDMD_BUILD_EXAMPLES=OFF
-stage "C tests (AddressSanitizer + UndefinedBehaviorSanitizer)" ctest_build build/asan \
+# (with the engine's invariants checked during every run: libedmd/src/invariants.h)
+stage "C tests (AddressSanitizer + UndefinedBehaviorSanitizer, invariants checked)" ctest_build build/asan \
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 -- \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEDMD_SANITIZE=ON -DEDMD_BUILD_BENCH=OFF \
-  -DEDMD_BUILD_EXAMPLES=OFF
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEDMD_SANITIZE=ON -DEDMD_CHECK_INVARIANTS=ON \
+  -DEDMD_BUILD_BENCH=OFF -DEDMD_BUILD_EXAMPLES=OFF
 stage "C tests under valgrind memcheck (leaks included)" bash tests/fuzz/valgrind.sh build/release
 stage "fuzzing (libFuzzer + ASan + UBSan: C API 30 s, edited snapshots 30 s)" \
   bash tests/fuzz/run.sh 60

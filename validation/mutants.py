@@ -1,16 +1,21 @@
 """Validation against deliberately broken engines: every experiment must fail on a plausible bug.
 
-    python validation/mutants.py [--only NN ...] [--list] [--jobs J] [--timeout S] [--keep DIR]
+    python validation/mutants.py [--only NN|TEST ...] [--list] [--jobs J] [--timeout S] [--keep DIR]
 
 Each ``[[mutant]]`` of ``validation/mutants.toml`` names an experiment (the number of a script
 ``validation/NN_*.py``), a file of the library, an exact text in it and its broken
 replacement, and why the result is a bug. For each, the library's sources (``libedmd/`` and
 the top ``CMakeLists.txt``) are copied into a temporary directory, the text is replaced
-verbatim, the shared library alone is built (Release), and the experiment runs in quick mode
-on it (``EDMD_LIBRARY=<mutant library> python validation/NN_*.py --quick``; pyedmd keeps its
-installed header). The mutant is caught when the experiment exits with status 1 after writing
-its report with a failed check; any other outcome (status 0, a crash, a traceback, a
-timeout) is not. A text that does not occur exactly once in its file fails the entry: the
+verbatim, the shared library alone is built (Release, with the entry's ``options`` added:
+CMake switches of the project such as ``-DEDMD_CHECK_INVARIANTS=ON``), and the experiment
+runs in quick mode on it (``EDMD_LIBRARY=<mutant library> python validation/NN_*.py
+--quick``; pyedmd keeps its installed header). The mutant is caught when the experiment exits
+with status 1 after writing its report with a failed check; any other outcome (status 0, a
+crash, a traceback, a timeout) is not. An entry may name a ``test`` instead (a file of
+tests/python, for a bug that the engine's own checks must catch rather than an experiment):
+pytest runs it on the mutant, which is caught when a test fails with the entry's ``expect``
+text in pytest's output (the error that must catch it), and not when every test passes or
+they fail otherwise. A text that does not occur exactly once in its file fails the entry: the
 mutant must stay real as the code moves. Before each run a probe checks that the library
 pyedmd loads under that environment is the mutant's.
 
@@ -24,6 +29,7 @@ import argparse
 import glob
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -37,7 +43,13 @@ TOML = os.path.join(HERE, "mutants.toml")
 #: What the library's build needs: the top CMakeLists.txt (project, version, options) and the
 #: library's own tree. Tests, benchmarks and examples are switched off.
 LIBRARY_SOURCES = ("CMakeLists.txt", "libedmd")
-KEYS = ("experiment", "file", "find", "replace", "why")
+KEYS = ("file", "find", "replace", "why")
+#: What an entry runs on its mutant: exactly one of these.
+TARGETS = ("experiment", "test")
+#: Optional keys: CMake options of the build (a list); with ``test``, the text its failure
+#: must show (required there).
+OPTIONAL = ("options", "expect")
+OPTION = re.compile(r"-DEDMD_[A-Z0-9_]+=(ON|OFF)")
 CMAKE_OPTIONS = ("-DCMAKE_BUILD_TYPE=Release", "-DEDMD_BUILD_TESTS=OFF",
                  "-DEDMD_BUILD_BENCH=OFF", "-DEDMD_BUILD_EXAMPLES=OFF")
 
@@ -94,16 +106,42 @@ def script_of(experiment):
     return found[0]
 
 
+def test_path(test, repo=REPO):
+    """The path of test file ``test`` (tests/python/test_*.py, relative to the repository)."""
+    rel = os.path.normpath(test)
+    folder, name = os.path.split(rel)
+    path = os.path.join(repo, rel)
+    if folder != os.path.join("tests", "python") or not re.fullmatch(r"test_\w+\.py", name) \
+            or not os.path.isfile(path):
+        raise EntryError(f"test {test!r} is no file tests/python/test_*.py")
+    return path
+
+
 def check_entry(entry, repo=REPO):
-    """The checked entry: its keys, its script, and its file's text with ``find`` occurring
-    exactly once (EntryError otherwise). Returns (script, the line ``find`` starts on)."""
+    """The checked entry: its keys, its script or test, and its file's text with ``find``
+    occurring exactly once (EntryError otherwise). Returns (script or test, the line ``find``
+    starts on)."""
     missing = [k for k in KEYS if not isinstance(entry.get(k), str) or not entry[k]]
     if missing:
         raise EntryError(f"missing or empty {', '.join(missing)} (each a string)")
-    extra = sorted(set(entry) - set(KEYS))
+    extra = sorted(set(entry) - set(KEYS) - set(TARGETS) - set(OPTIONAL))
     if extra:
         raise EntryError(f"unknown keys {', '.join(extra)}")
-    script = script_of(entry["experiment"])
+    targets = [k for k in TARGETS if k in entry]
+    if len(targets) != 1:
+        raise EntryError("name exactly one of experiment or test")
+    options = entry.get("options", [])
+    if not isinstance(options, list) or not all(
+            isinstance(o, str) and OPTION.fullmatch(o) for o in options):
+        raise EntryError("options must be a list of -DEDMD_NAME=ON or =OFF")
+    if "test" in entry:
+        if not isinstance(entry.get("expect"), str) or not entry["expect"]:
+            raise EntryError("a test entry needs expect: the text of the error that catches it")
+        script = test_path(str(entry["test"]), repo)
+    elif "expect" in entry:
+        raise EntryError("expect belongs to test entries (an experiment's report judges)")
+    else:
+        script = script_of(entry["experiment"])
     rel = os.path.normpath(entry["file"])
     if os.path.isabs(rel) or not (rel == "CMakeLists.txt" or rel.startswith("libedmd" + os.sep)):
         raise EntryError(f"file {entry['file']!r} is not one of the library's sources "
@@ -151,7 +189,8 @@ def build(entry, work, jobs):
     out = os.path.join(work, "build")
     log = os.path.join(work, "build.log")
     with open(log, "w") as f:
-        ok = subprocess.run(["cmake", "-S", src, "-B", out, *CMAKE_OPTIONS], stdout=f,
+        ok = subprocess.run(["cmake", "-S", src, "-B", out, *CMAKE_OPTIONS,
+                             *entry.get("options", [])], stdout=f,
                             stderr=subprocess.STDOUT).returncode == 0 and \
             subprocess.run(["cmake", "--build", out, "--target", "edmd", "-j", str(jobs)],
                            stdout=f, stderr=subprocess.STDOUT).returncode == 0
@@ -195,6 +234,40 @@ def run_experiment(script, env, out, timeout):
     return proc.returncode, err
 
 
+def run_test(test, env, out, timeout):
+    """Run pytest on ``test``; return (exit status or None on timeout, its output)."""
+    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", test]
+    os.makedirs(out, exist_ok=True)
+    log = os.path.join(out, "pytest.log")
+    with open(log, "w") as f:
+        proc = subprocess.Popen(cmd, env=env, stdout=f, stderr=subprocess.STDOUT, cwd=REPO,
+                                start_new_session=True)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            return None, ""
+    with open(log) as f:
+        return proc.returncode, f.read()
+
+
+def pytest_verdict(status, output, expect):
+    """(caught, what happened) of one pytest run that must fail showing ``expect``."""
+    if status is None:
+        return False, "timed out"
+    if status < 0:
+        return False, f"crashed: {signal.Signals(-status).name}"
+    if status == 0:
+        return False, "every test passed"
+    if status != 1:
+        return False, f"pytest exit status {status} (no test failed: an error of pytest)"
+    lines = [ln for ln in output.splitlines() if expect in ln]
+    if not lines:
+        return False, f"a test failed, but not with {expect!r}"
+    return True, "failed: " + lines[0].strip()[:200]
+
+
 def verdict(script, status, err, out):
     """(caught, what happened) of one run."""
     key = os.path.splitext(os.path.basename(script))[0]
@@ -221,8 +294,9 @@ def verdict(script, status, err, out):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--file", default=TOML, help="the mutant list (default validation/mutants.toml)")
-    ap.add_argument("--only", nargs="+", metavar="NN",
-                    help="only the mutants of these experiments (numbers)")
+    ap.add_argument("--only", nargs="+", metavar="NN|TEST",
+                    help="only the mutants of these experiments (numbers) or tests "
+                         "(file names, e.g. test_invariants.py)")
     ap.add_argument("--list", action="store_true", help="check and list the entries, run nothing")
     ap.add_argument("--jobs", type=int, default=2, help="parallel jobs of each build (default 2)")
     ap.add_argument("--timeout", type=float, default=300.0,
@@ -232,9 +306,11 @@ def main(argv=None):
     args = ap.parse_args(argv)
     entries = load(args.file)
     if args.only:
-        wanted = {int(x) for x in args.only}
-        entries = [e for e in entries if str(e.get("experiment", "")).isdigit()
-                   and int(e["experiment"]) in wanted]
+        numbers = {int(x) for x in args.only if x.isdigit()}
+        names = {x for x in args.only if not x.isdigit()}
+        entries = [e for e in entries if (str(e.get("experiment", "")).isdigit()
+                                          and int(e["experiment"]) in numbers)
+                   or os.path.basename(str(e.get("test", ""))) in names]
     if not entries:
         print("mutants: no entries", file=sys.stderr)
         return 1
@@ -252,7 +328,9 @@ def main(argv=None):
                 failures += 1
                 print(f"BROKEN       {name}: {exc}", flush=True)
                 continue
-            name = f"{os.path.basename(script)[:2]} {entry['file']}:{line}"
+            label = os.path.basename(script)[:2] if "experiment" in entry else \
+                os.path.relpath(script, REPO)
+            name = f"{label} {entry['file']}:{line}"
             if args.list:
                 print(f"ok           {name}  {entry['why']}", flush=True)
                 continue
@@ -269,8 +347,12 @@ def main(argv=None):
                       flush=True)
                 continue
             out = os.path.join(work, "out")
-            status, err = run_experiment(script, env, out, args.timeout)
-            caught, what = verdict(script, status, err, out)
+            if "test" in entry:
+                status, output = run_test(script, env, out, args.timeout)
+                caught, what = pytest_verdict(status, output, entry["expect"])
+            else:
+                status, err = run_experiment(script, env, out, args.timeout)
+                caught, what = verdict(script, status, err, out)
             failures += not caught
             print(f"{'caught' if caught else 'NOT caught':12s} {name} "
                   f"({time.perf_counter() - t0:.1f} s): {entry['why']} -- {what}", flush=True)

@@ -58,6 +58,52 @@ def test_a_stale_or_malformed_entry_is_refused(change, message):
         M.check_entry(_entry(**change))
 
 
+def _test_entry(**kw):
+    e = dict(test="tests/python/test_invariants.py", options=["-DEDMD_CHECK_INVARIANTS=ON"],
+             expect="invariant broken", file="libedmd/src/collide.c",
+             find="out->virial = -mu * (1.0 + xi) * b;", replace="out->virial = -mu * b;",
+             why="test")
+    e.update(kw)
+    return e
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(), None),
+    (dict(options=[]), None),
+    (dict(experiment="05"), "exactly one of experiment or test"),
+    (dict(expect=""), "needs expect"),
+    (dict(test="tests/python/nothere.py"), "no file tests/python/test_"),
+    (dict(test="tests/c/test_run.c"), "no file tests/python/test_"),
+    (dict(options="-DEDMD_CHECK_INVARIANTS=ON"), "options must be a list"),
+    (dict(options=["-DCMAKE_C_FLAGS=-O0"]), "options must be a list"),
+    (dict(options=["-DEDMD_CHECK_INVARIANTS=ON; rm"]), "options must be a list"),
+])
+def test_a_test_entry_names_its_file_options_and_expected_error(change, message):
+    if message is None:
+        path, _ = M.check_entry(_test_entry(**change))
+        assert path.endswith(os.path.join("tests", "python", "test_invariants.py"))
+        return
+    with pytest.raises(M.EntryError, match=message):
+        M.check_entry(_test_entry(**change))
+
+
+def test_an_experiment_entry_takes_no_expect():
+    with pytest.raises(M.EntryError, match="expect belongs to test entries"):
+        M.check_entry(_entry(expect="x"))
+
+
+def test_only_the_expected_error_catches_a_test_mutant():
+    out = "F\nE   pyedmd.errors.CorruptSnapshotError: invariant broken (contacts) ...\n1 failed"
+    assert M.pytest_verdict(1, out, "invariant broken") == (
+        True, "failed: E   pyedmd.errors.CorruptSnapshotError: invariant broken (contacts) ...")
+    assert M.pytest_verdict(1, "E   assert 0.1 < 1e-09\n1 failed", "invariant broken") == (
+        False, "a test failed, but not with 'invariant broken'")
+    assert M.pytest_verdict(0, "6 passed", "invariant broken") == (False, "every test passed")
+    assert M.pytest_verdict(None, "", "x") == (False, "timed out")
+    assert M.pytest_verdict(-signal.SIGSEGV, "", "x") == (False, "crashed: SIGSEGV")
+    assert not M.pytest_verdict(4, "usage error", "usage")[0]
+
+
 def test_overlapping_occurrences_count():
     assert M.occurrences("aaa", "aa") == 2 and M.occurrences("abc", "d") == 0
 

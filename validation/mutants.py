@@ -252,14 +252,23 @@ def run_test(test, env, out, timeout):
         return proc.returncode, f.read()
 
 
-def pytest_verdict(status, output, expect):
-    """(caught, what happened) of one pytest run that must fail showing ``expect``."""
+def _unfailed(status, passed):
+    """The verdict of a run that timed out (status None), crashed or passed (``passed`` says
+    how), else None: it failed, and its output decides."""
     if status is None:
         return False, "timed out"
     if status < 0:
         return False, f"crashed: {signal.Signals(-status).name}"
     if status == 0:
-        return False, "every test passed"
+        return False, passed
+    return None
+
+
+def pytest_verdict(status, output, expect):
+    """(caught, what happened) of one pytest run that must fail showing ``expect``."""
+    early = _unfailed(status, "every test passed")
+    if early:
+        return early
     if status != 1:
         return False, f"pytest exit status {status} (no test failed: an error of pytest)"
     lines = [ln for ln in output.splitlines() if expect in ln]
@@ -272,12 +281,9 @@ def verdict(script, status, err, out):
     """(caught, what happened) of one run."""
     key = os.path.splitext(os.path.basename(script))[0]
     report = os.path.join(out, key + ".json")
-    if status is None:
-        return False, "timed out"
-    if status < 0:
-        return False, f"crashed: {signal.Signals(-status).name}"
-    if status == 0:
-        return False, "every check passed"
+    early = _unfailed(status, "every check passed")
+    if early:
+        return early
     tail = err.strip().splitlines()
     if status != 1 or not os.path.isfile(report):
         return False, (f"exit status {status} without a report"

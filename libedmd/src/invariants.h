@@ -26,13 +26,14 @@ int edmd__check_overlaps(edmd_sim *sim, char *msg, size_t msg_size);
 int edmd__check_invariants(edmd_sim *sim);
 
 /* Builds with EDMD_CHECK_INVARIANTS (a CMake option, for tests) check them every this many
- * events of edmd_run, or every 2 N events if more (each check costs O(N)). */
-#define EDMD__CHECK_EVERY 4096u
+ * events of edmd_run, or every EDMD__CHECK_PER_DISC N events if more: a check costs about
+ * as much as 1.5 events per disc, so runs take some 10 % longer. */
+#define EDMD__CHECK_EVERY 8192u
+#define EDMD__CHECK_PER_DISC 16u
 static inline int edmd__check_due(const edmd_sim *sim)
 {
-    uint64_t every = 2u * (uint64_t)sim->n > EDMD__CHECK_EVERY ? 2u * (uint64_t)sim->n
-                                                                 : EDMD__CHECK_EVERY;
-    return sim->ledger.n_events % every == 0;
+    uint64_t every = EDMD__CHECK_PER_DISC * (uint64_t)sim->n;
+    return sim->ledger.n_events % (every > EDMD__CHECK_EVERY ? every : EDMD__CHECK_EVERY) == 0;
 }
 
 #endif

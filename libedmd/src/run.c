@@ -13,6 +13,7 @@
 #include "clock.h"
 #include "collide.h"
 #include "grow.h"
+#include "invariants.h"
 #include "predict.h"
 #include "prefetch.h"
 #include "reorder.h"
@@ -827,6 +828,10 @@ int edmd_run(edmd_sim *sim, const edmd_stop *stop, edmd_stop_reason *why)
         goto done;
     }
     for (;;) {
+#if EDMD_CHECK_INVARIANTS
+        if (edmd__check_due(sim) && (status = edmd__check_invariants(sim)) != EDMD_OK)
+            goto done;
+#endif
         if ((reason = stop_reason(sim, &g)) != EDMD_STOP_NONE) {
             if (reason == STOP_JAMMED) {
                 reason = EDMD_STOP_NONE;

@@ -44,6 +44,7 @@
 #define EDMD_BC_H
 
 #include "internal.h"
+#include "arrays.h"
 
 #include <stdint.h>
 

@@ -1,6 +1,6 @@
 /* Time keeping; see clock.h. */
 #include "clock.h"
-#include "gravity.h"
+#include "path.h"
 
 #include <math.h>
 

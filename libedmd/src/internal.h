@@ -11,7 +11,9 @@
 #include "queue.h"
 #include "thermostat.h"
 
+#include <math.h>
 #include <signal.h>
+#include <string.h>
 #include <stdint.h>
 
 #define EDMD__MSG 512
@@ -185,7 +187,15 @@ struct edmd_sim {
 };
 
 /* The guard of a new handle: nothing open, no threshold, the scales taken at the next run. */
-void edmd__guard_init(edmd_sim *sim);
+static inline void edmd__guard_init(edmd_sim *sim)
+{
+    edmd__guard *w = &sim->guard;
+    memset(w, 0, sizeof *w);
+    w->press_end = UINT64_MAX;
+    w->next_refresh = (uint64_t)sim->n; /* (no collision yet: the threshold is 0 till then) */
+    w->stall_scale = INFINITY;
+    w->house_now = NAN;
+}
 /* A restored guard's values are ones a run can leave (EDMD_ECORRUPT naming the part). */
 int edmd__guard_check(const edmd_sim *sim, char *msg, size_t msg_size);
 /* The motion changed between runs (gravity, growth, thermostat): the next run takes the
@@ -212,37 +222,6 @@ int edmd__fail(edmd_sim *sim, int code, const char *fmt, ...)
 /* Allocate a handle and every per-disc array for n discs but the LAZY ones (not the queue or
  * the grid); NULL when memory runs out. */
 edmd_sim *edmd__alloc_sim(size_t n);
-/* Allocate the LAZY rows named by the mask (EDMD__LAZY_*) that are not allocated yet, each
- * filled with its default (an `image` array with the narrow counts); EDMD_OK or EDMD_ENOMEM
- * with a message in the handle. */
-enum { EDMD__LAZY_species = 1, EDMD__LAZY_n_wall = 2, EDMD__LAZY_image = 4, EDMD__LAZY_kick = 8,
-       EDMD__LAZY_n_kick = 16, EDMD__LAZY_ALL = 31 };
-int edmd__lazy_want(edmd_sim *sim, unsigned mask);
-/* Free the LAZY rows that hold nothing but their default and that nothing needs (kick times
- * with the thermostat on, wall counts on a box with walls); move image counts that all fit
- * back into the tally. */
-void edmd__lazy_settle(edmd_sim *sim);
-
-/* Periodic image count of disc i on an axis (edmd__tally, `image`). */
-static inline int64_t edmd__image(const edmd_sim *sim, size_t i, int axis)
-{
-    return sim->image ? sim->image[2 * i + axis] : sim->tally[i].image[axis];
-}
-/* Widen the image counts into the `image` array; EDMD_OK, or EDMD_ENOMEM with image_full set. */
-int edmd__image_widen(edmd_sim *sim);
-/* Add step (+-1) to disc i's image count on an axis; a narrow count reaching the limit is
- * widened (EDMD_ENOMEM if that fails, the count itself kept). */
-static inline int edmd__image_step(edmd_sim *sim, int32_t i, int axis, int step)
-{
-    if (sim->image) {
-        sim->image[2 * (size_t)i + axis] += step;
-        return EDMD_OK;
-    }
-    int16_t *c = &sim->tally[i].image[axis];
-    *c = (int16_t)(*c + step);
-    return *c == EDMD__IMAGE_NARROW || *c == -EDMD__IMAGE_NARROW ? edmd__image_widen(sim) : EDMD_OK;
-}
-
 /* The factor by which the radii at internal time t exceed the records' `r` (exactly 1
  * without growth). */
 static inline double edmd__grow_scale(const edmd_sim *sim, double t)
@@ -252,15 +231,6 @@ static inline double edmd__grow_scale(const edmd_sim *sim, double t)
 
 /* Put every disc into the cell of its centre (sim.c). */
 void edmd__fill_grid(edmd_sim *sim);
-
-/* Move disc i along its straight line to time t. */
-static inline void edmd__advance(edmd__disc *d, double t)
-{
-    double dt = t - d->t;
-    d->x += d->vx * dt;
-    d->y += d->vy * dt;
-    d->t = t;
-}
 
 /* The kinetic temperature of a kinetic energy and total momentum of `sim`'s discs, by
  * edmd_temperature's rule (state.c): the one place its degrees of freedom are counted. */

@@ -5,7 +5,7 @@
 #include "internal.h"
 #include "bc.h"
 #include "clock.h"
-#include "gravity.h"
+#include "path.h"
 #include "invariants.h"
 #include "message.h"
 #include "predict.h"

@@ -8,7 +8,8 @@
  * the partner moved on: the event is discarded and the disc predicted afresh. A pair missed
  * this way is not lost: whichever of the two changed course last scanned the other. */
 #include "internal.h"
-#include "gravity.h"
+#include "arrays.h"
+#include "path.h"
 #include "feature.h"
 #include "clock.h"
 #include "collide.h"
@@ -966,16 +967,6 @@ done:
     if (why)
         *why = reason;
     return status;
-}
-
-void edmd__guard_init(edmd_sim *sim)
-{
-    edmd__guard *w = &sim->guard;
-    memset(w, 0, sizeof *w);
-    w->press_end = UINT64_MAX;
-    w->next_refresh = (uint64_t)sim->n; /* (no collision yet: the threshold is 0 till then) */
-    w->stall_scale = INFINITY;
-    w->house_now = NAN;
 }
 
 int edmd__guard_check(const edmd_sim *sim, char *msg, size_t msg_size)

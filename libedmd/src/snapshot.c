@@ -13,6 +13,7 @@
  * slots | big flags | queue nodes | queue ring. */
 #define _POSIX_C_SOURCE 200809L /* open, fstat, read: a file is checked before it is read */
 #include "internal.h"
+#include "arrays.h"
 #include "gravity.h"
 #include "clock.h"
 #include "feature.h"

@@ -1,6 +1,7 @@
 /* What the caller reads of a handle: its size and time, the per-disc getters (in the caller's
  * numbering), the accounts and statistics, the parameters and the state hash. */
 #include "internal.h"
+#include "arrays.h"
 #include "gravity.h"
 #include "feature.h"
 #include "clock.h"

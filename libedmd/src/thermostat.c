@@ -1,6 +1,7 @@
 /* The Andersen thermostat; see thermostat.h. */
 #include "internal.h"
-#include "gravity.h"
+#include "arrays.h"
+#include "path.h"
 #include "clock.h"
 #include "feature.h"
 #include "cursor.h"

@@ -75,19 +75,17 @@ def callgraph(cc: str = "gcc") -> dict[tuple[str, str], set[str]]:
     return arrows
 
 
-def cycles(arrows) -> list[list[str]]:
-    """Strongly connected components of more than one module (Tarjan)."""
-    graph = defaultdict(set)
-    for a, b in arrows:
-        graph[a].add(b)
-        graph[b]
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one node of ``graph`` (node: the nodes
+    it points at), each sorted, in sorted order (Tarjan). tests/python/test_structure.py
+    uses it for pyedmd's imports."""
     index, low, stack, on, out = {}, {}, [], set(), []
 
     def visit(v):
         index[v] = low[v] = len(index)
         stack.append(v)
         on.add(v)
-        for w in sorted(graph[v]):
+        for w in sorted(graph.get(v, ())):
             if w not in index:
                 visit(w)
                 low[v] = min(low[v], low[w])
@@ -107,7 +105,7 @@ def cycles(arrows) -> list[list[str]]:
     for v in sorted(graph):
         if v not in index:
             visit(v)
-    return out
+    return sorted(out)
 
 
 def main() -> int:
@@ -119,7 +117,10 @@ def main() -> int:
     if args.edges:
         for (a, b), why in sorted(arrows.items()):
             print(f"{a} -> {b}: {', '.join(sorted(why))}")
-    found = cycles(arrows)
+    graph = defaultdict(set)
+    for a, b in arrows:
+        graph[a].add(b)
+    found = cycles(graph)
     for comp in found:
         print("circle: " + " ".join(comp))
         for (a, b), why in sorted(arrows.items()):

@@ -10,6 +10,7 @@ without the other.
 """
 
 import ast
+import importlib.util
 import os
 import subprocess
 import sys
@@ -111,35 +112,16 @@ def graph():
     return {m: imports(m) for m in MODULES}
 
 
-def cycles(g):
-    """The strongly connected components of more than one module (Tarjan), each sorted."""
-    index, low, stack, on, out = {}, {}, [], set(), []
+def _load_call_cycles():
+    """scripts/call_cycles.py as a module: its cycle finder serves both graphs."""
+    path = os.path.join(ROOT, os.pardir, "scripts", "call_cycles.py")
+    spec = importlib.util.spec_from_file_location("call_cycles", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
-    def visit(v):
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on.add(v)
-        for w in sorted(g[v]):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            comp = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                comp.append(w)
-                if w == v:
-                    break
-            if len(comp) > 1:
-                out.append(sorted(comp))
 
-    for v in sorted(g):
-        if v not in index:
-            visit(v)
-    return sorted(out)
+cycles = _load_call_cycles().cycles
 
 
 @pytest.mark.parametrize("source, expected", [

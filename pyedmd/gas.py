@@ -525,8 +525,9 @@ class Gas:
         between runs; each setting draws every disc's next kick afresh from now (the
         process is memoryless) and seeds the generator again. Reading it gives the kT and
         rate in force, with the seed they were set with on this gas (or the gas it was
-        copied from); a gas restored from a snapshot continues its generator's stream,
-        whose seed it does not know: None. Bad values raise
+        copied from); a gas restored from a snapshot continues the same draws (its kicks are
+        keyed by the seed, each disc's id and its kick count, which the snapshot holds) but
+        reports the seed as None. Bad values raise
         :class:`~pyedmd.errors.InvalidArgumentError` (negative, or kT 0),
         :class:`~pyedmd.errors.NonFiniteError` or :class:`~pyedmd.errors.OutOfRangeError`
         (outside the safe range), all ValueErrors naming the value."""

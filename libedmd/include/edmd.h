@@ -160,7 +160,8 @@ typedef struct edmd_stop {
  * to the round-off of the sums; growth, rescaling, the thermostat and changes of gravity book
  * what they put in or take out as injected_energy, so it holds across them. */
 /* The members of edmd_stats, one row each, in order: X(type, name, shape, source, member).
- * shape is the array declarator, empty for a scalar ([2][2] holds a tensor); the element
+ * shape is the array declarator, empty for a scalar ([2][2] holds a tensor; empty macro
+ * arguments need C99 or C++11, which this header asks of its users); the element
  * count is sizeof member / sizeof type. source and member say how the library fills it
  * (pyedmd and any caller may ignore them): NOW the current time; DISCS a sum over the
  * discs made by edmd_get_stats (NaN in edmd_get_counters); SUM the compensated sums of

@@ -176,7 +176,8 @@ static inline void edmd__bc_pair_image(const edmd_sim *sim, int32_t i, int32_t j
 
 /* Disc i, its record at the crossing, moves into the neighbouring cell across side `side` of
  * its own (edmd__grid_side); across the edge of the grid (a periodic axis: the crossing was
- * predicted because edmd__bc_may_cross allows it) that is the cell on the far side, where its
+ * predicted because edmd__bc_may_cross allows it, which a walled edge never does: the cell
+ * is then taken as it is) that is the cell on the far side, where its
  * centre moves to the image and its image count steps (*status: EDMD_OK, or EDMD_ENOMEM from
  * edmd__image_step). Returns the step: -1 across the lower edge, +1 the upper, 0 inside. */
 static inline int edmd__bc_cross(edmd_sim *sim, int32_t i, int side, int *status)

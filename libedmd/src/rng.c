@@ -65,8 +65,8 @@ gsl_rng *edmd__rng_make(uint64_t seed)
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     if (!rng)
         return NULL;
-    /* (the state's padding too has a value: the thermostat's generator is hashed and saved
-     * as bytes) */
+    /* (every byte of the state has a value, its padding too: runs under valgrind read it
+     * whole) */
     memset(gsl_rng_state(rng), 0, gsl_rng_size(rng));
     if (seed >= 1 && seed <= 0xffffffffu) {
         gsl_rng_set(rng, (unsigned long)seed);

@@ -38,7 +38,8 @@
 
 #define SNAP_MAGIC "EDMDSNAP"
 #define SNAP_VERSION 6u /* 6: the thermostat's counter-based draws (its seed and the discs'
-                          * kick counts in place of MT19937's state); 5: the run's guard
+                          * kick counts in place of MT19937's state), and the grid's block
+                          * without a copy of the box and the periodic mask; 5: the run's guard
                           * (edmd__guard); 4: gravity, growth, thermostat,
                           * injected energy (3: periodic image counts; 2: cells as slots; 1:
                           * linked lists) */

@@ -54,7 +54,7 @@ static inline int forge_map_of(const unsigned char *buf, size_t size, forge_map 
     m->name = at;                                                                          \
     at += FORGE_MEMBER_SIZE(edmd_sim, field);
 #define FORGE_IN_PARAMS(name) FORGE_STEP(name, name)
-#define FORGE_IN_NONE(name)
+#define FORGE_IN_NONE(name) m->name = SIZE_MAX; /* (not in the snapshot) */
 #define FORGE_PARAM(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
     FORGE_IN_##snap(name)
     FORGE_STEP(box, box) FORGE_STEP(periodic, periodic) EDMD__PARAMS(FORGE_PARAM)
@@ -274,8 +274,11 @@ static inline void forge_mutate(unsigned char *buf, const forge_map *m, forge_be
     int kind; /* 0: double, 1: int32, 2: int64, 3: byte */
     switch (pick) {
     case 0: { /* a scalar double */
-        const size_t f[] = {m->box, m->box + 8, m->restitution, m->wall_restitution,
-                            m->wall_tangential, m->tc, m->gravity, m->gravity + 8,
+#define FORGE_OFFSET_PARAMS(name) m->name,
+#define FORGE_OFFSET_NONE(name)
+#define FORGE_OFFSET(name, label, dflt, lo_end, lo, hi, hi_end, code, custom, hash, snap, api) \
+    FORGE_OFFSET_##snap(name)
+        const size_t f[] = {m->box, m->box + 8, EDMD__PARAMS(FORGE_OFFSET) m->gravity, m->gravity + 8,
                             m->andersen_kT, m->andersen_rate, m->origin, m->time, m->grid_wx,
                             m->grid_wy, m->r_cut, m->q_delta,
                             m->q_inv_delta};

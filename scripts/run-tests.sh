@@ -50,8 +50,9 @@ stage "C tests (AddressSanitizer + UndefinedBehaviorSanitizer, invariants checke
 stage "C tests under valgrind memcheck (leaks included)" bash tests/fuzz/valgrind.sh build/release
 stage "fuzzing (libFuzzer + ASan + UBSan: C API 30 s, edited snapshots 30 s)" \
   bash tests/fuzz/run.sh 60
-# -rs: the reason of every skipped test is printed in pytest's summary
-stage "Python tests" .venv/bin/pytest -q -rs tests/python validation/test_quick.py \
+# -rs: the reason of every skipped test is printed in pytest's summary; -n: one worker per
+# core (pytest-xdist; every test keeps its files in its own tmp_path)
+stage "Python tests" .venv/bin/pytest -q -rs -n "$jobs" tests/python validation/test_quick.py \
   validation/test_mutants.py
 # every experiment must fail on the broken libraries of validation/mutants.toml
 stage "validation against deliberately broken engines" .venv/bin/python validation/mutants.py

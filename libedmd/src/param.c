@@ -49,14 +49,20 @@ void edmd__params_default(edmd_def *def)
         AT(def, def_offset[id]) = dflt[id];
 }
 
-int edmd__params_check_def(const edmd_def *def, char *msg, size_t msg_size)
+/* Every row's check on the doubles of `base` at `offset` (a definition's or a handle's). */
+static int check_all(const void *base, const size_t offset[], char *msg, size_t msg_size)
 {
     for (int id = 0; id < EDMD__N_PARAMS; ++id) {
-        int s = edmd__check_param(id, AT_CONST(def, def_offset[id]), msg, msg_size);
+        int s = edmd__check_param(id, AT_CONST(base, offset[id]), msg, msg_size);
         if (s != EDMD_OK)
             return s;
     }
     return EDMD_OK;
+}
+
+int edmd__params_check_def(const edmd_def *def, char *msg, size_t msg_size)
+{
+    return check_all(def, def_offset, msg, msg_size);
 }
 
 void edmd__params_from_def(edmd_sim *sim, const edmd_def *def)
@@ -67,12 +73,7 @@ void edmd__params_from_def(edmd_sim *sim, const edmd_def *def)
 
 int edmd__params_check(const edmd_sim *sim, char *msg, size_t msg_size)
 {
-    for (int id = 0; id < EDMD__N_PARAMS; ++id) {
-        int s = edmd__check_param(id, edmd__param_get(sim, id), msg, msg_size);
-        if (s != EDMD_OK)
-            return s;
-    }
-    return EDMD_OK;
+    return check_all(sim, sim_offset, msg, msg_size);
 }
 
 uint64_t edmd__params_hash(const edmd_sim *sim, uint64_t h)
